@@ -1,0 +1,30 @@
+# graspd: the two commands of the README.
+#   make run   install what is missing, build (release), start graspd with embedded defaults
+#   make test  the same set-up, then every test through ctest
+JOBS ?= $(shell nproc)
+PRESET ?= release
+
+.PHONY: run test deps build bench asan clean
+
+deps:
+	@scripts/install-deps
+
+build: deps
+	cmake --preset $(PRESET) >/dev/null
+	cmake --build --preset $(PRESET) -j $(JOBS)
+
+run: build
+	@scripts/run
+
+test: build
+	ctest --preset $(PRESET) -j $(JOBS)
+
+# Benchmarks with the measured table in bench/README.md.
+bench: build
+	build/$(PRESET)/bench/grasp_bench --benchmark_counters_tabular=true
+
+asan: deps
+	$(MAKE) test PRESET=asan
+
+clean:
+	rm -rf build

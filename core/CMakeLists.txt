@@ -1,0 +1,11 @@
+grasp_add_library(grasp_core ALIAS grasp::core
+  SOURCES
+    src/counter_fast.cpp
+    src/counter_literal.cpp
+    src/generator.cpp
+    src/geometry.cpp
+    src/hand.cpp
+    src/quality.cpp
+    src/raster.cpp
+    src/search.cpp
+    src/status.cpp)

@@ -1,0 +1,104 @@
+#pragma once
+/// The Grasp Generator, Algorithm 1 and eqs (9)-(12): for a fixed approach angle, finds the other
+/// seven parameters by letting the overlap of hand and object push the links.
+
+#include <array>
+#include <cstdint>
+#include <memory>
+
+#include "grasp/core/hand.h"
+#include "grasp/core/quality.h"
+#include "grasp/core/raster.h"
+
+namespace grasp {
+
+enum class Implementation {
+  kFast,     ///< per-row prefix sums of O over each strip's rows: O(rows) per strip
+  kLiteral,  ///< section 3.1 to the letter: full images O and M, O + M, histogram, every iteration
+};
+const char* implementation_name(Implementation impl);
+
+/// Histogram labels of Fig. 6: L(A_n) = 2 + 4n, L(B_n) = 4 + 4n; background 0, object alone 1.
+/// A label m counts pixels outside the object, m + 1 pixels inside it.
+inline constexpr int kHistogramSize = 26;
+inline constexpr int label_inner(int link) { return 2 + 4 * link; }
+inline constexpr int label_outer(int link) { return 4 + 4 * link; }
+
+/// H of section 3.1 in units of kFull per pixel (exact integers for area-coverage images):
+/// H[L] = Σ (kFull - O) and H[L + 1] = Σ O over the pixels of the region labelled L.
+/// Regions overlap near joints; each region is counted on its own (docs/method.md).
+using Histogram = std::array<int64_t, kHistogramSize>;
+
+/// Counts the overlap of the object and the hand's twelve strips.
+class OverlapCounter {
+ public:
+  virtual ~OverlapCounter() = default;
+  /// Fills H for the hand placed as links. Bins 0 and 1 are left 0.
+  virtual void count(const std::array<LinkFrame, kLinkCount>& links, Histogram& h) const = 0;
+};
+
+/// canvas_half_mm: half side of the literal method's square images, large enough to hold the
+/// hand anywhere the generator can put it (see GraspGenerator::canvas_half_mm).
+std::unique_ptr<OverlapCounter> make_counter(Implementation impl, const ObjectImage& object,
+                                             double canvas_half_mm);
+
+/// Constants and rules of the generator. Defaults in docs/method.md, with reasons.
+struct GeneratorParams {
+  Implementation implementation = Implementation::kFast;
+  double alpha = 0.25;  ///< α, degrees per force unit (eqs 10-11)
+  double beta = 10.0;   ///< β, degrees per force unit (eqs 10-11), α << β
+  double lambda = 0.25; ///< λ, mm per force unit (eq. 12)
+  double mu = 10.0;     ///< μ, mm per force unit (eq. 12), λ << μ
+  double gamma = 0.4;   ///< γ, mm of palm travel per degree of residual (eq. 12)
+  double max_step_fraction = 0.5;  ///< cap on any hand point's travel per iteration, in h
+  double contact_step_fraction = 0.2;  ///< the same cap once any strip touches the object
+  double stop_threshold = 0.02;    ///< stop when Σ|Δθ| (deg) + |Δx| + |Δy| (mm) falls below
+  int min_iterations = 10;
+  int max_iterations = 1000;       ///< cap of the main loop
+  int decay_after = 300;           ///< iteration after which all gains decay
+  double decay_rate = 0.99;        ///< gain factor per iteration after decay_after
+  double gain_recovery = 1.0;      ///< gain factor per iteration without reversal (<= 1 gain)
+  double start_clearance_mm = 5.0; ///< start gap between object and palm's inner surface
+  int feasibility_iterations = 200;///< cap of the final outward-only pass
+  Problem validate() const;
+};
+
+/// One grasp: the pose, its quality and contacts (object frame).
+struct Grasp {
+  double approach_deg = 0;
+  HandPose pose;
+  QualityTerms quality;
+  Contacts contacts;
+  bool feasible = false;   ///< no object in any outer strip B_n
+  bool converged = false;  ///< the main loop met the stopping rule before its cap
+  int iterations = 0;      ///< main loop + feasibility pass
+};
+
+/// Algorithm 1 for one object image; reusable across approach angles and threads (const).
+class GraspGenerator {
+ public:
+  /// object_radius_mm: largest distance from the origin (centroid) to the contour.
+  GraspGenerator(const ObjectImage& object, double object_radius_mm, const HandModel& hand,
+                 const GeneratorParams& params, const QualityParams& quality);
+  /// Runs Algorithm 1 at approach angle θp (degrees).
+  Grasp run(double approach_deg) const;
+  /// Scores a pose as given (no motion): contacts, Q, feasibility.
+  Grasp evaluate(const HandPose& pose) const;
+  /// H for a pose (tests compare implementations with it).
+  void histogram(const HandPose& pose, Histogram& h) const;
+  /// Start pose of Algorithm 1 at θp: palm start_distance_mm() from the centroid, joints 0.
+  HandPose start_pose(double approach_deg) const;
+  double start_distance_mm() const;
+  /// Half side of the literal images: any hand point with the palm within start distance.
+  double canvas_half_mm() const;
+
+ private:
+  const ObjectImage& object_;
+  double radius_;
+  HandModel hand_;
+  GeneratorParams params_;
+  QualityParams quality_;
+  std::unique_ptr<OverlapCounter> counter_;
+};
+
+}  // namespace grasp

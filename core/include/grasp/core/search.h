@@ -1,0 +1,98 @@
+#pragma once
+/// The Search Algorithm (Algorithm 2) and the one-call front end.
+
+#include <cstddef>
+#include <functional>
+#include <vector>
+
+#include "grasp/core/generator.h"
+
+namespace grasp {
+
+/// Approach angles θp = from, from + step, ... <= to (degrees).
+struct SearchParams {
+  double from_deg = 0;
+  double to_deg = 359;
+  double step_deg = 1;
+  int alternatives = 3;               ///< top-k other grasps at distinct approach angles
+  double alternative_separation_deg = 15;  ///< alternatives lie at least this far apart
+  int max_angles = 36000;
+  int max_alternatives = 32;
+  int angle_count() const;
+  double angle(int k) const { return from_deg + k * step_deg; }
+  Problem validate() const;
+};
+
+/// Runs body(0..n-1), possibly in parallel; returns when all are done. Injected by the caller:
+/// the core owns no threads.
+using Executor = std::function<void(std::size_t n, const std::function<void(std::size_t)>& body)>;
+/// Runs on the calling thread.
+Executor serial_executor();
+/// Returns true when the search must stop (deadline, client gone).
+using StopPredicate = std::function<bool()>;
+
+/// Everything that shapes a plan, with defaults.
+struct PlanParams {
+  HandModel hand;
+  QualityParams quality;
+  RasterParams raster;
+  GeneratorParams generator;
+  SearchParams search;
+  Problem validate() const;
+};
+
+struct ObjectInfo {
+  int vertices = 0;
+  double area_mm2 = 0;
+  Vec2 centroid;        ///< caller frame, mm
+  Box bbox;             ///< caller frame, mm
+  double max_radius_mm = 0;  ///< largest centroid-to-contour distance
+};
+
+struct CurvePoint {
+  double approach_deg = 0;
+  double q = 0;
+  bool feasible = false;
+  int iterations = 0;
+};
+
+/// The search's answer. Grasps in the caller's frame.
+struct SearchResult {
+  Grasp best;
+  std::vector<Grasp> alternatives;
+  std::vector<CurvePoint> curve;
+};
+
+/// Engine: validated object and image, reusable for many searches and evaluations.
+class Planner {
+ public:
+  static Result<Planner> create(const Polygon& contour, const PlanParams& params);
+  /// Algorithm 2 over params.search. kCancelled if stop fired.
+  Result<SearchResult> search(const Executor& exec = serial_executor(),
+                              const StopPredicate& stop = {}) const;
+  /// Scores a pose given in the caller frame, unmoved.
+  Grasp evaluate(const HandPose& pose_caller) const;
+  /// Runs the generator at one angle (caller frame result).
+  Grasp generate(double approach_deg) const;
+  const ObjectInfo& object() const { return info_; }
+  const PlanParams& params() const { return params_; }
+  const ObjectImage& image() const { return *image_; }
+  const GraspGenerator& generator() const { return *generator_; }
+  /// Link frames of a grasp (caller frame).
+  std::array<LinkFrame, kLinkCount> links(const Grasp& g) const;
+
+ private:
+  Planner() = default;
+  Grasp to_caller(Grasp g) const;
+  PlanParams params_;
+  ObjectInfo info_;
+  std::shared_ptr<ObjectImage> image_;
+  std::shared_ptr<GraspGenerator> generator_;
+};
+
+/// One call: validate, rasterise, search.
+Result<SearchResult> plan_grasp(const Polygon& contour, const PlanParams& params = {},
+                                const Executor& exec = serial_executor(),
+                                const StopPredicate& stop = {});
+
+}  // namespace grasp

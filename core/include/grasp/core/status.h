@@ -1,0 +1,50 @@
+#pragma once
+/// Status values for bad input (OMPL PlannerStatus / cpp-httplib Result style).
+/// The core never throws for bad request data: it returns an Error.
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <variant>
+
+namespace grasp {
+
+enum class ErrorCode {
+  kInvalidArgument,   ///< a field is out of range, NaN, or inconsistent
+  kDegenerateObject,  ///< fewer than 3 distinct vertices, zero area, ...
+  kObjectTooLarge,    ///< the hand cannot wrap the object
+  kObjectTooSmall,    ///< the object is smaller than the raster can represent
+  kCancelled,         ///< the deadline or stop predicate fired
+};
+
+/// Stable machine-readable name of a code ("invalid_argument", ...).
+const char* error_code_name(ErrorCode code);
+
+struct Error {
+  ErrorCode code;
+  std::string message;  ///< tells the caller what to fix
+};
+
+/// A value or an Error. Minimal stand-in for C++23 std::expected.
+template <typename T>
+class Result {
+ public:
+  Result(T value) : v_(std::move(value)) {}          // NOLINT(google-explicit-constructor)
+  Result(Error error) : v_(std::move(error)) {}      // NOLINT(google-explicit-constructor)
+  bool ok() const { return std::holds_alternative<T>(v_); }
+  explicit operator bool() const { return ok(); }
+  const T& value() const& { return std::get<T>(v_); }
+  T& value() & { return std::get<T>(v_); }
+  T&& value() && { return std::get<T>(std::move(v_)); }
+  const T& operator*() const& { return value(); }
+  const T* operator->() const { return &value(); }
+  const Error& error() const { return std::get<Error>(v_); }
+
+ private:
+  std::variant<T, Error> v_;
+};
+
+/// Validation helper: empty when valid.
+using Problem = std::optional<Error>;
+
+}  // namespace grasp

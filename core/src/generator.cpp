@@ -1,0 +1,280 @@
+#include "grasp/core/generator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <initializer_list>
+#include <numbers>
+#include <string>
+
+#include "counters.h"
+
+namespace grasp {
+
+Problem GeneratorParams::validate() const {
+  struct Field {
+    const char* name;
+    double value, lo, hi;
+  };
+  const Field fields[] = {
+      {"alpha", alpha, 0, 1e3},          {"beta", beta, 0, 1e4},
+      {"lambda", lambda, 0, 1e3},        {"mu", mu, 0, 1e4},
+      {"gamma", gamma, 0, 1e3},          {"max_step_fraction", max_step_fraction, 1e-3, 10},
+      {"contact_step_fraction", contact_step_fraction, 1e-3, 10},
+      {"stop_threshold", stop_threshold, 1e-9, 10},
+      {"decay_rate", decay_rate, 0.5, 1}, {"gain_recovery", gain_recovery, 1, 2},
+      {"start_clearance_mm", start_clearance_mm, 0, 1e3},
+  };
+  for (const Field& f : fields) {
+    if (!std::isfinite(f.value) || f.value < f.lo || f.value > f.hi) {
+      return Error{ErrorCode::kInvalidArgument,
+                   std::string("generator.") + f.name + " must be within [" + std::to_string(f.lo) +
+                       ", " + std::to_string(f.hi) + "], got " + std::to_string(f.value)};
+    }
+  }
+  if (beta <= alpha || mu <= lambda) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "generator gains need alpha < beta and lambda < mu (outward forces must win, "
+                 "eqs 10-12)"};
+  }
+  if (max_iterations < 1 || max_iterations > 100000 || min_iterations < 0 ||
+      min_iterations > max_iterations || decay_after < 0 || feasibility_iterations < 0 ||
+      feasibility_iterations > 100000) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "generator iteration counts must satisfy 0 <= min_iterations <= max_iterations "
+                 "<= 100000, decay_after >= 0 and 0 <= feasibility_iterations <= 100000"};
+  }
+  return std::nullopt;
+}
+
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+/// F(A_n) and F(B_n) of eq. (9), in pixels of force per pixel of link length.
+struct Forces {
+  std::array<double, kLinkCount> inner{}, outer{};
+  bool outer_clear = true;  ///< no object in any B_n
+  /// Object in some A_n or B_n of the palm, the index finger, the thumb.
+  bool palm_touching = false, index_touching = false, thumb_touching = false;
+};
+
+Forces forces_from(const Histogram& h, const HandModel& hand, double res) {
+  Forces f;
+  for (int n = 0; n < kLinkCount; ++n) {
+    const double length_px = hand.length(n) / res;
+    const auto k = static_cast<size_t>(n);
+    f.inner[k] = static_cast<double>(h[static_cast<size_t>(label_inner(n))]) / kFull / length_px;
+    const int64_t outer_hits = h[static_cast<size_t>(label_outer(n) + 1)];
+    f.outer[k] = static_cast<double>(outer_hits) / kFull / length_px;
+    if (outer_hits != 0) f.outer_clear = false;
+    if (outer_hits != 0 || h[static_cast<size_t>(label_inner(n) + 1)] != 0) {
+      (n == kPalm ? f.palm_touching : n < kPalm ? f.index_touching : f.thumb_touching) = true;
+    }
+  }
+  return f;
+}
+
+/// One iteration's changes: Δθ by joint (deg) and the palm translation (mm).
+struct Step {
+  std::array<double, kLinkCount> joint{};
+  Vec2 palm;
+  double size() const {
+    double s = std::abs(palm.x) + std::abs(palm.y);
+    for (int n : kJoints) s += std::abs(joint[static_cast<size_t>(n)]);
+    return s;
+  }
+};
+
+/// Gains of the adaptive step control: per joint and for the palm, in (0, 1].
+struct Gains {
+  std::array<double, kLinkCount> joint = {1, 1, 1, 1, 1, 1};
+  double palm = 1;
+};
+
+/// Eqs (10)-(11) along one finger, distal joint first: what a joint cannot absorb within its
+/// limits passes (desired minus achieved) to the next joint toward the palm. Returns the residual
+/// left at the palm joint.
+double finger_step(const std::array<int, 3>& chain, int count, const Forces& f,
+                   const HandModel& hand, const HandPose& pose, const Gains& g, double alpha,
+                   double beta, double min_push, Step& step) {
+  double residual = 0;
+  for (int k = 0; k < count; ++k) {
+    const auto n = static_cast<size_t>(chain[static_cast<size_t>(k)]);
+    double own = alpha * f.inner[n] - beta * f.outer[n];
+    if (f.outer[n] > 0 && own > -min_push) own = -min_push;
+    const double desired = g.joint[n] * own + residual;
+    const double target = std::clamp(pose.joint_deg[n] + desired, hand.joint_min_deg[n],
+                                     hand.joint_max_deg[n]);
+    step.joint[n] = target - pose.joint_deg[n];
+    residual = desired - step.joint[n];
+  }
+  return residual;
+}
+
+/// Caps how far any hand point travels in one iteration (first order, mm): the whole step is
+/// scaled down so that no point of the hand moves more than the cap; the cap is smaller once any
+/// strip touches the object, so links settle onto it instead of tunnelling.
+void limit_travel(const HandModel& hand, const GeneratorParams& p, const Forces& f, Step& s) {
+  const bool touching = f.palm_touching || f.index_touching || f.thumb_touching;
+  const double cap = (touching ? p.contact_step_fraction : p.max_step_fraction) * hand.strip_mm;
+  const double palm = norm(s.palm);
+  double index = palm, thumb = palm;
+  for (int n : {0, 1, 2}) {
+    index += std::abs(s.joint[static_cast<size_t>(n)]) * kDegToRad * joint_reach_mm(hand, n);
+  }
+  for (int n : {4, 5}) {
+    thumb += std::abs(s.joint[static_cast<size_t>(n)]) * kDegToRad * joint_reach_mm(hand, n);
+  }
+  const double travel = std::max(index, thumb);
+  if (travel <= cap) return;
+  const double k = cap / travel;
+  for (double& d : s.joint) d *= k;
+  s.palm = k * s.palm;
+}
+
+}  // namespace
+
+GraspGenerator::GraspGenerator(const ObjectImage& object, double object_radius_mm,
+                               const HandModel& hand, const GeneratorParams& params,
+                               const QualityParams& quality)
+    : object_(object), radius_(object_radius_mm), hand_(hand), params_(params), quality_(quality) {
+  counter_ = make_counter(params_.implementation, object_, canvas_half_mm());
+}
+
+double GraspGenerator::start_distance_mm() const {
+  return radius_ + hand_.strip_mm + params_.start_clearance_mm;
+}
+
+double GraspGenerator::canvas_half_mm() const {
+  const double finger = std::max(hand_.index_length_mm(), hand_.thumb_length_mm());
+  return start_distance_mm() + 0.5 * hand_.length(kPalm) + finger + 2 * hand_.strip_mm +
+         object_.resolution_mm;
+}
+
+HandPose GraspGenerator::start_pose(double approach_deg) const {
+  HandPose pose;
+  pose.palm_angle_deg = approach_deg;
+  pose.palm = -start_distance_mm() * unit_deg(approach_deg);
+  for (int n : kJoints) pose.joint_deg[static_cast<size_t>(n)] = std::clamp(0.0, hand_.joint_min_deg[static_cast<size_t>(n)], hand_.joint_max_deg[static_cast<size_t>(n)]);
+  return pose;
+}
+
+void GraspGenerator::histogram(const HandPose& pose, Histogram& h) const {
+  counter_->count(place_links(hand_, pose), h);
+}
+
+namespace {
+
+struct Loop {
+  const HandModel& hand;
+  const GeneratorParams& p;
+  const OverlapCounter& counter;
+  double res;
+  double max_palm_distance;
+
+  /// Runs up to max_iter iterations from pose. Outward-only when feasibility is set: stops as
+  /// soon as no outer strip holds object. Returns iterations used; sets done when the stopping
+  /// rule (or feasibility) was met.
+  int run(HandPose& pose, int max_iter, bool feasibility, bool& done) const {
+    Gains g;
+    Step prev;
+    Histogram h;
+    const double alpha = feasibility ? 0.0 : p.alpha;
+    const double lambda = feasibility ? 0.0 : p.lambda;
+    // Feasibility pass: an outer strip that holds object moves out by at least this much.
+    const double min_push_deg = feasibility ? 0.05 : 0.0;
+    const double min_push_mm = feasibility ? 0.02 : 0.0;
+    done = false;
+    for (int it = 0; it < max_iter; ++it) {
+      const auto links = place_links(hand, pose);
+      counter.count(links, h);
+      const Forces f = forces_from(h, hand, res);
+      if (feasibility && f.outer_clear) {
+        done = true;
+        return it;
+      }
+      Step s;
+      const double r2 = finger_step({0, 1, 2}, 3, f, hand, pose, g, alpha, p.beta, min_push_deg, s);
+      const double r5 = finger_step({4, 5, 0}, 2, f, hand, pose, g, alpha, p.beta, min_push_deg, s);
+      // Eq. (12): residuals of θ2 and θ5 move the palm along the inner normals of links 2 and 5;
+      // the palm's own strips move it along its inner normal.
+      double own = lambda * f.inner[kPalm] - p.mu * f.outer[kPalm];
+      if (f.outer[kPalm] > 0 && own > -min_push_mm) own = -min_push_mm;
+      s.palm = g.palm * (p.gamma * r2 * links[2].normal + p.gamma * r5 * links[5].normal +
+                         own * links[kPalm].normal);
+      limit_travel(hand, p, f, s);
+      apply(pose, s);
+      // Step control: halve a gain whose step reversed; decay all after decay_after.
+      for (int n : kJoints) {
+        const auto k = static_cast<size_t>(n);
+        if (s.joint[k] * prev.joint[k] < 0) {
+          g.joint[k] *= 0.5;
+        } else {
+          g.joint[k] = std::min(1.0, g.joint[k] * p.gain_recovery);
+        }
+      }
+      if (dot(s.palm, prev.palm) < 0) {
+        g.palm *= 0.5;
+      } else {
+        g.palm = std::min(1.0, g.palm * p.gain_recovery);
+      }
+      if (!feasibility && it >= p.decay_after) {
+        for (double& x : g.joint) x *= p.decay_rate;
+        g.palm *= p.decay_rate;
+      }
+      prev = s;
+      if (!feasibility && it + 1 >= p.min_iterations && s.size() < p.stop_threshold) {
+        done = true;
+        return it + 1;
+      }
+    }
+    return max_iter;
+  }
+
+  void apply(HandPose& pose, const Step& s) const {
+    for (int n : kJoints) {
+      const auto k = static_cast<size_t>(n);
+      pose.joint_deg[k] =
+          std::clamp(pose.joint_deg[k] + s.joint[k], hand.joint_min_deg[k], hand.joint_max_deg[k]);
+    }
+    pose.palm = pose.palm + s.palm;
+    // The palm never retreats beyond its start distance: keeps the hand inside the canvas.
+    const double r = norm(pose.palm);
+    if (r > max_palm_distance) pose.palm = (max_palm_distance / r) * pose.palm;
+  }
+};
+
+}  // namespace
+
+Grasp GraspGenerator::run(double approach_deg) const {
+  HandPose pose = start_pose(approach_deg);
+  const Loop loop{hand_, params_, *counter_, object_.resolution_mm, start_distance_mm()};
+  Grasp g;
+  g.approach_deg = approach_deg;
+  bool converged = false, feasible = false;
+  const int main = loop.run(pose, params_.max_iterations, false, converged);
+  const int extra = loop.run(pose, params_.feasibility_iterations + 1, true, feasible);
+  Grasp scored = evaluate(pose);
+  scored.approach_deg = approach_deg;
+  scored.converged = converged;
+  scored.iterations = main + extra;
+  return scored;
+}
+
+Grasp GraspGenerator::evaluate(const HandPose& pose) const {
+  Grasp g;
+  g.approach_deg = pose.palm_angle_deg;
+  g.pose = pose;
+  const auto links = place_links(hand_, pose);
+  Histogram h;
+  counter_->count(links, h);
+  g.feasible = true;
+  for (int n = 0; n < kLinkCount; ++n) {
+    if (h[static_cast<size_t>(label_outer(n) + 1)] != 0) g.feasible = false;
+  }
+  g.contacts = measure_contacts(object_, links);
+  g.quality = quality(hand_, pose.joint_deg, g.contacts, quality_);
+  return g;
+}
+
+}  // namespace grasp

@@ -1,0 +1,212 @@
+#include "grasp/core/raster.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace grasp {
+
+Problem RasterParams::validate() const {
+  if (!std::isfinite(resolution_mm) || resolution_mm < 0.01 || resolution_mm > 10.0) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "resolution_mm must be within [0.01, 10] mm per pixel, got " +
+                     std::to_string(resolution_mm)};
+  }
+  if (coverage == Coverage::kArea && supersample != 1 && supersample != 2 && supersample != 4 &&
+      supersample != 8 && supersample != 16) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "supersample must be 1, 2, 4, 8 or 16, got " + std::to_string(supersample)};
+  }
+  return std::nullopt;
+}
+
+namespace {
+
+// Smallest k with (k + 0.5) * step >= v, and largest k with (k + 0.5) * step <= v. Rounded
+// estimates fixed up by exact comparisons with the lattice value itself.
+int first_at_or_above(double v, double step) {
+  int k = static_cast<int>(std::ceil(v / step - 0.5));
+  while (lattice_center(k, step) < v) ++k;
+  while (lattice_center(k - 1, step) >= v) --k;
+  return k;
+}
+int last_at_or_below(double v, double step) {
+  int k = static_cast<int>(std::floor(v / step - 0.5));
+  while (lattice_center(k, step) > v) --k;
+  while (lattice_center(k + 1, step) <= v) ++k;
+  return k;
+}
+
+}  // namespace
+
+void quad_rows(const std::array<Vec2, 4>& quad, double res, int& j0, int& j1) {
+  double ymin = quad[0].y, ymax = quad[0].y;
+  for (const Vec2& p : quad) {
+    ymin = std::min(ymin, p.y);
+    ymax = std::max(ymax, p.y);
+  }
+  j0 = first_at_or_above(ymin, res);
+  j1 = last_at_or_below(ymax, res);
+}
+
+void quad_row_span(const std::array<Vec2, 4>& quad, double res, int j, int& lo, int& hi) {
+  const double y = lattice_center(j, res);
+  double xmin = std::numeric_limits<double>::infinity();
+  double xmax = -xmin;
+  for (size_t e = 0; e < 4; ++e) {
+    const Vec2 p = quad[e], q = quad[(e + 1) % 4];
+    if (!((p.y <= y && y <= q.y) || (q.y <= y && y <= p.y))) continue;
+    if (p.y == q.y) {
+      xmin = std::min({xmin, p.x, q.x});
+      xmax = std::max({xmax, p.x, q.x});
+    } else {
+      // Written so that negating the quad and y negates x exactly (half-turn symmetry).
+      const double x = p.x + (y - p.y) * (q.x - p.x) / (q.y - p.y);
+      xmin = std::min(xmin, x);
+      xmax = std::max(xmax, x);
+    }
+  }
+  if (xmin > xmax) {
+    lo = 1;
+    hi = 0;
+    return;
+  }
+  lo = first_at_or_above(xmin, res);
+  hi = last_at_or_below(xmax, res);
+}
+
+void quad_spans(const std::array<Vec2, 4>& quad, double res, QuadSpans& out) {
+  int j0, j1;
+  quad_rows(quad, res, j0, j1);
+  out.j_begin = j0;
+  const size_t rows = static_cast<size_t>(std::max(0, j1 - j0 + 1));
+  out.lo.resize(rows);
+  out.hi.resize(rows);
+  for (size_t r = 0; r < rows; ++r) quad_row_span(quad, res, j0 + static_cast<int>(r), out.lo[r], out.hi[r]);
+}
+
+int64_t ObjectImage::total() const {
+  int64_t s = 0;
+  for (uint16_t v : value) s += v;
+  return s;
+}
+
+int64_t ObjectImage::row_sum(int j, int lo, int hi) const {
+  if (j < window.j0 || j >= window.j0 + window.height) return 0;
+  const int a = std::max(lo, window.i0) - window.i0;
+  const int b = std::min(hi, window.i0 + window.width - 1) - window.i0;
+  if (a > b) return 0;
+  const int32_t* row = &row_prefix[static_cast<size_t>((j - window.j0) * (window.width + 1))];
+  return row[b + 1] - row[a];
+}
+
+namespace {
+
+// Global sub-sample index g of a lattice refined S times: centre (g + 0.5) / S * res.
+double sub_center(int64_t g, int s, double res) {
+  return (static_cast<double>(g) + 0.5) / s * res;
+}
+
+}  // namespace
+
+Result<ObjectImage> rasterize(const Polygon& poly, const RasterParams& params,
+                              int64_t max_pixels) {
+  if (auto p = params.validate()) return *p;
+  if (poly.size() < 3) return Error{ErrorCode::kDegenerateObject, "polygon needs 3 vertices"};
+  const double res = params.resolution_mm;
+  const int S = params.coverage == Coverage::kArea ? params.supersample : 1;
+  const Box b = bounding_box(poly);
+  const double hx = std::max(std::abs(b.min.x), std::abs(b.max.x));
+  const double hy = std::max(std::abs(b.min.y), std::abs(b.max.y));
+  const double nx = std::ceil(hx / res) + 1, ny = std::ceil(hy / res) + 1;
+  if (4.0 * nx * ny > static_cast<double>(max_pixels)) {
+    return Error{ErrorCode::kObjectTooLarge,
+                 "object image would need " + std::to_string(static_cast<int64_t>(4 * nx * ny)) +
+                     " pixels at " + std::to_string(res) + " mm/px; the limit is " +
+                     std::to_string(max_pixels) + ": use a coarser resolution_mm"};
+  }
+  ObjectImage img;
+  img.resolution_mm = res;
+  img.coverage = params.coverage;
+  img.window = {-static_cast<int>(nx), -static_cast<int>(ny), 2 * static_cast<int>(nx),
+                2 * static_cast<int>(ny)};
+  const LatticeWindow& w = img.window;
+  const int64_t sub_rows = static_cast<int64_t>(w.height) * S;
+  const int64_t g_row0 = static_cast<int64_t>(w.j0) * S;
+  const int64_t g_col0 = static_cast<int64_t>(w.i0) * S;
+
+  // Crossings of each sub-row with the edges, bucketed by sub-row (CSR), even-odd fill.
+  std::vector<int64_t> offset(static_cast<size_t>(sub_rows + 1), 0);
+  auto edge_rows = [&](const Vec2& p, const Vec2& q, int64_t& r0, int64_t& r1) {
+    const double lo = std::min(p.y, q.y), hi = std::max(p.y, q.y);
+    r0 = static_cast<int64_t>(std::ceil(lo / res * S - 0.5)) - g_row0;
+    while (r0 > 0 && sub_center(r0 - 1 + g_row0, S, res) >= lo) --r0;
+    while (sub_center(r0 + g_row0, S, res) < lo) ++r0;
+    r1 = static_cast<int64_t>(std::ceil(hi / res * S - 0.5)) - g_row0;
+    while (sub_center(r1 + g_row0, S, res) < hi) ++r1;
+    while (r1 > r0 && sub_center(r1 - 1 + g_row0, S, res) >= hi) --r1;
+    r0 = std::clamp<int64_t>(r0, 0, sub_rows);
+    r1 = std::clamp<int64_t>(r1, r0, sub_rows);
+  };
+  const size_t n = poly.size();
+  for (size_t k = 0; k < n; ++k) {
+    const Vec2 p = poly[k], q = poly[(k + 1) % n];
+    if (p.y == q.y) continue;
+    int64_t r0, r1;
+    edge_rows(p, q, r0, r1);
+    for (int64_t r = r0; r < r1; ++r) ++offset[static_cast<size_t>(r + 1)];
+  }
+  for (size_t r = 1; r < offset.size(); ++r) offset[r] += offset[r - 1];
+  std::vector<double> xs(static_cast<size_t>(offset.back()));
+  std::vector<int64_t> fill(offset.begin(), offset.end() - 1);
+  for (size_t k = 0; k < n; ++k) {
+    const Vec2 p = poly[k], q = poly[(k + 1) % n];
+    if (p.y == q.y) continue;
+    int64_t r0, r1;
+    edge_rows(p, q, r0, r1);
+    for (int64_t r = r0; r < r1; ++r) {
+      const double y = sub_center(r + g_row0, S, res);
+      xs[static_cast<size_t>(fill[static_cast<size_t>(r)]++)] =
+          p.x + (y - p.y) * (q.x - p.x) / (q.y - p.y);
+    }
+  }
+
+  std::vector<uint16_t> count(static_cast<size_t>(w.width) * static_cast<size_t>(w.height), 0);
+  const int64_t sub_cols = static_cast<int64_t>(w.width) * S;
+  for (int64_t r = 0; r < sub_rows; ++r) {
+    auto first = xs.begin() + offset[static_cast<size_t>(r)];
+    auto last = xs.begin() + offset[static_cast<size_t>(r + 1)];
+    std::sort(first, last);
+    uint16_t* row = &count[static_cast<size_t>(r / S) * static_cast<size_t>(w.width)];
+    for (auto it = first; it + 1 < last; it += 2) {
+      // Sub-columns with centre in [xa, xb].
+      int64_t u0 = static_cast<int64_t>(std::ceil(*it / res * S - 0.5)) - g_col0;
+      int64_t u1 = static_cast<int64_t>(std::floor(*(it + 1) / res * S - 0.5)) - g_col0;
+      while (sub_center(u0 + g_col0, S, res) < *it) ++u0;
+      while (sub_center(u0 - 1 + g_col0, S, res) >= *it) --u0;
+      while (sub_center(u1 + g_col0, S, res) > *(it + 1)) --u1;
+      while (sub_center(u1 + 1 + g_col0, S, res) <= *(it + 1)) ++u1;
+      u0 = std::max<int64_t>(u0, 0);
+      u1 = std::min<int64_t>(u1, sub_cols - 1);
+      for (int64_t u = u0; u <= u1;) {
+        const int64_t pix = u / S;
+        const int64_t end = std::min(u1, pix * S + S - 1);
+        row[pix] = static_cast<uint16_t>(row[pix] + (end - u + 1));
+        u = end + 1;
+      }
+    }
+  }
+  const int scale = kFull / (S * S);
+  img.value.resize(count.size());
+  for (size_t k = 0; k < count.size(); ++k) img.value[k] = static_cast<uint16_t>(count[k] * scale);
+  img.row_prefix.assign(static_cast<size_t>(w.height) * static_cast<size_t>(w.width + 1), 0);
+  for (int j = 0; j < w.height; ++j) {
+    int32_t* pre = &img.row_prefix[static_cast<size_t>(j) * static_cast<size_t>(w.width + 1)];
+    const uint16_t* v = &img.value[static_cast<size_t>(j) * static_cast<size_t>(w.width)];
+    for (int i = 0; i < w.width; ++i) pre[i + 1] = pre[i] + v[i];
+  }
+  return img;
+}
+
+}  // namespace grasp
