@@ -11,9 +11,9 @@ namespace grasp {
 
 /// Constants of eqs (5) and (6). Angles in degrees, contact lengths in mm.
 struct QualityParams {
-  double s_ind = 0.02;   ///< S_ind, per degree (eq. 5)
-  double s_th = 0.02;    ///< S_th, per degree (eq. 6)
-  double s_p = 0.03;     ///< S_p, per mm of contact length (eq. 6)
+  double s_ind = 0.022;  ///< S_ind, per degree (eq. 5)
+  double s_th = 0.022;   ///< S_th, per degree (eq. 6)
+  double s_p = 0.005;    ///< S_p, per mm of contact length (eq. 6)
   Problem validate() const;
 };
 

@@ -1,0 +1,169 @@
+#include "grasp/core/generator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "shapes.h"
+
+namespace grasp {
+namespace {
+
+using testing::random_blob;
+
+HandPose random_pose(std::mt19937& rng, double radius, const HandModel& hand) {
+  std::uniform_real_distribution<double> ang(0, 360), u(0, 1);
+  HandPose pose;
+  pose.palm_angle_deg = ang(rng);
+  const Vec2 d = unit_deg(pose.palm_angle_deg);
+  pose.palm = -(radius - 6 + 14 * u(rng)) * d + (20 * (u(rng) - 0.5)) * rot90(d);
+  for (int n : kJoints) {
+    const auto k = static_cast<size_t>(n);
+    pose.joint_deg[k] = hand.joint_min_deg[k] + u(rng) * (hand.joint_max_deg[k] - hand.joint_min_deg[k]);
+  }
+  return pose;
+}
+
+// The fast counter must reproduce the literal histogram (full images O, M, O + M, histogram)
+// exactly, on area-coverage and binary images.
+TEST(Generator, FastCountsEqualLiteralHistogramOn500RandomPoses) {
+  std::mt19937 rng(2012);
+  HandModel hand;
+  int poses = 0, touching = 0;
+  for (Coverage cov : {Coverage::kArea, Coverage::kBinary}) {
+    for (int shape = 0; shape < 5; ++shape) {
+      const double r = std::uniform_real_distribution<double>(15, 35)(rng);
+      const Polygon poly = random_blob(rng, r);
+      RasterParams rp;
+      rp.coverage = cov;
+      auto img = rasterize(poly, rp);
+      ASSERT_TRUE(img.ok());
+      const double radius = max_radius(poly, {0, 0});
+      GraspGenerator gen(*img, radius, hand, {}, {});
+      auto fast = make_counter(Implementation::kFast, *img, gen.canvas_half_mm());
+      auto literal = make_counter(Implementation::kLiteral, *img, gen.canvas_half_mm());
+      for (int k = 0; k < 50; ++k, ++poses) {
+        const auto links = place_links(hand, random_pose(rng, radius, hand));
+        Histogram hf, hl;
+        fast->count(links, hf);
+        literal->count(links, hl);
+        for (int m = 2; m < kHistogramSize; ++m) {
+          ASSERT_EQ(hf[static_cast<size_t>(m)], hl[static_cast<size_t>(m)]) << "pose " << poses << " bin " << m;
+        }
+        for (int n = 0; n < kLinkCount; ++n) {
+          if (hf[static_cast<size_t>(label_inner(n) + 1)] > 0) {
+            ++touching;
+            break;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_EQ(poses, 500);
+  EXPECT_GT(touching, 150);  // the poses exercise overlap, not just empty strips
+}
+
+TEST(Generator, StripPixelCountsMatchStripArea) {
+  auto img = rasterize(testing::disc(40), {});
+  ASSERT_TRUE(img.ok());
+  HandModel hand;
+  auto fast = make_counter(Implementation::kFast, *img, 200);
+  HandPose pose;
+  pose.palm_angle_deg = 17;
+  pose.palm = {-60, -20};
+  Histogram h;
+  fast->count(place_links(hand, pose), h);
+  for (int n = 0; n < kLinkCount; ++n) {
+    const double px = static_cast<double>(h[static_cast<size_t>(label_inner(n))] + h[static_cast<size_t>(label_inner(n) + 1)]) / kFull;
+    const double expected = hand.length(n) * hand.strip_mm / 0.25;  // mm^2 / (0.5 mm)^2
+    EXPECT_NEAR(px, expected, 2 * (hand.length(n) + hand.strip_mm) / 0.5) << n;
+  }
+}
+
+class GeneratorRuns : public ::testing::TestWithParam<int> {};
+
+TEST_P(GeneratorRuns, LimitsHoldNoNaNAndTheLoopStopsWithinItsCap) {
+  std::mt19937 rng(static_cast<unsigned>(GetParam()));
+  const Polygon poly = random_blob(rng, 28);
+  auto img = rasterize(poly, {});
+  ASSERT_TRUE(img.ok());
+  HandModel hand;
+  GeneratorParams gp;
+  GraspGenerator gen(*img, max_radius(poly, {0, 0}), hand, gp, {});
+  for (double a = 0; a < 360; a += 45) {
+    const Grasp g = gen.run(a + GetParam());
+    EXPECT_LE(g.iterations, gp.max_iterations + gp.feasibility_iterations + 1);
+    EXPECT_GT(g.iterations, 0);
+    for (int n : kJoints) {
+      const auto k = static_cast<size_t>(n);
+      EXPECT_TRUE(std::isfinite(g.pose.joint_deg[k]));
+      EXPECT_GE(g.pose.joint_deg[k], hand.joint_min_deg[k]);
+      EXPECT_LE(g.pose.joint_deg[k], hand.joint_max_deg[k]);
+    }
+    EXPECT_TRUE(std::isfinite(g.pose.palm.x) && std::isfinite(g.pose.palm.y));
+    EXPECT_LE(norm(g.pose.palm), gen.start_distance_mm() + 1e-9);
+    EXPECT_TRUE(std::isfinite(g.quality.q));
+    EXPECT_GE(g.quality.q, 0.0);
+    EXPECT_LE(g.quality.q, 1.0);
+    EXPECT_EQ(g.approach_deg, a + GetParam());
+    EXPECT_EQ(g.pose.palm_angle_deg, a + GetParam());
+    // Feasible means exactly: no object pixel in any outer strip.
+    Histogram h;
+    gen.histogram(g.pose, h);
+    bool clear = true;
+    for (int n = 0; n < kLinkCount; ++n) clear = clear && h[static_cast<size_t>(label_outer(n) + 1)] == 0;
+    EXPECT_EQ(g.feasible, clear);
+  }
+}
+INSTANTIATE_TEST_SUITE_P(Seeds, GeneratorRuns, ::testing::Values(1, 2, 3));
+
+TEST(Generator, LiteralAndFastFollowTheSameTrajectory) {
+  const Polygon poly = testing::half_disc(60);
+  RasterParams rp;
+  rp.resolution_mm = 1.0;
+  Polygon centred;
+  const Vec2 c = area_centroid(poly);
+  for (Vec2 p : poly) centred.push_back(p - c);
+  auto img = rasterize(centred, rp);
+  ASSERT_TRUE(img.ok());
+  HandModel hand;
+  GeneratorParams fast_p, literal_p;
+  literal_p.implementation = Implementation::kLiteral;
+  const double r = max_radius(centred, {0, 0});
+  GraspGenerator fast(*img, r, hand, fast_p, {}), literal(*img, r, hand, literal_p, {});
+  for (double a : {0.0, 95.0, 200.0}) {
+    const Grasp f = fast.run(a), l = literal.run(a);
+    EXPECT_EQ(f.iterations, l.iterations);
+    EXPECT_EQ(f.quality.q, l.quality.q);
+    EXPECT_EQ(f.pose.palm, l.pose.palm);
+    EXPECT_EQ(f.pose.joint_deg, l.pose.joint_deg);
+  }
+}
+
+TEST(Generator, FeasibleGraspsKeepTheObjectOutOfEveryOuterStrip) {
+  const Polygon poly = testing::ellipse(70, 45);
+  auto img = rasterize(poly, {});
+  ASSERT_TRUE(img.ok());
+  GraspGenerator gen(*img, max_radius(poly, {0, 0}), HandModel{}, {}, {});
+  int feasible = 0;
+  for (double a = 0; a < 360; a += 30) feasible += gen.run(a).feasible ? 1 : 0;
+  EXPECT_EQ(feasible, 12);
+}
+
+TEST(Generator, ParamsValidate) {
+  GeneratorParams gp;
+  EXPECT_FALSE(gp.validate().has_value());
+  gp.alpha = 20;  // not << beta
+  gp.beta = 10;
+  EXPECT_TRUE(gp.validate().has_value());
+  gp = {};
+  gp.max_iterations = 0;
+  EXPECT_TRUE(gp.validate().has_value());
+  gp = {};
+  gp.gamma = NAN;
+  EXPECT_TRUE(gp.validate().has_value());
+}
+
+}  // namespace
+}  // namespace grasp

@@ -1,0 +1,115 @@
+#include "grasp/core/raster.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "shapes.h"
+
+namespace grasp {
+namespace {
+
+using testing::disc;
+using testing::rectangle;
+
+double image_area_mm2(const ObjectImage& img) {
+  return static_cast<double>(img.total()) / kFull * img.resolution_mm * img.resolution_mm;
+}
+
+TEST(Raster, AreaCoverageMatchesPolygonArea) {
+  const Polygon p = disc(60);
+  auto img = rasterize(p, {});
+  ASSERT_TRUE(img.ok());
+  // 16x16 supersampling: error well under a pixel row along the perimeter.
+  EXPECT_NEAR(image_area_mm2(*img), std::abs(signed_area(p)), 0.5);
+}
+
+TEST(Raster, BinaryImageHoldsOnlyEmptyOrFull) {
+  RasterParams rp;
+  rp.coverage = Coverage::kBinary;
+  auto img = rasterize(disc(40), rp);
+  ASSERT_TRUE(img.ok());
+  for (uint16_t v : img->value) EXPECT_TRUE(v == 0 || v == kFull);
+  EXPECT_NEAR(image_area_mm2(*img), std::abs(signed_area(disc(40))), 15.0);
+}
+
+TEST(Raster, AxisAlignedRectangleIsExact) {
+  // Edges on pixel boundaries: every pixel wholly in or out.
+  auto img = rasterize(rectangle(20, 10), {});
+  ASSERT_TRUE(img.ok());
+  EXPECT_EQ(img->total(), int64_t{40} * 20 * kFull);
+  EXPECT_EQ(img->at(0, 0), kFull);
+  EXPECT_EQ(img->at(20, 0), 0);
+  EXPECT_EQ(img->at(19, 9), kFull);
+  EXPECT_EQ(img->at(-20, -10), kFull);
+  EXPECT_EQ(img->at(-21, -10), 0);
+}
+
+TEST(Raster, ImageOfAHalfTurnSymmetricShapeIsSymmetric) {
+  auto img = rasterize(testing::ellipse(70, 40), {});
+  ASSERT_TRUE(img.ok());
+  const LatticeWindow& w = img->window;
+  for (int j = w.j0; j < w.j0 + w.height; ++j) {
+    for (int i = w.i0; i < w.i0 + w.width; ++i) {
+      ASSERT_EQ(img->at(i, j), img->at(-1 - i, -1 - j)) << i << "," << j;
+    }
+  }
+}
+
+TEST(Raster, RowSumsEqualPixelSums) {
+  auto img = rasterize(disc(30), {});
+  ASSERT_TRUE(img.ok());
+  for (int j = -35; j < 35; j += 3) {
+    int64_t s = 0;
+    for (int i = -50; i <= 7; ++i) s += img->at(i, j);
+    EXPECT_EQ(img->row_sum(j, -50, 7), s);
+  }
+}
+
+bool inside_quad(const std::array<Vec2, 4>& q, Vec2 p) {
+  double sign = 0;
+  for (int e = 0; e < 4; ++e) {
+    const double c = cross(q[(e + 1) % 4] - q[e], p - q[e]);
+    if (std::abs(c) < 1e-9) continue;  // on an edge: ambiguous, skip below
+    if (sign == 0) sign = c;
+    if (c * sign < 0) return false;
+  }
+  return true;
+}
+
+TEST(Raster, QuadSpansHoldExactlyThePixelCentresInside) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-10, 10), ang(0, 360);
+  QuadSpans spans;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vec2 base{u(rng), u(rng)};
+    const Vec2 d = unit_deg(ang(rng)), n = rot90(d);
+    const double len = 5 + std::abs(u(rng)), h = 3;
+    const std::array<Vec2, 4> q = {base, base + len * d, base + len * d + h * n, base + h * n};
+    quad_spans(q, 0.5, spans);
+    for (int j = -60; j < 60; ++j) {
+      for (int i = -60; i < 60; ++i) {
+        const Vec2 c{lattice_center(i, 0.5), lattice_center(j, 0.5)};
+        const int r = j - spans.j_begin;
+        const bool in_span = r >= 0 && r < static_cast<int>(spans.lo.size()) &&
+                             i >= spans.lo[static_cast<size_t>(r)] && i <= spans.hi[static_cast<size_t>(r)];
+        ASSERT_EQ(in_span, inside_quad(q, c)) << trial << " " << i << "," << j;
+      }
+    }
+  }
+}
+
+TEST(Raster, RefusesBadParamsAndHugeImages) {
+  RasterParams rp;
+  rp.resolution_mm = 0;
+  EXPECT_FALSE(rasterize(disc(60), rp).ok());
+  rp = {};
+  rp.supersample = 3;
+  EXPECT_FALSE(rasterize(disc(60), rp).ok());
+  auto big = rasterize(disc(60), {}, 1000);
+  ASSERT_FALSE(big.ok());
+  EXPECT_NE(big.error().message.find("coarser"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace grasp

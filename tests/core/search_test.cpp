@@ -1,0 +1,218 @@
+#include "grasp/core/search.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <numeric>
+
+#include "shapes.h"
+
+namespace grasp {
+namespace {
+
+using testing::thread_executor;
+
+SearchResult plan(const Polygon& p, PlanParams pp = {}, int threads = 2) {
+  auto r = plan_grasp(p, pp, thread_executor(threads));
+  EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().message);
+  return r.ok() ? std::move(r).value() : SearchResult{};
+}
+
+double mean_q(const SearchResult& r) {
+  double s = 0;
+  for (const auto& c : r.curve) s += c.q;
+  return s / static_cast<double>(r.curve.size());
+}
+
+// Fig. 9: a circle gives the same Q at every approach angle.
+class DiscCurve : public ::testing::TestWithParam<double> {};
+TEST_P(DiscCurve, IsFlatFeasibleAndScoresLikeThePaper) {
+  const SearchResult r = plan(testing::disc(GetParam()));
+  ASSERT_EQ(r.curve.size(), 360u);
+  const double mean = mean_q(r);
+  EXPECT_GE(mean, 0.6);
+  for (const auto& c : r.curve) {
+    EXPECT_NEAR(c.q, mean, 0.02) << "approach " << c.approach_deg;
+    EXPECT_TRUE(c.feasible) << "approach " << c.approach_deg;
+  }
+}
+INSTANTIATE_TEST_SUITE_P(Diameters, DiscCurve, ::testing::Values(60.0));
+
+struct ShapeCase {
+  const char* name;
+  Polygon poly;
+  bool curve_varies;  ///< Fig. 10: the worst angle scores clearly lower
+};
+
+class Shapes : public ::testing::TestWithParam<int> {};
+
+ShapeCase shape_case(int k) {
+  switch (k) {
+    case 0: return {"half_disc_70", testing::half_disc(70), true};
+    case 1: return {"rectangle_80x70", testing::rectangle(80, 70), true};
+    case 2: return {"ellipse_70x60", testing::ellipse(70, 60), true};
+    case 3: return {"triangle_70", testing::triangle(70), false};
+    default: return {"rounded_square_70", testing::rounded_square(70, 15), false};
+  }
+}
+
+TEST_P(Shapes, BestGraspIsFeasibleTouchesWithPalmIndexAndThumbAndScoresWell) {
+  const ShapeCase sc = shape_case(GetParam());
+  SCOPED_TRACE(sc.name);
+  PlanParams pp;
+  pp.search.step_deg = 2;
+  const SearchResult r = plan(sc.poly, pp);
+  const Grasp& b = r.best;
+  EXPECT_TRUE(b.feasible);
+  EXPECT_TRUE(b.contacts[kPalm].has_value());
+  EXPECT_TRUE(b.contacts[0] || b.contacts[1] || b.contacts[2]);
+  EXPECT_TRUE(b.contacts[4] || b.contacts[5]);
+  EXPECT_GE(b.quality.q, 0.5);
+  EXPECT_LE(b.quality.q, 0.9);
+  const auto worst = std::min_element(r.curve.begin(), r.curve.end(),
+                                      [](const CurvePoint& a, const CurvePoint& c) { return a.q < c.q; });
+  if (sc.curve_varies) {
+    EXPECT_LT(worst->q, b.quality.q - 0.25);
+  }
+  // Alternatives: distinct approach angles, feasible, no better than the best.
+  for (const Grasp& alt : r.alternatives) {
+    EXPECT_TRUE(alt.feasible);
+    EXPECT_LE(alt.quality.q, b.quality.q);
+    const double sep = std::fmod(std::abs(alt.approach_deg - b.approach_deg), 360.0);
+    EXPECT_GE(std::min(sep, 360 - sep), pp.search.alternative_separation_deg);
+  }
+}
+INSTANTIATE_TEST_SUITE_P(Fixtures, Shapes, ::testing::Range(0, 5));
+
+TEST(Search, ResultsAreBitIdenticalFor1And2And8Threads) {
+  std::mt19937 rng(99);
+  const Polygon blob = testing::random_blob(rng, 30);
+  PlanParams pp;
+  pp.search.step_deg = 3;
+  const SearchResult one = plan(blob, pp, 1), two = plan(blob, pp, 2), eight = plan(blob, pp, 8);
+  for (const SearchResult* r : {&two, &eight}) {
+    ASSERT_EQ(r->curve.size(), one.curve.size());
+    for (size_t k = 0; k < one.curve.size(); ++k) {
+      EXPECT_EQ(r->curve[k].q, one.curve[k].q);
+      EXPECT_EQ(r->curve[k].iterations, one.curve[k].iterations);
+    }
+    EXPECT_EQ(r->best.pose.palm, one.best.pose.palm);
+    EXPECT_EQ(r->best.pose.joint_deg, one.best.pose.joint_deg);
+    EXPECT_EQ(r->best.approach_deg, one.best.approach_deg);
+    ASSERT_EQ(r->alternatives.size(), one.alternatives.size());
+  }
+}
+
+// A half-turn maps the lattice and the hand onto themselves exactly: Q(θ) == Q(θ + 180°).
+TEST(Search, HalfTurnSymmetricShapesGiveHalfTurnSymmetricCurves) {
+  PlanParams pp;
+  pp.search.step_deg = 5;
+  for (const Polygon& p : {testing::rectangle(80, 70), testing::ellipse(70, 60)}) {
+    const SearchResult r = plan(p, pp);
+    ASSERT_EQ(r.curve.size(), 72u);
+    for (size_t k = 0; k < 36; ++k) EXPECT_EQ(r.curve[k].q, r.curve[k + 36].q) << k;
+  }
+}
+
+TEST(Search, QuarterTurnSymmetricSquareGivesAQuarterPeriodicCurve) {
+  PlanParams pp;
+  pp.search.step_deg = 5;
+  const SearchResult r = plan(testing::rounded_square(70, 15), pp);
+  ASSERT_EQ(r.curve.size(), 72u);
+  for (size_t k = 0; k < 54; ++k) EXPECT_NEAR(r.curve[k].q, r.curve[k + 18].q, 1e-9) << k;
+}
+
+TEST(Search, LiteralAndFastPickTheSameBestGraspOnFiveShapes) {
+  PlanParams fast;
+  fast.raster.resolution_mm = 1.0;
+  fast.search.step_deg = 30;
+  PlanParams literal = fast;
+  literal.generator.implementation = Implementation::kLiteral;
+  for (int k = 0; k < 5; ++k) {
+    const ShapeCase sc = shape_case(k);
+    SCOPED_TRACE(sc.name);
+    const SearchResult f = plan(sc.poly, fast), l = plan(sc.poly, literal);
+    EXPECT_EQ(f.best.approach_deg, l.best.approach_deg);
+    EXPECT_EQ(f.best.quality.q, l.best.quality.q);
+    EXPECT_EQ(f.best.pose.joint_deg, l.best.pose.joint_deg);
+    for (size_t a = 0; a < f.curve.size(); ++a) EXPECT_EQ(f.curve[a].q, l.curve[a].q);
+  }
+}
+
+TEST(Search, ResultsComeBackInTheCallersFrame) {
+  Polygon moved = testing::disc(60);
+  for (Vec2& p : moved) p = p + Vec2{250, -40};
+  PlanParams pp;
+  pp.search.step_deg = 45;
+  const SearchResult here = plan(testing::disc(60), pp), there = plan(moved, pp);
+  ASSERT_EQ(here.curve.size(), there.curve.size());
+  EXPECT_NEAR(there.best.pose.palm.x - here.best.pose.palm.x, 250, 0.75);
+  EXPECT_NEAR(there.best.pose.palm.y - here.best.pose.palm.y, -40, 0.75);
+  ASSERT_TRUE(there.best.contacts[kPalm].has_value());
+  EXPECT_NEAR(there.best.contacts[kPalm]->center.x, here.best.contacts[kPalm]->center.x + 250, 0.75);
+}
+
+TEST(Search, StopPredicateCancels) {
+  auto planner = Planner::create(testing::disc(60), {});
+  ASSERT_TRUE(planner.ok());
+  std::atomic<int> calls{0};
+  auto r = planner->search(serial_executor(), [&] { return ++calls > 3; });
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::kCancelled);
+  EXPECT_LE(calls.load(), 360);
+}
+
+TEST(Search, EvaluateScoresAPoseWithoutMovingIt) {
+  auto planner = Planner::create(testing::ellipse(70, 60), {});
+  ASSERT_TRUE(planner.ok());
+  const Grasp g = planner->generate(90);
+  const Grasp e = planner->evaluate(g.pose);
+  EXPECT_EQ(e.pose.palm, g.pose.palm);
+  EXPECT_EQ(e.pose.joint_deg, g.pose.joint_deg);
+  EXPECT_EQ(e.quality.q, g.quality.q);
+  EXPECT_EQ(e.feasible, g.feasible);
+  HandPose away = g.pose;
+  away.palm = away.palm + Vec2{0, -500};
+  EXPECT_EQ(planner->evaluate(away).quality.q, 0.0);
+}
+
+TEST(Search, BadInputGivesErrorsNotCrashes) {
+  struct Case {
+    Polygon poly;
+    ErrorCode code;
+    const char* says;
+  };
+  const Case cases[] = {
+      {{}, ErrorCode::kDegenerateObject, "at least 3"},
+      {{{0, 0}, {10, 10}, {20, 20}}, ErrorCode::kDegenerateObject, "zero area"},
+      {{{0, 0}, {NAN, 1}, {5, 5}}, ErrorCode::kInvalidArgument, "finite"},
+      {testing::disc(400), ErrorCode::kObjectTooLarge, "up to 160 mm"},
+      {testing::disc(2), ErrorCode::kObjectTooSmall, "smallest"},
+  };
+  for (const Case& c : cases) {
+    auto r = plan_grasp(c.poly, {});
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().code, c.code);
+    EXPECT_NE(r.error().message.find(c.says), std::string::npos) << r.error().message;
+  }
+  PlanParams pp;
+  pp.search.step_deg = 0;
+  EXPECT_FALSE(plan_grasp(testing::disc(60), pp).ok());
+  pp = {};
+  pp.search.from_deg = 200;
+  pp.search.to_deg = 100;
+  auto r = plan_grasp(testing::disc(60), pp);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("must not exceed"), std::string::npos);
+  pp = {};
+  pp.search.alternatives = 1000;
+  EXPECT_FALSE(plan_grasp(testing::disc(60), pp).ok());
+  pp = {};
+  pp.raster.resolution_mm = 5;  // coarser than a strip
+  EXPECT_FALSE(plan_grasp(testing::disc(60), pp).ok());
+}
+
+}  // namespace
+}  // namespace grasp
