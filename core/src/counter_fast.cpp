@@ -2,6 +2,8 @@
 // shared with the literal method, and the object pixels of a span come from per-row prefix sums
 // of O, so a strip costs O(rows) instead of a pass over the whole image.
 
+#include <algorithm>
+
 #include "counters.h"
 
 namespace grasp {
@@ -18,6 +20,29 @@ class FastCounter final : public OverlapCounter {
       const LinkFrame& f = links[static_cast<size_t>(n)];
       count_region(f.inner, res, h, label_inner(n));
       count_region(f.outer, res, h, label_outer(n));
+    }
+  }
+
+  // The generator reads only the object pixels of each strip (H(L(A_n) + 1), H(L(B_n) + 1)):
+  // only rows inside O's window are visited.
+  void count_forces(const std::array<LinkFrame, kLinkCount>& links, Histogram& h) const override {
+    h.fill(0);
+    const double res = object_.resolution_mm;
+    const int j0 = object_.window.j0, j1 = object_.window.j0 + object_.window.height - 1;
+    const double x0 = lattice_center(object_.window.i0, res);
+    const double x1 = lattice_center(object_.window.i0 + object_.window.width - 1, res);
+    auto inside = [&](const std::array<Vec2, 4>& quad) {
+      int64_t sum = 0;
+      const auto [qx0, qx1] = std::minmax({quad[0].x, quad[1].x, quad[2].x, quad[3].x});
+      if (qx1 < x0 || qx0 > x1) return sum;  // left or right of O's window
+      for_each_span(quad, res, [&](int j, int lo, int hi) { sum += object_.row_sum(j, lo, hi); },
+                    j0, j1);
+      return sum;
+    };
+    for (int n = 0; n < kLinkCount; ++n) {
+      const LinkFrame& f = links[static_cast<size_t>(n)];
+      h[static_cast<size_t>(label_inner(n) + 1)] = inside(f.inner);
+      h[static_cast<size_t>(label_outer(n) + 1)] = inside(f.outer);
     }
   }
 

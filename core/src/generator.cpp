@@ -63,7 +63,12 @@ Forces forces_from(const Histogram& h, const HandModel& hand, double res) {
   for (int n = 0; n < kLinkCount; ++n) {
     const double length_px = hand.length(n) / res;
     const auto k = static_cast<size_t>(n);
-    f.inner[k] = static_cast<double>(h[static_cast<size_t>(label_inner(n))]) / kFull / length_px;
+    // H(L(A_n)): the strip's pixels off the object. The strip's pixel count is taken as its
+    // area in pixels (L_n h / res^2) rather than its lattice count, which jitters with the
+    // strip's angle by up to a perimeter of pixels (docs/method.md, deviations).
+    const double strip_px = length_px * (hand.strip_mm / res);
+    const double on_object = static_cast<double>(h[static_cast<size_t>(label_inner(n) + 1)]) / kFull;
+    f.inner[k] = std::max(0.0, strip_px - on_object) / length_px;
     const int64_t outer_hits = h[static_cast<size_t>(label_outer(n) + 1)];
     f.outer[k] = static_cast<double>(outer_hits) / kFull / length_px;
     if (outer_hits != 0) f.outer_clear = false;
@@ -187,7 +192,7 @@ struct Loop {
     done = false;
     for (int it = 0; it < max_iter; ++it) {
       const auto links = place_links(hand, pose);
-      counter.count(links, h);
+      counter.count_forces(links, h);
       const Forces f = forces_from(h, hand, res);
       if (feasibility && f.outer_clear) {
         done = true;

@@ -23,46 +23,65 @@ Problem RasterParams::validate() const {
 
 namespace {
 
-// Smallest k with (k + 0.5) * step >= v, and largest k with (k + 0.5) * step <= v. Rounded
-// estimates fixed up by exact comparisons with the lattice value itself.
-int first_at_or_above(double v, double step) {
-  int k = static_cast<int>(std::ceil(v / step - 0.5));
+// Smallest k with (k + 0.5) * step >= v, and largest k with (k + 0.5) * step <= v. A cheap
+// estimate (no division, no libm call) fixed up by exact comparisons with the lattice value
+// itself, so the answer is exact whatever the rounding of the estimate.
+int ceil_int(double t) {
+  int k = static_cast<int>(t);
+  return k < t ? k + 1 : k;
+}
+int first_at_or_above(double v, double step, double inv_step);
+int last_at_or_below(double v, double step, double inv_step);
+int first_at_or_above(double v, double step) { return first_at_or_above(v, step, 1.0 / step); }
+int last_at_or_below(double v, double step) { return last_at_or_below(v, step, 1.0 / step); }
+int first_at_or_above(double v, double step, double inv_step) {
+  int k = ceil_int(v * inv_step - 0.5);
   while (lattice_center(k, step) < v) ++k;
   while (lattice_center(k - 1, step) >= v) --k;
   return k;
 }
-int last_at_or_below(double v, double step) {
-  int k = static_cast<int>(std::floor(v / step - 0.5));
-  while (lattice_center(k, step) > v) --k;
+int last_at_or_below(double v, double step, double inv_step) {
+  int k = ceil_int(v * inv_step - 0.5) - 1;
   while (lattice_center(k + 1, step) <= v) ++k;
+  while (lattice_center(k, step) > v) --k;
   return k;
 }
 
 }  // namespace
 
-void quad_rows(const std::array<Vec2, 4>& quad, double res, int& j0, int& j1) {
-  double ymin = quad[0].y, ymax = quad[0].y;
-  for (const Vec2& p : quad) {
-    ymin = std::min(ymin, p.y);
-    ymax = std::max(ymax, p.y);
+PreparedQuad::PreparedQuad(const std::array<Vec2, 4>& quad) : p(quad) {
+  ymin = ymax = quad[0].y;
+  for (size_t e = 0; e < 4; ++e) {
+    const Vec2 a = quad[e], b = quad[(e + 1) % 4];
+    ymin = std::min(ymin, a.y);
+    ymax = std::max(ymax, a.y);
+    ylo[e] = std::min(a.y, b.y);
+    yhi[e] = std::max(a.y, b.y);
+    flat[e] = a.y == b.y;
+    // (-dx)/(-dy) == dx/dy exactly: the half-turn symmetry of the spans survives.
+    slope[e] = flat[e] ? 0.0 : (b.x - a.x) / (b.y - a.y);
   }
-  j0 = first_at_or_above(ymin, res);
-  j1 = last_at_or_below(ymax, res);
 }
 
-void quad_row_span(const std::array<Vec2, 4>& quad, double res, int j, int& lo, int& hi) {
+void quad_rows(const PreparedQuad& quad, double res, int& j0, int& j1) {
+  j0 = first_at_or_above(quad.ymin, res);
+  j1 = last_at_or_below(quad.ymax, res);
+}
+
+void quad_row_span(const PreparedQuad& quad, double res, int j, int& lo, int& hi) {
   const double y = lattice_center(j, res);
   double xmin = std::numeric_limits<double>::infinity();
   double xmax = -xmin;
   for (size_t e = 0; e < 4; ++e) {
-    const Vec2 p = quad[e], q = quad[(e + 1) % 4];
-    if (!((p.y <= y && y <= q.y) || (q.y <= y && y <= p.y))) continue;
-    if (p.y == q.y) {
-      xmin = std::min({xmin, p.x, q.x});
-      xmax = std::max({xmax, p.x, q.x});
+    if (y < quad.ylo[e] || y > quad.yhi[e]) continue;
+    const Vec2 a = quad.p[e];
+    if (quad.flat[e]) {
+      const Vec2 b = quad.p[(e + 1) % 4];
+      xmin = std::min({xmin, a.x, b.x});
+      xmax = std::max({xmax, a.x, b.x});
     } else {
-      // Written so that negating the quad and y negates x exactly (half-turn symmetry).
-      const double x = p.x + (y - p.y) * (q.x - p.x) / (q.y - p.y);
+      // Negating the quad and y negates x exactly (half-turn symmetry).
+      const double x = a.x + (y - a.y) * quad.slope[e];
       xmin = std::min(xmin, x);
       xmax = std::max(xmax, x);
     }
@@ -72,11 +91,13 @@ void quad_row_span(const std::array<Vec2, 4>& quad, double res, int j, int& lo, 
     hi = 0;
     return;
   }
-  lo = first_at_or_above(xmin, res);
-  hi = last_at_or_below(xmax, res);
+  const double inv = 1.0 / res;
+  lo = first_at_or_above(xmin, res, inv);
+  hi = last_at_or_below(xmax, res, inv);
 }
 
-void quad_spans(const std::array<Vec2, 4>& quad, double res, QuadSpans& out) {
+void quad_spans(const std::array<Vec2, 4>& quad_in, double res, QuadSpans& out) {
+  const PreparedQuad quad(quad_in);
   int j0, j1;
   quad_rows(quad, res, j0, j1);
   out.j_begin = j0;

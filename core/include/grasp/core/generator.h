@@ -35,6 +35,11 @@ class OverlapCounter {
   virtual ~OverlapCounter() = default;
   /// Fills H for the hand placed as links. Bins 0 and 1 are left 0.
   virtual void count(const std::array<LinkFrame, kLinkCount>& links, Histogram& h) const = 0;
+  /// Fills the bins the generator reads, H(L(A_n) + 1) and H(L(B_n) + 1), as count() does; the
+  /// others may be left 0. The default calls count().
+  virtual void count_forces(const std::array<LinkFrame, kLinkCount>& links, Histogram& h) const {
+    count(links, h);
+  }
 };
 
 /// canvas_half_mm: half side of the literal method's square images, large enough to hold the

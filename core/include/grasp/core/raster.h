@@ -54,20 +54,34 @@ struct QuadSpans {
 };
 void quad_spans(const std::array<Vec2, 4>& quad, double res, QuadSpans& out);
 
-/// Rows [j0, j1] of a quad (pixel centres within its y range); empty when j0 > j1.
-void quad_rows(const std::array<Vec2, 4>& quad, double res, int& j0, int& j1);
-/// Columns [lo, hi] of row j of a quad; empty when lo > hi.
-void quad_row_span(const std::array<Vec2, 4>& quad, double res, int j, int& lo, int& hi);
+/// A convex quad made ready for row spans: per edge its lower end and slope dx/dy.
+struct PreparedQuad {
+  std::array<Vec2, 4> p;        ///< edge start points
+  std::array<double, 4> slope;  ///< dx/dy of edge e, 0 for a horizontal edge
+  std::array<double, 4> ylo, yhi;
+  std::array<bool, 4> flat;     ///< horizontal edge
+  double ymin = 0, ymax = 0;
+  explicit PreparedQuad(const std::array<Vec2, 4>& quad);
+};
 
-/// Calls f(j, lo, hi) for every row of the quad with a non-empty span (same membership as
-/// quad_spans, without allocating).
+/// Rows [j0, j1] of a quad (pixel centres within its y range); empty when j0 > j1.
+void quad_rows(const PreparedQuad& quad, double res, int& j0, int& j1);
+/// Columns [lo, hi] of row j of a quad; empty when lo > hi.
+void quad_row_span(const PreparedQuad& quad, double res, int j, int& lo, int& hi);
+
+/// Calls f(j, lo, hi) for every row j in [row_min, row_max] of the quad with a non-empty span
+/// (same membership as quad_spans, without allocating).
 template <typename F>
-void for_each_span(const std::array<Vec2, 4>& quad, double res, F&& f) {
+void for_each_span(const std::array<Vec2, 4>& quad, double res, F&& f, int row_min = -(1 << 30),
+                   int row_max = (1 << 30)) {
+  const PreparedQuad q(quad);
   int j0, j1;
-  quad_rows(quad, res, j0, j1);
+  quad_rows(q, res, j0, j1);
+  if (j0 < row_min) j0 = row_min;
+  if (j1 > row_max) j1 = row_max;
   for (int j = j0; j <= j1; ++j) {
     int lo, hi;
-    quad_row_span(quad, res, j, lo, hi);
+    quad_row_span(q, res, j, lo, hi);
     if (lo <= hi) f(j, lo, hi);
   }
 }
