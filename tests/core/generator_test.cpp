@@ -167,3 +167,72 @@ TEST(Generator, ParamsValidate) {
 
 }  // namespace
 }  // namespace grasp
+
+namespace grasp {
+namespace {
+
+// Eqs (9)-(12) by hand on the first iteration from the start pose, where no strip touches:
+// F(A_n) = (L_n h / r^2) / (L_n / r) = h / r = 6, F(B_n) = 0. Every joint wants α·6 = 1.5°, the
+// palm λ·6 = 1.5 mm along its normal (t3); then the whole step is scaled so that no point moves
+// more than 0.5 h = 1.5 mm.
+TEST(GeneratorEquations, FirstStepFromTheOpenHandByHand) {
+  auto img = rasterize(testing::disc(40), {});
+  ASSERT_TRUE(img.ok());
+  HandModel hand;
+  GeneratorParams gp;
+  gp.max_iterations = 1;
+  gp.min_iterations = 0;
+  gp.feasibility_iterations = 0;
+  GraspGenerator gen(*img, 20.0, hand, gp, {});
+  const Grasp g = gen.run(0);
+  const double rad = M_PI / 180;
+  const double index_travel = 1.5 + 1.5 * rad * ((20 + 3) + (45 + 3) + (90 + 3));
+  const double k = 1.5 / index_travel;  // the index finger travels farthest
+  for (int n : kJoints) EXPECT_NEAR(g.pose.joint_deg[static_cast<size_t>(n)], 1.5 * k, 1e-12) << n;
+  EXPECT_NEAR(norm(g.pose.palm), gen.start_distance_mm() - 1.5 * k, 1e-12);
+  EXPECT_EQ(g.iterations, 1);
+}
+
+// Eq. (11): what θ0 cannot absorb (its limit is [0, 0]) passes to θ1.
+TEST(GeneratorEquations, ResidualOfASaturatedJointPassesTowardThePalm) {
+  auto img = rasterize(testing::disc(40), {});
+  ASSERT_TRUE(img.ok());
+  HandModel hand;
+  hand.joint_max_deg[0] = 0;
+  GeneratorParams gp;
+  gp.max_iterations = 1;
+  gp.min_iterations = 0;
+  gp.feasibility_iterations = 0;
+  GraspGenerator gen(*img, 20.0, hand, gp, {});
+  const Grasp g = gen.run(0);
+  const double rad = M_PI / 180;
+  const double index_travel = 1.5 + rad * (3.0 * 48 + 1.5 * 93);
+  const double k = 1.5 / index_travel;
+  EXPECT_EQ(g.pose.joint_deg[0], 0.0);
+  EXPECT_NEAR(g.pose.joint_deg[1], 3.0 * k, 1e-12);  // own 1.5° + 1.5° passed on
+  EXPECT_NEAR(g.pose.joint_deg[2], 1.5 * k, 1e-12);
+  EXPECT_NEAR(g.pose.joint_deg[4], 1.5 * k, 1e-12);
+}
+
+// Eq. (12): a residual at θ2 moves the palm along link 2's inner normal by γ per degree.
+TEST(GeneratorEquations, ResidualAtThePalmJointMovesThePalm) {
+  auto img = rasterize(testing::disc(40), {});
+  ASSERT_TRUE(img.ok());
+  HandModel hand;
+  for (int n : kJoints) hand.joint_max_deg[static_cast<size_t>(n)] = 0;  // nothing can flex
+  GeneratorParams gp;
+  gp.max_iterations = 1;
+  gp.min_iterations = 0;
+  gp.feasibility_iterations = 0;
+  gp.lambda = 0;  // isolate t2 and t5
+  GraspGenerator gen(*img, 20.0, hand, gp, {});
+  const HandPose start = gen.start_pose(90);  // palm faces +y; index at -x, thumb at +x
+  const Grasp g = gen.run(90);
+  // Index residual 3 x 1.5° = 4.5° along link 2's inner normal (+y, flat hand); thumb 3.0° along
+  // link 5's (+y): t = 0.4 * 7.5 = 3 mm, scaled to the 1.5 mm cap.
+  EXPECT_NEAR(g.pose.palm.x - start.palm.x, 0.0, 1e-12);
+  EXPECT_NEAR(g.pose.palm.y - start.palm.y, 1.5, 1e-12);
+}
+
+}  // namespace
+}  // namespace grasp
