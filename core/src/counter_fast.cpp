@@ -1,6 +1,7 @@
-// The fast overlap counter: each strip's pixels are counted row by row with the lattice spans
+// The fast overlap counter: each strip's pixels are counted line by line (rows or columns,
+// whichever the strip crosses fewer of) with the lattice spans
 // shared with the literal method, and the object pixels of a span come from per-row prefix sums
-// of O, so a strip costs O(rows) instead of a pass over the whole image.
+// of O, so a strip costs O(lines) instead of a pass over the whole image.
 
 #include <algorithm>
 
@@ -29,14 +30,21 @@ class FastCounter final : public OverlapCounter {
     h.fill(0);
     const double res = object_.resolution_mm;
     const int j0 = object_.window.j0, j1 = object_.window.j0 + object_.window.height - 1;
+    const int i0 = object_.window.i0, i1 = object_.window.i0 + object_.window.width - 1;
     const double x0 = lattice_center(object_.window.i0, res);
     const double x1 = lattice_center(object_.window.i0 + object_.window.width - 1, res);
     auto inside = [&](const std::array<Vec2, 4>& quad) {
       int64_t sum = 0;
       const auto [qx0, qx1] = std::minmax({quad[0].x, quad[1].x, quad[2].x, quad[3].x});
       if (qx1 < x0 || qx0 > x1) return sum;  // left or right of O's window
-      for_each_span(quad, res, [&](int j, int lo, int hi) { sum += object_.row_sum(j, lo, hi); },
-                    j0, j1);
+      const auto [qy0, qy1] = std::minmax({quad[0].y, quad[1].y, quad[2].y, quad[3].y});
+      if (object_.box_empty(qx0, qx1, qy0, qy1)) return sum;  // no object near the strip
+      for_each_run(
+          quad, res,
+          [&](int line, int lo, int hi, bool by_columns) {
+            sum += by_columns ? object_.col_sum(line, lo, hi) : object_.row_sum(line, lo, hi);
+          },
+          j0, j1, i0, i1);
       return sum;
     };
     for (int n = 0; n < kLinkCount; ++n) {
@@ -49,9 +57,9 @@ class FastCounter final : public OverlapCounter {
  private:
   void count_region(const std::array<Vec2, 4>& quad, double res, Histogram& h, int label) const {
     int64_t pixels = 0, inside = 0;
-    for_each_span(quad, res, [&](int j, int lo, int hi) {
+    for_each_run(quad, res, [&](int line, int lo, int hi, bool by_columns) {
       pixels += hi - lo + 1;
-      inside += object_.row_sum(j, lo, hi);
+      inside += by_columns ? object_.col_sum(line, lo, hi) : object_.row_sum(line, lo, hi);
     });
     h[static_cast<size_t>(label)] = pixels * kFull - inside;
     h[static_cast<size_t>(label + 1)] = inside;

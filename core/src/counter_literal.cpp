@@ -54,11 +54,15 @@ class LiteralCounter final : public OverlapCounter {
            static_cast<size_t>(i - canvas_.i0);
   }
   void paint(const std::array<Vec2, 4>& quad, uint16_t bit, std::vector<uint16_t>& m) const {
-    for_each_span(quad, res_, [&](int j, int lo, int hi) {
-      if (j < canvas_.j0 || j >= canvas_.j0 + canvas_.height) return;
-      lo = std::max(lo, canvas_.i0);
-      hi = std::min(hi, canvas_.i0 + canvas_.width - 1);
-      for (int i = lo; i <= hi; ++i) m[index(i, j)] |= bit;
+    for_each_run(quad, res_, [&](int line, int lo, int hi, bool by_columns) {
+      const LatticeWindow& c = canvas_;
+      if (by_columns) {
+        if (line < c.i0 || line >= c.i0 + c.width) return;
+        for (int j = std::max(lo, c.j0); j <= std::min(hi, c.j0 + c.height - 1); ++j) m[index(line, j)] |= bit;
+      } else {
+        if (line < c.j0 || line >= c.j0 + c.height) return;
+        for (int i = std::max(lo, c.i0); i <= std::min(hi, c.i0 + c.width - 1); ++i) m[index(i, line)] |= bit;
+      }
     });
   }
 

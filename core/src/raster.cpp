@@ -23,29 +23,8 @@ Problem RasterParams::validate() const {
 
 namespace {
 
-// Smallest k with (k + 0.5) * step >= v, and largest k with (k + 0.5) * step <= v. A cheap
-// estimate (no division, no libm call) fixed up by exact comparisons with the lattice value
-// itself, so the answer is exact whatever the rounding of the estimate.
-int ceil_int(double t) {
-  int k = static_cast<int>(t);
-  return k < t ? k + 1 : k;
-}
-int first_at_or_above(double v, double step, double inv_step);
-int last_at_or_below(double v, double step, double inv_step);
-int first_at_or_above(double v, double step) { return first_at_or_above(v, step, 1.0 / step); }
-int last_at_or_below(double v, double step) { return last_at_or_below(v, step, 1.0 / step); }
-int first_at_or_above(double v, double step, double inv_step) {
-  int k = ceil_int(v * inv_step - 0.5);
-  while (lattice_center(k, step) < v) ++k;
-  while (lattice_center(k - 1, step) >= v) --k;
-  return k;
-}
-int last_at_or_below(double v, double step, double inv_step) {
-  int k = ceil_int(v * inv_step - 0.5) - 1;
-  while (lattice_center(k + 1, step) <= v) ++k;
-  while (lattice_center(k, step) > v) --k;
-  return k;
-}
+int first_at_or_above(double v, double step) { return grasp::first_at_or_above(v, step, 1.0 / step); }
+int last_at_or_below(double v, double step) { return grasp::last_at_or_below(v, step, 1.0 / step); }
 
 }  // namespace
 
@@ -107,19 +86,29 @@ void quad_spans(const std::array<Vec2, 4>& quad_in, double res, QuadSpans& out) 
   for (size_t r = 0; r < rows; ++r) quad_row_span(quad, res, j0 + static_cast<int>(r), out.lo[r], out.hi[r]);
 }
 
+int64_t ObjectImage::box_sum(int i0, int i1, int j0, int j1) const {
+  i0 = std::max(i0, window.i0) - window.i0;
+  i1 = std::min(i1, window.i0 + window.width - 1) - window.i0;
+  j0 = std::max(j0, window.j0) - window.j0;
+  j1 = std::min(j1, window.j0 + window.height - 1) - window.j0;
+  if (i0 > i1 || j0 > j1) return 0;
+  const size_t stride = static_cast<size_t>(window.width + 1);
+  auto at = [&](int i, int j) { return area_prefix[static_cast<size_t>(j) * stride + static_cast<size_t>(i)]; };
+  return at(i1 + 1, j1 + 1) - at(i0, j1 + 1) - at(i1 + 1, j0) + at(i0, j0);
+}
+
+bool ObjectImage::box_empty(double x0, double x1, double y0, double y1) const {
+  const double inv = 1.0 / resolution_mm;
+  // One pixel of slack each way: a conservative test (false only means "maybe").
+  const int i0 = static_cast<int>(std::floor(x0 * inv)) - 1, i1 = static_cast<int>(std::floor(x1 * inv)) + 1;
+  const int j0 = static_cast<int>(std::floor(y0 * inv)) - 1, j1 = static_cast<int>(std::floor(y1 * inv)) + 1;
+  return box_sum(i0, i1, j0, j1) == 0;
+}
+
 int64_t ObjectImage::total() const {
   int64_t s = 0;
   for (uint16_t v : value) s += v;
   return s;
-}
-
-int64_t ObjectImage::row_sum(int j, int lo, int hi) const {
-  if (j < window.j0 || j >= window.j0 + window.height) return 0;
-  const int a = std::max(lo, window.i0) - window.i0;
-  const int b = std::min(hi, window.i0 + window.width - 1) - window.i0;
-  if (a > b) return 0;
-  const int32_t* row = &row_prefix[static_cast<size_t>((j - window.j0) * (window.width + 1))];
-  return row[b + 1] - row[a];
 }
 
 namespace {
@@ -226,6 +215,23 @@ Result<ObjectImage> rasterize(const Polygon& poly, const RasterParams& params,
     int32_t* pre = &img.row_prefix[static_cast<size_t>(j) * static_cast<size_t>(w.width + 1)];
     const uint16_t* v = &img.value[static_cast<size_t>(j) * static_cast<size_t>(w.width)];
     for (int i = 0; i < w.width; ++i) pre[i + 1] = pre[i] + v[i];
+  }
+  const size_t cstride = static_cast<size_t>(w.height + 1);
+  img.col_prefix.assign(static_cast<size_t>(w.width) * cstride, 0);
+  for (int i = 0; i < w.width; ++i) {
+    int32_t* pre = &img.col_prefix[static_cast<size_t>(i) * cstride];
+    for (int j = 0; j < w.height; ++j) {
+      pre[j + 1] = pre[j] + img.value[static_cast<size_t>(j) * static_cast<size_t>(w.width) + static_cast<size_t>(i)];
+    }
+  }
+  const size_t stride = static_cast<size_t>(w.width + 1);
+  img.area_prefix.assign(static_cast<size_t>(w.height + 1) * stride, 0);
+  for (int j = 0; j < w.height; ++j) {
+    for (int i = 0; i < w.width; ++i) {
+      const size_t at = static_cast<size_t>(j + 1) * stride + static_cast<size_t>(i + 1);
+      img.area_prefix[at] = img.area_prefix[at - stride] +
+                            img.row_prefix[static_cast<size_t>(j) * stride + static_cast<size_t>(i + 1)];
+    }
   }
   return img;
 }

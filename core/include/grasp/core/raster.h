@@ -5,6 +5,7 @@
 /// at the origin): a lattice symmetric under half and quarter turns, so symmetric objects give
 /// symmetric images. Lattice column i, row j. Images are windows of the lattice.
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -45,6 +46,26 @@ struct LatticeWindow {
 /// Lattice coordinate of pixel centre i (mm): (i + 0.5) * res.
 inline double lattice_center(int i, double res) { return (i + 0.5) * res; }
 
+/// Smallest i with lattice_center(i) >= v, and largest i with lattice_center(i) <= v: a cheap
+/// estimate (no division, no libm call) fixed up by exact comparisons with the lattice value
+/// itself, so the answer is exact whatever the rounding of the estimate.
+inline int lattice_ceil_int(double t) {
+  const int k = static_cast<int>(t);
+  return k < t ? k + 1 : k;
+}
+inline int first_at_or_above(double v, double res, double inv_res) {
+  int k = lattice_ceil_int(v * inv_res - 0.5);
+  while (lattice_center(k, res) < v) ++k;
+  while (lattice_center(k - 1, res) >= v) --k;
+  return k;
+}
+inline int last_at_or_below(double v, double res, double inv_res) {
+  int k = lattice_ceil_int(v * inv_res - 0.5) - 1;
+  while (lattice_center(k + 1, res) <= v) ++k;
+  while (lattice_center(k, res) > v) --k;
+  return k;
+}
+
 /// The rows of a convex quad and, per row, the columns whose centres lie inside it (closed).
 /// This one function decides pixel membership for every implementation (literal and fast), so
 /// their counts agree exactly by construction.
@@ -69,8 +90,22 @@ void quad_rows(const PreparedQuad& quad, double res, int& j0, int& j1);
 /// Columns [lo, hi] of row j of a quad; empty when lo > hi.
 void quad_row_span(const PreparedQuad& quad, double res, int j, int& lo, int& hi);
 
+/// Columns [lo, hi] of row j whose span is bounded by edges a and b alone (y strictly between
+/// vertex heights): the same values quad_row_span computes, with two edges instead of four.
+inline void quad_band_span(const PreparedQuad& quad, double res, int j, int a, int b, int& lo,
+                           int& hi) {
+  const double y = lattice_center(j, res);
+  const auto ka = static_cast<size_t>(a), kb = static_cast<size_t>(b);
+  const double xa = quad.p[ka].x + (y - quad.p[ka].y) * quad.slope[ka];
+  const double xb = quad.p[kb].x + (y - quad.p[kb].y) * quad.slope[kb];
+  const double inv = 1.0 / res;
+  lo = first_at_or_above(xa < xb ? xa : xb, res, inv);
+  hi = last_at_or_below(xa < xb ? xb : xa, res, inv);
+}
+
 /// Calls f(j, lo, hi) for every row j in [row_min, row_max] of the quad with a non-empty span
-/// (same membership as quad_spans, without allocating).
+/// (same membership as quad_spans, without allocating). Rows strictly between vertex heights use
+/// the two edges that bound them; rows through a vertex take the general path.
 template <typename F>
 void for_each_span(const std::array<Vec2, 4>& quad, double res, F&& f, int row_min = -(1 << 30),
                    int row_max = (1 << 30)) {
@@ -79,10 +114,59 @@ void for_each_span(const std::array<Vec2, 4>& quad, double res, F&& f, int row_m
   quad_rows(q, res, j0, j1);
   if (j0 < row_min) j0 = row_min;
   if (j1 > row_max) j1 = row_max;
+  std::array<double, 4> ys = {quad[0].y, quad[1].y, quad[2].y, quad[3].y};
+  std::sort(ys.begin(), ys.end());
+  int band = 0;
+  int ea = -1, eb = -1;  // edges bounding the current band
   for (int j = j0; j <= j1; ++j) {
+    const double y = lattice_center(j, res);
     int lo, hi;
-    quad_row_span(q, res, j, lo, hi);
+    if (y == ys[0] || y == ys[1] || y == ys[2] || y == ys[3]) {
+      quad_row_span(q, res, j, lo, hi);
+    } else {
+      int b = band;
+      while (b < 2 && y > ys[static_cast<size_t>(b + 1)]) ++b;
+      if (b != band || ea < 0) {
+        band = b;
+        ea = eb = -1;
+        for (int e = 0; e < 4; ++e) {
+          const auto k = static_cast<size_t>(e);
+          if (!q.flat[k] && q.ylo[k] < y && y < q.yhi[k]) (ea < 0 ? ea : eb) = e;
+        }
+      }
+      if (eb < 0) {
+        quad_row_span(q, res, j, lo, hi);
+      } else {
+        quad_band_span(q, res, j, ea, eb, lo, hi);
+      }
+    }
     if (lo <= hi) f(j, lo, hi);
+  }
+}
+
+/// A strip whose long side (quad[0] -> quad[1]) runs closer to the y axis is walked column by
+/// column, the others row by row: whichever crosses fewer lattice lines. Every counter uses this
+/// one rule, so their pixel sets stay identical.
+inline bool walk_by_columns(const std::array<Vec2, 4>& quad) {
+  const Vec2 d = quad[1] - quad[0];
+  return (d.x < 0 ? -d.x : d.x) < (d.y < 0 ? -d.y : d.y);
+}
+/// The quad with x and y swapped: its rows are the original's columns.
+inline std::array<Vec2, 4> transposed(const std::array<Vec2, 4>& q) {
+  return {Vec2{q[0].y, q[0].x}, Vec2{q[1].y, q[1].x}, Vec2{q[2].y, q[2].x}, Vec2{q[3].y, q[3].x}};
+}
+
+/// Calls f(i, j) for the runs of pixels of a quad: f(line, lo, hi, by_columns) where a run is
+/// row `line`, columns [lo, hi] (by_columns false) or column `line`, rows [lo, hi].
+template <typename F>
+void for_each_run(const std::array<Vec2, 4>& quad, double res, F&& f, int row_min = -(1 << 30),
+                  int row_max = (1 << 30), int col_min = -(1 << 30), int col_max = (1 << 30)) {
+  if (walk_by_columns(quad)) {
+    for_each_span(transposed(quad), res, [&](int i, int lo, int hi) { f(i, lo, hi, true); },
+                  col_min, col_max);
+  } else {
+    for_each_span(quad, res, [&](int j, int lo, int hi) { f(j, lo, hi, false); }, row_min,
+                  row_max);
   }
 }
 
@@ -93,13 +177,37 @@ struct ObjectImage {
   LatticeWindow window;
   std::vector<uint16_t> value;     ///< row-major, 0..kFull
   std::vector<int32_t> row_prefix; ///< per row, width + 1 running sums of value
+  std::vector<int64_t> area_prefix; ///< (height + 1) x (width + 1) summed-area table of value
+  std::vector<int32_t> col_prefix;  ///< per column, height + 1 running sums of value
   int64_t total() const;
   int at(int i, int j) const {  ///< 0 outside the window
     if (!window.contains(i, j)) return 0;
     return value[static_cast<size_t>((j - window.j0) * window.width + (i - window.i0))];
   }
   /// Sum of value over columns [lo, hi] of row j, clipped to the window.
-  int64_t row_sum(int j, int lo, int hi) const;
+  int64_t row_sum(int j, int lo, int hi) const {
+    if (j < window.j0 || j >= window.j0 + window.height) return 0;
+    const int a = (lo > window.i0 ? lo : window.i0) - window.i0;
+    const int last = window.i0 + window.width - 1;
+    const int b = (hi < last ? hi : last) - window.i0;
+    if (a > b) return 0;
+    const int32_t* row = &row_prefix[static_cast<size_t>(j - window.j0) * static_cast<size_t>(window.width + 1)];
+    return row[b + 1] - row[a];
+  }
+  /// Sum of value over rows [lo, hi] of column i, clipped to the window.
+  int64_t col_sum(int i, int lo, int hi) const {
+    if (i < window.i0 || i >= window.i0 + window.width) return 0;
+    const int a = (lo > window.j0 ? lo : window.j0) - window.j0;
+    const int last = window.j0 + window.height - 1;
+    const int b = (hi < last ? hi : last) - window.j0;
+    if (a > b) return 0;
+    const int32_t* col = &col_prefix[static_cast<size_t>(i - window.i0) * static_cast<size_t>(window.height + 1)];
+    return col[b + 1] - col[a];
+  }
+  /// Sum of value over the lattice box [i0, i1] x [j0, j1], clipped to the window.
+  int64_t box_sum(int i0, int i1, int j0, int j1) const;
+  /// True when no object lies among the pixel centres of the axis-aligned box (mm) [x0, x1] x [y0, y1].
+  bool box_empty(double x0, double x1, double y0, double y1) const;
 };
 
 /// Rasterises poly (object frame, mm) into O. Errors for an invalid RasterParams or an image
