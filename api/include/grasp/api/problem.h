@@ -1,0 +1,95 @@
+#pragma once
+/// Every error graspd reports, as RFC 9457 problem details.
+///
+/// Status mapping (one rule: 400 = the request does not have the documented shape, 422 = it has
+/// the shape but the values cannot be planned, 5xx = the service could not finish a valid request):
+///
+///   status  type slug           when
+///   400     malformed-json      body is not JSON (parser position given), nesting deeper than
+///                               RequestLimits::max_depth, or a key repeated within one object
+///   400     invalid-request     schema: unknown field, wrong JSON type, missing required field,
+///                               string not among the allowed values, array of the wrong length
+///   422     invalid-argument    well-formed but out of range or inconsistent: step_deg <= 0,
+///                               from_deg > to_deg, a hand length outside [1, 1000] mm, too many
+///                               vertices, a value given twice with different values, a pose
+///                               outside the joint limits (core ErrorCode::kInvalidArgument)
+///   422     degenerate-object   fewer than 3 distinct vertices or zero area (kDegenerateObject)
+///   422     object-too-large    the hand cannot wrap the object (kObjectTooLarge)
+///   422     object-too-small    the object is below what hand and raster resolve (kObjectTooSmall)
+///   503     cancelled           the deadline or stop predicate fired (kCancelled): retry later
+///   500     internal-error      a bug or resource exhaustion; never the caller's fault
+///
+/// JSON form: {"type": "https://graspd.dev/problems/<slug>", "title", "status", "detail",
+/// "pointer": first offending field as a JSON pointer (RFC 6901) when known, "errors":
+/// [{"pointer", "detail"}, ...] every offending field found (schema errors are all collected,
+/// up to a cap)}. "detail" always says what to change.
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "grasp/core/status.h"
+
+namespace grasp::api {
+
+inline constexpr std::string_view kProblemTypeBase = "https://graspd.dev/problems/";
+
+/// One offending field of a request.
+struct FieldError {
+  std::string pointer;  ///< JSON pointer, e.g. "/search/step_deg"; "" for the whole body
+  std::string detail;
+  int status = 400;     ///< 400 (shape) or 422 (value)
+};
+
+struct Problem {
+  int status = 500;
+  std::string type;     ///< full URI: kProblemTypeBase + slug
+  std::string title;    ///< short, fixed per type
+  std::string detail;   ///< this occurrence, what to fix
+  std::string pointer;  ///< JSON pointer to the (first) bad field, "" when not about one field
+  std::vector<FieldError> errors;  ///< every bad field found; may be empty
+};
+
+/// A problem of the given slug ("invalid-request", ...); title from the slug's fixed table.
+Problem make_problem(int status, std::string_view slug, std::string detail, std::string pointer = {});
+/// Slug of a problem type URI ("https://graspd.dev/problems/cancelled" -> "cancelled").
+std::string_view problem_slug(const Problem& p);
+
+/// HTTP status of a core error code (table above).
+int http_status(ErrorCode code);
+/// Slug of a core error code: error_code_name with '-' for '_'.
+std::string problem_slug(ErrorCode code);
+/// A core error as a problem; pointer names the field it is about, if known.
+Problem problem_from_error(const Error& error, std::string pointer = {});
+/// Problem for collected field errors: 400 invalid-request if any error is 400, else 422
+/// invalid-argument. dropped: errors found beyond the cap. Precondition: errors non-empty.
+Problem problem_from_field_errors(std::vector<FieldError> errors, std::size_t dropped = 0);
+
+nlohmann::json to_json(const Problem& p);
+
+/// A value or a Problem.
+template <typename T>
+class ApiResult {
+ public:
+  ApiResult(T value) : v_(std::move(value)) {}        // NOLINT(google-explicit-constructor)
+  ApiResult(Problem problem) : v_(std::move(problem)) {}  // NOLINT(google-explicit-constructor)
+  bool ok() const { return std::holds_alternative<T>(v_); }
+  explicit operator bool() const { return ok(); }
+  const T& value() const& { return std::get<T>(v_); }
+  T& value() & { return std::get<T>(v_); }
+  T&& value() && { return std::get<T>(std::move(v_)); }
+  const T& operator*() const& { return value(); }
+  const T* operator->() const { return &value(); }
+  T* operator->() { return &value(); }
+  const Problem& problem() const { return std::get<Problem>(v_); }
+
+ private:
+  std::variant<T, Problem> v_;
+};
+
+}  // namespace grasp::api

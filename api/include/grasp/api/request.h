@@ -1,0 +1,66 @@
+#pragma once
+/// Requests: JSON text -> nlohmann::json -> validated core inputs.
+///
+/// Field rules (docs in README / graspctl help):
+///  * Unknown fields are rejected (400 invalid-request) with the field's JSON pointer, the allowed
+///    names and a did-you-mean: a robot cell that sends "serch" for "search" learns it at once
+///    instead of silently planning with defaults.
+///  * "units" ("mm", "cm", "m", "in"; default "mm") scales the object polygon only. Every other
+///    length -- hand, resolution_mm, evaluate poses -- and every length of every response is mm.
+///  * A value that may be given in two places (resolution_mm and coverage top-level or in
+///    "raster"; alternatives top-level or in "search") may be given in both only if equal, so the
+///    "params" of a RESULT can be sent back as a request.
+///  * Derived hand fields (max_object_extent_mm, min_object_extent_mm) and the fixed units of
+///    "quality" (angle_unit "deg", contact_length_unit "mm") are accepted only with the values
+///    they have, for the same reason.
+///  * Parsed requests are validated with the core's rules (422 with a pointer to the field).
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "grasp/api/problem.h"
+#include "grasp/core/search.h"
+
+namespace grasp::api {
+
+struct RequestLimits {
+  std::size_t max_vertices = 100000;  ///< object polygon vertices
+  std::size_t max_poses = 10000;      ///< poses of one evaluate request
+  int max_depth = 64;                 ///< JSON nesting depth
+};
+
+struct PlanRequest {
+  Polygon polygon;    ///< mm, caller frame, as sent (not yet cleaned)
+  PlanParams params;  ///< validated
+};
+
+struct EvaluateRequest {
+  Polygon polygon;    ///< mm, caller frame, as sent
+  PlanParams params;  ///< validated (search part unused)
+  std::vector<HandPose> poses;  ///< caller frame, mm and degrees, within the joint limits
+};
+
+/// Parses JSON text. 400 malformed-json with the parser's byte position for bad syntax, nesting
+/// deeper than limits.max_depth, or a key repeated within one object.
+ApiResult<nlohmann::json> parse_json_text(std::string_view text, const RequestLimits& limits = {});
+
+/// REQUEST -> PlanRequest.
+ApiResult<PlanRequest> parse_plan_request(const nlohmann::json& request,
+                                          const RequestLimits& limits = {});
+/// EVALUATE -> EvaluateRequest.
+ApiResult<EvaluateRequest> parse_evaluate_request(const nlohmann::json& request,
+                                                  const RequestLimits& limits = {});
+
+/// Millimetres per unit: "mm" 1, "cm" 10, "m" 1000, "in" 25.4; 0 for anything else.
+double millimetres_per(std::string_view units);
+
+/// The core's validation of params as a Problem (422) whose pointer names the offending field
+/// (its section when the rule spans fields); nullopt when valid.
+std::optional<Problem> validate_params(const PlanParams& params);
+
+}  // namespace grasp::api

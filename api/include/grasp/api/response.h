@@ -1,0 +1,50 @@
+#pragma once
+/// Responses: core results -> JSON (the RESULT / GRASP contract), and the contour hash.
+/// Every length is mm and every angle degrees (from +x toward +y of the caller frame).
+/// Deterministic: the same inputs give the same bytes (timing_ms aside).
+
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include "grasp/core/search.h"
+
+namespace grasp::api {
+
+/// Version of the algorithm behind the answers; part of contour_hash.
+inline constexpr std::string_view kAlgorithmVersion = "graspd-core/1";
+
+/// Decimal places of canonical contour coordinates (mm): 1e-6 mm.
+inline constexpr int kCanonicalDecimals = 6;
+
+/// The contour graspd plans on: cleaned (clean_polygon), counter-clockwise, starting at the
+/// lexicographically smallest (x, then y) vertex, coordinates rounded to kCanonicalDecimals.
+/// The same outline in either orientation or from any start vertex gives the same canonical
+/// contour, hence the same hash and the same result.
+Result<Polygon> canonical_contour(const Polygon& mm_polygon);
+
+/// "sha256:<64 hex>" of the canonical contour, params_json(params) and kAlgorithmVersion: equal
+/// hashes mean equal results (a cache key).
+std::string contour_hash(const Polygon& mm_polygon, const PlanParams& params);
+
+/// Hand dimensions by name: link_length_mm, strip_mm, joint_limits_deg, max/min_object_extent_mm.
+nlohmann::json hand_json(const HandModel& hand);
+/// Every effective parameter: hand, quality (with units), raster, resolution_mm, generator, search.
+nlohmann::json params_json(const PlanParams& params);
+/// vertices, area_mm2, centroid, bbox, max_radius_mm.
+nlohmann::json object_json(const ObjectInfo& info);
+/// GRASP: pose, Q and its terms, the six links (strips, contacts) in the caller frame.
+nlohmann::json grasp_json(const Grasp& grasp, const Planner& planner);
+
+struct Timing {
+  double total_ms = 0;
+  double sweep_ms = 0;  ///< the search over approach angles (or the evaluations)
+};
+nlohmann::json timing_json(const Timing& t);
+
+/// RESULT of a plan.
+nlohmann::json result_json(const Planner& planner, const SearchResult& result,
+                           const std::string& hash, const Timing& timing);
+
+}  // namespace grasp::api

@@ -1,0 +1,58 @@
+#pragma once
+// Internal: JSON names of the core's parameter fields, one table per struct, shared by request
+// reading, response writing and error pointers so the names cannot drift apart.
+
+#include <array>
+#include <string_view>
+
+#include "grasp/core/search.h"
+
+namespace grasp::api::detail {
+
+template <typename P>
+struct DoubleField {
+  std::string_view name;
+  double P::*member;
+};
+template <typename P>
+struct IntField {
+  std::string_view name;
+  int P::*member;
+};
+
+inline constexpr std::array<DoubleField<QualityParams>, 3> kQualityFields = {{
+    {"s_ind", &QualityParams::s_ind},
+    {"s_th", &QualityParams::s_th},
+    {"s_p", &QualityParams::s_p},
+}};
+
+inline constexpr std::array<DoubleField<GeneratorParams>, 11> kGeneratorDoubles = {{
+    {"alpha", &GeneratorParams::alpha},
+    {"beta", &GeneratorParams::beta},
+    {"lambda", &GeneratorParams::lambda},
+    {"mu", &GeneratorParams::mu},
+    {"gamma", &GeneratorParams::gamma},
+    {"max_step_fraction", &GeneratorParams::max_step_fraction},
+    {"contact_step_fraction", &GeneratorParams::contact_step_fraction},
+    {"stop_threshold", &GeneratorParams::stop_threshold},
+    {"decay_rate", &GeneratorParams::decay_rate},
+    {"gain_recovery", &GeneratorParams::gain_recovery},
+    {"start_clearance_mm", &GeneratorParams::start_clearance_mm},
+}};
+
+inline constexpr std::array<IntField<GeneratorParams>, 4> kGeneratorInts = {{
+    {"min_iterations", &GeneratorParams::min_iterations},
+    {"max_iterations", &GeneratorParams::max_iterations},
+    {"decay_after", &GeneratorParams::decay_after},
+    {"feasibility_iterations", &GeneratorParams::feasibility_iterations},
+}};
+
+/// "alternatives" (an int that may also be given top-level) is handled on its own.
+inline constexpr std::array<DoubleField<SearchParams>, 4> kSearchDoubles = {{
+    {"from_deg", &SearchParams::from_deg},
+    {"to_deg", &SearchParams::to_deg},
+    {"step_deg", &SearchParams::step_deg},
+    {"alternative_separation_deg", &SearchParams::alternative_separation_deg},
+}};
+
+}  // namespace grasp::api::detail

@@ -1,0 +1,402 @@
+#include "grasp/api/request.h"
+
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+#include "fields.h"
+#include "json_reader.h"
+
+namespace grasp::api {
+namespace {
+
+using detail::Errors;
+using detail::ObjectReader;
+using detail::pointer_join;
+using nlohmann::json;
+
+// ---------------------------------------------------------------- JSON text
+
+/// Thrown from the parser callback to stop parsing.
+struct ParseRejected : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Parser callback: limits nesting depth and rejects a key repeated within one object (nlohmann
+/// would keep the last silently; a repeated key is almost always an editing mistake).
+class ParseGuard {
+ public:
+  explicit ParseGuard(int max_depth) : max_depth_(max_depth) {}
+  bool operator()(int depth, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start:
+        if (depth + 1 > max_depth_) {
+          throw ParseRejected("JSON nesting is deeper than " + std::to_string(max_depth_) + " levels");
+        }
+        if (event == json::parse_event_t::object_start) keys_.emplace_back();
+        break;
+      case json::parse_event_t::object_end:
+        keys_.pop_back();
+        break;
+      case json::parse_event_t::key:
+        if (!keys_.back().insert(parsed.get<std::string>()).second) {
+          throw ParseRejected("key " + detail::quote(parsed.get<std::string>()) +
+                              " appears twice in one object");
+        }
+        break;
+      default:
+        break;
+    }
+    return true;
+  }
+
+ private:
+  int max_depth_;
+  std::vector<std::set<std::string>> keys_;
+};
+
+// ---------------------------------------------------------------- fields
+
+const std::vector<std::string_view> kLinkNames = {"index_distal", "index_middle", "index_proximal",
+                                                   "palm",         "thumb_distal", "thumb_proximal"};
+const std::vector<std::string_view> kJointNames = {"index_distal", "index_middle", "index_proximal",
+                                                    "thumb_distal", "thumb_proximal"};
+const std::vector<std::string_view> kUnits = {"mm", "cm", "m", "in"};
+
+std::vector<std::string_view> generator_names() {
+  std::vector<std::string_view> out = {"implementation"};
+  for (const auto& f : detail::kGeneratorDoubles) out.push_back(f.name);
+  for (const auto& f : detail::kGeneratorInts) out.push_back(f.name);
+  return out;
+}
+
+std::vector<std::string_view> search_names() {
+  std::vector<std::string_view> out = {"alternatives"};
+  for (const auto& f : detail::kSearchDoubles) out.push_back(f.name);
+  return out;
+}
+
+std::vector<std::string_view> quality_names() {
+  std::vector<std::string_view> out = {"angle_unit", "contact_length_unit"};
+  for (const auto& f : detail::kQualityFields) out.push_back(f.name);
+  return out;
+}
+
+std::string num(double v) { return json(v).dump(); }
+
+// ---------------------------------------------------------------- sections
+
+void read_polygon(const ObjectReader& root, const RequestLimits& limits, Polygon& out) {
+  std::string units = "mm";
+  root.choice("units", kUnits, units);
+  const double scale = millimetres_per(units);
+  if (root.require("object") == nullptr) return;
+  const ObjectReader object = root.object("object", {"polygon"});
+  const json* poly = object.require("polygon");
+  if (poly == nullptr) return;
+  Errors& errors = root.errors();
+  const std::string ptr = object.pointer("polygon");
+  if (!poly->is_array()) {
+    errors.shape(ptr, ptr + " must be an array of [x, y] vertices, got " + detail::type_name(*poly));
+    return;
+  }
+  if (poly->size() > limits.max_vertices) {
+    errors.value(ptr, "polygon has " + std::to_string(poly->size()) + " vertices; the limit is " +
+                          std::to_string(limits.max_vertices) + ": simplify the contour");
+    return;
+  }
+  out.reserve(poly->size());
+  for (std::size_t k = 0; k < poly->size(); ++k) {
+    std::array<double, 2> xy{};
+    if (detail::read_numbers((*poly)[k], pointer_join(ptr, k), errors, xy, "an [x, y] vertex")) {
+      out.push_back({scale * xy[0], scale * xy[1]});
+    }
+  }
+}
+
+/// A derived quantity may be sent back only with the value it has.
+void check_derived(const ObjectReader& hand, std::string_view key, double derived, std::string_view how) {
+  double given = 0;
+  if (!hand.number(key, given)) return;
+  if (std::abs(given - derived) <= 1e-9 * std::max(1.0, std::abs(derived))) return;
+  const std::string ptr = hand.pointer(key);
+  hand.errors().value(ptr, ptr + " is derived (" + std::string(how) + " = " + num(derived) +
+                               " mm), got " + num(given) + ": change the link lengths or strip_mm instead");
+}
+
+void read_hand(const ObjectReader& root, HandModel& hand) {
+  const ObjectReader h = root.object("hand", {"link_length_mm", "strip_mm", "joint_limits_deg",
+                                              "max_object_extent_mm", "min_object_extent_mm"});
+  const ObjectReader lengths = h.object("link_length_mm", kLinkNames);
+  for (std::size_t n = 0; n < kLinkNames.size(); ++n) lengths.number(kLinkNames[n], hand.link_length_mm[n]);
+  h.number("strip_mm", hand.strip_mm);
+  const ObjectReader joint_limits = h.object("joint_limits_deg", kJointNames);
+  for (std::size_t k = 0; k < kJoints.size(); ++k) {
+    std::array<double, 2> range{};
+    if (joint_limits.numbers(kJointNames[k], range, "a [min, max] pair")) {
+      const auto n = static_cast<std::size_t>(kJoints[k]);
+      hand.joint_min_deg[n] = range[0];
+      hand.joint_max_deg[n] = range[1];
+    }
+  }
+  check_derived(h, "max_object_extent_mm", hand.max_object_extent_mm(),
+                "palm + index_proximal + thumb_proximal");
+  check_derived(h, "min_object_extent_mm", hand.min_object_extent_mm(), "2 strip_mm");
+}
+
+void read_quality(const ObjectReader& root, QualityParams& quality) {
+  const ObjectReader q = root.object("quality", quality_names());
+  for (const auto& f : detail::kQualityFields) q.number(f.name, quality.*f.member);
+  std::string unit;
+  q.choice("angle_unit", {"deg"}, unit);
+  q.choice("contact_length_unit", {"mm"}, unit);
+}
+
+void read_raster(const ObjectReader& root, RasterParams& raster) {
+  const ObjectReader r = root.object("raster", {"resolution_mm", "coverage", "supersample"});
+  Errors& errors = root.errors();
+  double res_top = 0, res_in = 0;
+  const bool have_top = root.number("resolution_mm", res_top);
+  const bool have_in = r.number("resolution_mm", res_in);
+  detail::reconcile(have_top, res_top, root.pointer("resolution_mm"), have_in, res_in,
+                    r.pointer("resolution_mm"), errors, raster.resolution_mm);
+  std::string cov_top, cov_in, coverage;
+  const bool have_cov_top = root.choice("coverage", {"area", "binary"}, cov_top);
+  const bool have_cov_in = r.choice("coverage", {"area", "binary"}, cov_in);
+  detail::reconcile(have_cov_top, cov_top, root.pointer("coverage"), have_cov_in, cov_in,
+                    r.pointer("coverage"), errors, coverage);
+  if (!coverage.empty()) raster.coverage = coverage == "binary" ? Coverage::kBinary : Coverage::kArea;
+  r.integer("supersample", raster.supersample);
+}
+
+void read_generator(const ObjectReader& root, GeneratorParams& gen) {
+  const ObjectReader g = root.object("generator", generator_names());
+  std::string impl;
+  if (g.choice("implementation", {"fast", "literal"}, impl)) {
+    gen.implementation = impl == "literal" ? Implementation::kLiteral : Implementation::kFast;
+  }
+  for (const auto& f : detail::kGeneratorDoubles) g.number(f.name, gen.*f.member);
+  for (const auto& f : detail::kGeneratorInts) g.integer(f.name, gen.*f.member);
+}
+
+void read_search(const ObjectReader& root, SearchParams& search) {
+  const ObjectReader s = root.object("search", search_names());
+  for (const auto& f : detail::kSearchDoubles) s.number(f.name, search.*f.member);
+  int alt_top = 0, alt_in = 0;
+  const bool have_top = root.integer("alternatives", alt_top);
+  const bool have_in = s.integer("alternatives", alt_in);
+  detail::reconcile(have_top, alt_top, root.pointer("alternatives"), have_in, alt_in,
+                    s.pointer("alternatives"), root.errors(), search.alternatives);
+}
+
+/// Object, units, hand, quality, raster, generator: what plan and evaluate share.
+void read_common(const ObjectReader& root, const RequestLimits& limits, Polygon& polygon,
+                 PlanParams& params) {
+  read_polygon(root, limits, polygon);
+  read_hand(root, params.hand);
+  read_quality(root, params.quality);
+  read_raster(root, params.raster);
+  read_generator(root, params.generator);
+}
+
+const std::vector<std::string_view> kCommonFields = {"object",  "units",      "hand",
+                                                     "quality", "raster",     "resolution_mm",
+                                                     "coverage", "generator"};
+
+std::vector<std::string_view> with(std::vector<std::string_view> base,
+                                   const std::vector<std::string_view>& more) {
+  base.insert(base.end(), more.begin(), more.end());
+  return base;
+}
+
+// ---------------------------------------------------------------- poses
+
+void read_pose(const json& j, const std::string& ptr, Errors& errors, HandPose& pose) {
+  const ObjectReader p(&j, ptr, errors, {"palm", "joints_deg"});
+  p.require("palm");
+  p.require("joints_deg");
+  const ObjectReader palm = p.object("palm", {"x", "y", "angle_deg"});
+  palm.require("x");
+  palm.require("y");
+  palm.require("angle_deg");
+  palm.number("x", pose.palm.x);
+  palm.number("y", pose.palm.y);
+  palm.number("angle_deg", pose.palm_angle_deg);
+  const ObjectReader joints = p.object("joints_deg", {"index", "thumb"});
+  joints.require("index");
+  joints.require("thumb");
+  std::array<double, 3> index{};
+  if (joints.numbers("index", index, "[theta0, theta1, theta2]")) {
+    for (std::size_t n = 0; n < 3; ++n) pose.joint_deg[n] = index[n];
+  }
+  std::array<double, 2> thumb{};
+  if (joints.numbers("thumb", thumb, "[theta4, theta5]")) {
+    pose.joint_deg[4] = thumb[0];
+    pose.joint_deg[5] = thumb[1];
+  }
+}
+
+void read_poses(const ObjectReader& root, const RequestLimits& limits, std::vector<HandPose>& out) {
+  const json* poses = root.require("poses");
+  if (poses == nullptr) return;
+  Errors& errors = root.errors();
+  const std::string ptr = root.pointer("poses");
+  if (!poses->is_array()) {
+    errors.shape(ptr, ptr + " must be an array of poses, got " + detail::type_name(*poses));
+    return;
+  }
+  if (poses->empty() || poses->size() > limits.max_poses) {
+    errors.value(ptr, ptr + " must hold 1 to " + std::to_string(limits.max_poses) + " poses, got " +
+                          std::to_string(poses->size()));
+    return;
+  }
+  out.resize(poses->size());
+  for (std::size_t k = 0; k < poses->size(); ++k) read_pose((*poses)[k], pointer_join(ptr, k), errors, out[k]);
+}
+
+/// Pointer of joint n within a pose's joints_deg.
+std::string joint_pointer(const std::string& pose_ptr, int n) {
+  const std::string base = pose_ptr + "/joints_deg/";
+  return n <= 2 ? base + "index/" + std::to_string(n) : base + "thumb/" + std::to_string(n - 4);
+}
+
+void check_pose(const HandPose& pose, const HandModel& hand, const std::string& ptr, Errors& errors) {
+  constexpr double kMaxCoordinate = 1e6;  // as the core's polygon limit: 1 km
+  if (std::abs(pose.palm.x) > kMaxCoordinate) errors.value(ptr + "/palm/x", ptr + "/palm/x must be within +-1e6 mm");
+  if (std::abs(pose.palm.y) > kMaxCoordinate) errors.value(ptr + "/palm/y", ptr + "/palm/y must be within +-1e6 mm");
+  if (std::abs(pose.palm_angle_deg) > 3600.0) {
+    errors.value(ptr + "/palm/angle_deg", ptr + "/palm/angle_deg must be within +-3600 degrees");
+  }
+  for (int n : kJoints) {
+    const auto k = static_cast<std::size_t>(n);
+    const double v = pose.joint_deg[k];
+    if (v >= hand.joint_min_deg[k] && v <= hand.joint_max_deg[k]) continue;
+    const std::string jp = joint_pointer(ptr, n);
+    errors.value(jp, jp + " = " + num(v) + " lies outside the limits [" + num(hand.joint_min_deg[k]) +
+                         ", " + num(hand.joint_max_deg[k]) + "] of joint " + std::to_string(n) + " (" +
+                         link_name(n) + ", hand.joint_limits_deg)");
+  }
+}
+
+// ---------------------------------------------------------------- validation pointers
+
+template <typename P, typename Table>
+std::string probe_fields(const P& actual, const Table& table, const std::string& section) {
+  for (const auto& f : table) {
+    P t;
+    t.*f.member = actual.*f.member;
+    if (t.validate()) return section + "/" + std::string(f.name);
+  }
+  return section;
+}
+
+std::string hand_pointer(const HandModel& h) {
+  for (std::size_t n = 0; n < kLinkNames.size(); ++n) {
+    HandModel t;
+    t.link_length_mm[n] = h.link_length_mm[n];
+    if (t.validate()) return "/hand/link_length_mm/" + std::string(kLinkNames[n]);
+  }
+  for (std::size_t k = 0; k < kJoints.size(); ++k) {
+    const auto n = static_cast<std::size_t>(kJoints[k]);
+    HandModel t;
+    t.joint_min_deg[n] = h.joint_min_deg[n];
+    t.joint_max_deg[n] = h.joint_max_deg[n];
+    if (t.validate()) return "/hand/joint_limits_deg/" + std::string(kJointNames[k]);
+  }
+  return "/hand/strip_mm";
+}
+
+std::string raster_pointer(const RasterParams& r) {
+  RasterParams t;
+  t.resolution_mm = r.resolution_mm;
+  return t.validate() ? "/resolution_mm" : "/raster/supersample";
+}
+
+std::string generator_pointer(const GeneratorParams& g) {
+  std::string p = probe_fields(g, detail::kGeneratorDoubles, "/generator");
+  if (p != "/generator") return p;
+  return probe_fields(g, detail::kGeneratorInts, "/generator");
+}
+
+std::string search_pointer(const SearchParams& s) {
+  std::string p = probe_fields(s, detail::kSearchDoubles, "/search");
+  if (p != "/search") return p;
+  SearchParams t;
+  t.alternatives = s.alternatives;
+  if (t.validate()) return "/alternatives";
+  return s.from_deg > s.to_deg ? "/search/from_deg" : "/search";
+}
+
+/// Which field a failed PlanParams::validate is about (the core checks sections in this order).
+std::string params_pointer(const PlanParams& p) {
+  if (p.hand.validate()) return hand_pointer(p.hand);
+  if (p.quality.validate()) return probe_fields(p.quality, detail::kQualityFields, "/quality");
+  if (p.raster.validate()) return raster_pointer(p.raster);
+  if (p.generator.validate()) return generator_pointer(p.generator);
+  if (p.search.validate()) return search_pointer(p.search);
+  return "/resolution_mm";  // the cross rule: resolution_mm <= hand.strip_mm
+}
+
+}  // namespace
+
+double millimetres_per(std::string_view units) {
+  if (units == "mm") return 1.0;
+  if (units == "cm") return 10.0;
+  if (units == "m") return 1000.0;
+  if (units == "in") return 25.4;
+  return 0.0;
+}
+
+ApiResult<json> parse_json_text(std::string_view text, const RequestLimits& limits) {
+  try {
+    return json::parse(text.begin(), text.end(), ParseGuard(limits.max_depth));
+  } catch (const json::parse_error& e) {
+    std::string what = e.what();
+    if (const auto pos = what.find("] "); pos != std::string::npos) what = what.substr(pos + 2);
+    return make_problem(400, "malformed-json", "request body is not valid JSON: " + what);
+  } catch (const ParseRejected& e) {
+    return make_problem(400, "malformed-json", std::string("request body rejected: ") + e.what());
+  } catch (const json::out_of_range& e) {  // a number beyond the double range, e.g. 1e400
+    std::string what = e.what();
+    if (const auto pos = what.find("] "); pos != std::string::npos) what = what.substr(pos + 2);
+    return make_problem(400, "malformed-json",
+                        "request body rejected: " + what + " (numbers must fit a double)");
+  }
+}
+
+std::optional<Problem> validate_params(const PlanParams& params) {
+  const auto error = params.validate();
+  if (!error) return std::nullopt;
+  return problem_from_error(*error, params_pointer(params));
+}
+
+ApiResult<PlanRequest> parse_plan_request(const json& request, const RequestLimits& limits) {
+  Errors errors;
+  const ObjectReader root(&request, "", errors, with(kCommonFields, {"search", "alternatives"}));
+  if (!root.present()) return errors.problem();
+  PlanRequest out;
+  read_common(root, limits, out.polygon, out.params);
+  read_search(root, out.params.search);
+  if (!errors.empty()) return errors.problem();
+  if (auto p = validate_params(out.params)) return *p;
+  return out;
+}
+
+ApiResult<EvaluateRequest> parse_evaluate_request(const json& request, const RequestLimits& limits) {
+  Errors errors;
+  const ObjectReader root(&request, "", errors, with(kCommonFields, {"poses"}));
+  if (!root.present()) return errors.problem();
+  EvaluateRequest out;
+  read_common(root, limits, out.polygon, out.params);
+  read_poses(root, limits, out.poses);
+  if (!errors.empty()) return errors.problem();
+  if (auto p = validate_params(out.params)) return *p;
+  for (std::size_t k = 0; k < out.poses.size(); ++k) {
+    check_pose(out.poses[k], out.params.hand, pointer_join("/poses", k), errors);
+  }
+  if (!errors.empty()) return errors.problem();
+  return out;
+}
+
+}  // namespace grasp::api

@@ -1,0 +1,173 @@
+#include "grasp/api/response.h"
+
+#include <algorithm>
+#include <charconv>
+#include <system_error>
+
+#include "fields.h"
+#include "grasp/api/sha256.h"
+
+namespace grasp::api {
+namespace {
+
+using nlohmann::json;
+
+/// Fixed-point text of v with kCanonicalDecimals places; never "-0.000000".
+std::string fixed_text(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, kCanonicalDecimals);
+  std::string s(buf, r.ec == std::errc() ? r.ptr : buf);
+  if (s.find_first_not_of("-0.") == std::string::npos && !s.empty() && s[0] == '-') s.erase(0, 1);
+  return s;
+}
+
+double round_fixed(double v) {
+  const std::string s = fixed_text(v);
+  double out = v;
+  std::from_chars(s.data(), s.data() + s.size(), out);
+  return out == 0.0 ? 0.0 : out;  // -0 -> +0
+}
+
+json xy(Vec2 p) { return json::array({p.x, p.y}); }
+
+json quad_json(const std::array<Vec2, 4>& quad) {
+  json out = json::array();
+  for (const Vec2& p : quad) out.push_back(xy(p));
+  return out;
+}
+
+json contact_json(const std::optional<Contact>& c) {
+  if (!c) return nullptr;
+  return {{"center", xy(c->center)},
+          {"l_mid_mm", c->l_mid_mm},
+          {"length_mm", c->length_mm},
+          {"area_mm2", c->area_mm2}};
+}
+
+const char* coverage_name(Coverage c) { return c == Coverage::kBinary ? "binary" : "area"; }
+
+}  // namespace
+
+Result<Polygon> canonical_contour(const Polygon& mm_polygon) {
+  auto cleaned = clean_polygon(mm_polygon);
+  if (!cleaned) return cleaned.error();
+  Polygon p = std::move(cleaned).value();
+  for (Vec2& v : p) v = {round_fixed(v.x), round_fixed(v.y)};
+  auto again = clean_polygon(p);  // rounding may merge neighbours
+  if (!again) return again.error();
+  p = std::move(again).value();
+  if (signed_area(p) < 0) std::reverse(p.begin(), p.end());
+  const auto first = std::min_element(p.begin(), p.end(), [](Vec2 a, Vec2 b) {
+    return a.x < b.x || (a.x == b.x && a.y < b.y);
+  });
+  std::rotate(p.begin(), first, p.end());
+  return p;
+}
+
+std::string contour_hash(const Polygon& mm_polygon, const PlanParams& params) {
+  auto canonical = canonical_contour(mm_polygon);
+  const Polygon& poly = canonical ? canonical.value() : mm_polygon;
+  Sha256 h;
+  h.update("graspd contour hash\nalgorithm ");
+  h.update(kAlgorithmVersion);
+  h.update("\nvertices " + std::to_string(poly.size()) + "\n");
+  for (const Vec2& v : poly) h.update(fixed_text(v.x) + " " + fixed_text(v.y) + "\n");
+  h.update("params ");
+  h.update(params_json(params).dump());
+  h.update("\n");
+  return "sha256:" + to_hex(h.digest());
+}
+
+json hand_json(const HandModel& hand) {
+  json lengths = json::object(), limits = json::object();
+  for (int n = 0; n < kLinkCount; ++n) lengths[link_name(n)] = hand.length(n);
+  for (int n : kJoints) {
+    const auto k = static_cast<std::size_t>(n);
+    limits[link_name(n)] = json::array({hand.joint_min_deg[k], hand.joint_max_deg[k]});
+  }
+  return {{"link_length_mm", lengths},
+          {"strip_mm", hand.strip_mm},
+          {"joint_limits_deg", limits},
+          {"max_object_extent_mm", hand.max_object_extent_mm()},
+          {"min_object_extent_mm", hand.min_object_extent_mm()}};
+}
+
+json params_json(const PlanParams& params) {
+  json quality = {{"angle_unit", "deg"}, {"contact_length_unit", "mm"}};
+  for (const auto& f : detail::kQualityFields) quality[std::string(f.name)] = params.quality.*f.member;
+  json generator = {{"implementation", implementation_name(params.generator.implementation)}};
+  for (const auto& f : detail::kGeneratorDoubles) generator[std::string(f.name)] = params.generator.*f.member;
+  for (const auto& f : detail::kGeneratorInts) generator[std::string(f.name)] = params.generator.*f.member;
+  json search = {{"alternatives", params.search.alternatives}};
+  for (const auto& f : detail::kSearchDoubles) search[std::string(f.name)] = params.search.*f.member;
+  const RasterParams& r = params.raster;
+  return {{"hand", hand_json(params.hand)},
+          {"quality", quality},
+          {"raster", {{"resolution_mm", r.resolution_mm},
+                      {"coverage", coverage_name(r.coverage)},
+                      {"supersample", r.supersample}}},
+          {"resolution_mm", r.resolution_mm},
+          {"generator", generator},
+          {"search", search}};
+}
+
+json object_json(const ObjectInfo& info) {
+  return {{"vertices", info.vertices},
+          {"area_mm2", info.area_mm2},
+          {"centroid", xy(info.centroid)},
+          {"bbox", json::array({info.bbox.min.x, info.bbox.min.y, info.bbox.max.x, info.bbox.max.y})},
+          {"max_radius_mm", info.max_radius_mm}};
+}
+
+json grasp_json(const Grasp& g, const Planner& planner) {
+  const auto& j = g.pose.joint_deg;
+  const auto frames = planner.links(g);
+  json links = json::array();
+  for (int n = 0; n < kLinkCount; ++n) {
+    const auto k = static_cast<std::size_t>(n);
+    links.push_back({{"id", n},
+                     {"name", link_name(n)},
+                     {"length_mm", frames[k].length_mm},
+                     {"inner", quad_json(frames[k].inner)},
+                     {"outer", quad_json(frames[k].outer)},
+                     {"contact", contact_json(g.contacts[k])}});
+  }
+  json w = json::array();
+  for (double v : g.quality.w) w.push_back(v);
+  return {{"approach_deg", g.approach_deg},
+          {"palm", {{"x", g.pose.palm.x}, {"y", g.pose.palm.y}, {"angle_deg", g.pose.palm_angle_deg}}},
+          {"joints_deg", {{"index", json::array({j[0], j[1], j[2]})}, {"thumb", json::array({j[4], j[5]})}}},
+          {"q", g.quality.q},
+          {"xi_index", g.quality.xi_index},
+          {"xi_thumb", g.quality.xi_thumb},
+          {"w", w},
+          {"feasible", g.feasible},
+          {"converged", g.converged},
+          {"iterations", g.iterations},
+          {"links", links}};
+}
+
+json timing_json(const Timing& t) { return {{"total", t.total_ms}, {"sweep", t.sweep_ms}}; }
+
+json result_json(const Planner& planner, const SearchResult& result, const std::string& hash,
+                 const Timing& timing) {
+  json alternatives = json::array();
+  for (const Grasp& g : result.alternatives) alternatives.push_back(grasp_json(g, planner));
+  json curve = json::array();
+  for (const CurvePoint& c : result.curve) {
+    curve.push_back({{"approach_deg", c.approach_deg},
+                     {"q", c.q},
+                     {"feasible", c.feasible},
+                     {"iterations", c.iterations}});
+  }
+  return {{"contour_hash", hash},
+          {"algorithm_version", kAlgorithmVersion},
+          {"object", object_json(planner.object())},
+          {"best", grasp_json(result.best, planner)},
+          {"alternatives", alternatives},
+          {"curve", curve},
+          {"params", params_json(planner.params())},
+          {"timing_ms", timing_json(timing)}};
+}
+
+}  // namespace grasp::api

@@ -1,0 +1,123 @@
+#include "grasp/client/format.h"
+
+#include <cstdio>
+#include <ostream>
+#include <string>
+
+namespace grasp::client {
+namespace {
+
+using nlohmann::json;
+
+std::string fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  std::string s = buf;
+  if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);  // "-0.000"
+  return s;
+}
+
+std::string pad(std::string s, std::size_t width) {
+  if (s.size() < width) s.append(width - s.size(), ' ');
+  return s;
+}
+
+std::string lpad(std::string s, std::size_t width) {
+  if (s.size() < width) s.insert(0, width - s.size(), ' ');
+  return s;
+}
+
+std::string yes_no(const json& b) { return b.get<bool>() ? "yes" : "no"; }
+
+std::string angles(const json& list) {
+  std::string out = "[";
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    out += (k ? ", " : "") + fixed(list[k].get<double>(), 2);
+  }
+  return out + "]";
+}
+
+std::string palm_text(const json& palm) {
+  return "x " + fixed(palm.at("x").get<double>(), 3) + " mm  y " + fixed(palm.at("y").get<double>(), 3) +
+         " mm  angle " + fixed(palm.at("angle_deg").get<double>(), 2) + " deg";
+}
+
+void print_grasp(const json& g, std::ostream& out) {
+  out << "  approach   " << fixed(g.at("approach_deg").get<double>(), 2) << " deg\n"
+      << "  Q          " << fixed(g.at("q").get<double>(), 6) << "   (xi_ind "
+      << fixed(g.at("xi_index").get<double>(), 6) << ", xi_th " << fixed(g.at("xi_thumb").get<double>(), 6)
+      << ")\n"
+      << "  feasible   " << yes_no(g.at("feasible")) << "   converged " << yes_no(g.at("converged"))
+      << "   iterations " << g.at("iterations").get<int>() << "\n"
+      << "  palm       " << palm_text(g.at("palm")) << "\n"
+      << "  joints     index " << angles(g.at("joints_deg").at("index")) << " deg   thumb "
+      << angles(g.at("joints_deg").at("thumb")) << " deg\n"
+      << "  contacts   " << pad("link", 16) << pad("l_mid mm", 10) << "length mm\n";
+  for (const json& link : g.at("links")) {
+    const json& c = link.at("contact");
+    out << "             " << pad(link.at("name").get<std::string>(), 16);
+    if (c.is_null()) {
+      out << "-\n";
+    } else {
+      out << pad(fixed(c.at("l_mid_mm").get<double>(), 3), 10) << fixed(c.at("length_mm").get<double>(), 3)
+          << "\n";
+    }
+  }
+}
+
+void print_object(const json& response, std::ostream& out) {
+  const json& o = response.at("object");
+  out << "object     " << o.at("vertices").get<int>() << " vertices, area "
+      << fixed(o.at("area_mm2").get<double>(), 2) << " mm^2, centroid ("
+      << fixed(o.at("centroid")[0].get<double>(), 3) << ", " << fixed(o.at("centroid")[1].get<double>(), 3)
+      << ") mm\n"
+      << "hash       " << response.at("contour_hash").get<std::string>() << "\n";
+}
+
+void print_timing(const json& response, std::ostream& out) {
+  const json& t = response.at("timing_ms");
+  out << "timing     total " << fixed(t.at("total").get<double>(), 1) << " ms, sweep "
+      << fixed(t.at("sweep").get<double>(), 1) << " ms\n";
+}
+
+void flatten(const json& j, const std::string& path, std::ostream& out) {
+  if (j.is_object()) {
+    for (const auto& item : j.items()) flatten(item.value(), path.empty() ? item.key() : path + "." + item.key(), out);
+    return;
+  }
+  out << pad(path, 44) << " " << j.dump() << "\n";
+}
+
+}  // namespace
+
+void print_plan_text(const json& result, std::ostream& out) {
+  print_object(result, out);
+  out << "best grasp\n";
+  print_grasp(result.at("best"), out);
+  const json& alts = result.at("alternatives");
+  out << "alternatives (" << alts.size() << ")\n";
+  int rank = 1;
+  for (const json& g : alts) {
+    out << "  #" << rank++ << "  approach " << lpad(fixed(g.at("approach_deg").get<double>(), 2), 7)
+        << " deg  Q " << fixed(g.at("q").get<double>(), 6) << "  feasible " << yes_no(g.at("feasible"))
+        << "  palm " << palm_text(g.at("palm")) << "\n";
+  }
+  print_timing(result, out);
+}
+
+void print_evaluate_text(const json& response, std::ostream& out) {
+  print_object(response, out);
+  int k = 0;
+  for (const json& g : response.at("grasps")) {
+    out << "pose " << k++ << "\n";
+    print_grasp(g, out);
+  }
+  print_timing(response, out);
+}
+
+void print_defaults_text(const json& defaults, std::ostream& out) {
+  out << "graspd defaults (lengths mm, angles degrees)\n";
+  flatten(defaults, "", out);
+}
+
+}  // namespace grasp::client
