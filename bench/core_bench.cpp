@@ -1,0 +1,266 @@
+// Timings of the core: rasterisation, one overlap count, one generator run, full searches.
+// Benchmarks are registered in main() so that GRASP_BENCH_SMOKE=1 (the ctest bench_smoke) can
+// run each of them once and swap the slow 360-angle literal sweep for a 12-angle one.
+// See bench/README.md for what each benchmark measures and the measured table.
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "grasp/core/generator.h"
+#include "grasp/core/hand.h"
+#include "grasp/core/raster.h"
+#include "grasp/core/search.h"
+#include "shapes.h"  // tests/core: disc, half_disc, thread_executor
+
+namespace {
+
+using grasp::Implementation;
+using Clock = std::chrono::steady_clock;
+
+constexpr double kDiscMm = 60.0;
+constexpr double kHalfDiscMm = 70.0;
+constexpr double kCountAngleDeg = 30.0;  ///< approach angle of BM_Count and BM_GeneratorRun
+
+bool g_smoke = false;
+
+// ---- timings seen in this process, for the speed-up line --------------------------------------
+
+/// Per benchmark name, one (iterations, seconds of real time) per call of the benchmark body.
+/// The runner calls a body several times while it sizes the iteration count; only the calls with
+/// the final (largest) count are the measured repetitions.
+std::map<std::string, std::vector<std::pair<int64_t, double>>> g_timings;
+
+/// Times the state loop around body() and records it under name.
+template <typename F>
+void timed_loop(benchmark::State& state, const std::string& name, F&& body) {
+  const auto t0 = Clock::now();
+  for (auto _ : state) body();
+  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+  g_timings[name].emplace_back(static_cast<int64_t>(state.iterations()), s);
+}
+
+/// Median real seconds per iteration of name's measured repetitions; nullopt if it did not run.
+std::optional<double> median_seconds(const std::string& name) {
+  const auto it = g_timings.find(name);
+  if (it == g_timings.end() || it->second.empty()) return std::nullopt;
+  int64_t most = 0;
+  for (const auto& [iters, s] : it->second) most = std::max(most, iters);
+  if (most <= 0) return std::nullopt;
+  std::vector<double> per_iter;
+  for (const auto& [iters, s] : it->second) {
+    if (iters == most) per_iter.push_back(s / static_cast<double>(iters));
+  }
+  std::sort(per_iter.begin(), per_iter.end());
+  const size_t n = per_iter.size();
+  return n % 2 == 1 ? per_iter[n / 2] : 0.5 * (per_iter[n / 2 - 1] + per_iter[n / 2]);
+}
+
+// ---- fixtures -----------------------------------------------------------------------------------
+
+grasp::PlanParams params_for(Implementation impl) {
+  grasp::PlanParams p;
+  p.generator.implementation = impl;
+  return p;
+}
+
+/// Aborts the run with a message: a benchmark fixture that does not plan is a broken build.
+grasp::Planner make_planner(const grasp::Polygon& shape, const grasp::PlanParams& params) {
+  auto planner = grasp::Planner::create(shape, params);
+  if (!planner) {
+    std::fprintf(stderr, "grasp_bench: Planner::create failed: %s\n",
+                 planner.error().message.c_str());
+    std::exit(2);
+  }
+  return std::move(planner).value();
+}
+
+const char* impl_tag(Implementation impl) {
+  return impl == Implementation::kFast ? "fast" : "literal";
+}
+
+// ---- benchmarks ---------------------------------------------------------------------------------
+
+/// rasterize(): the 60 mm disc (256 vertices) at 0.5 mm/px, area coverage (16x16 supersampling).
+void BM_Rasterize(benchmark::State& state, const std::string& name) {
+  const grasp::Polygon shape = grasp::testing::disc(kDiscMm, 256);
+  const grasp::RasterParams rp;  // 0.5 mm/px, Coverage::kArea
+  int64_t pixels = 0;
+  timed_loop(state, name, [&] {
+    auto img = grasp::rasterize(shape, rp);
+    benchmark::DoNotOptimize(img);
+    pixels = img ? static_cast<int64_t>(img->window.width) * img->window.height : 0;
+  });
+  state.counters["pixels"] = static_cast<double>(pixels);
+}
+
+/// One OverlapCounter::count at the pose Planner::generate(30) finds on the 60 mm disc.
+void BM_Count(benchmark::State& state, const std::string& name, Implementation impl) {
+  const grasp::Planner planner = make_planner(grasp::testing::disc(kDiscMm), params_for(impl));
+  grasp::HandPose pose = planner.generate(kCountAngleDeg).pose;
+  pose.palm = pose.palm - planner.object().centroid;  // caller frame -> object frame
+  const auto links = grasp::place_links(planner.params().hand, pose);
+  const auto counter =
+      grasp::make_counter(impl, planner.image(), planner.generator().canvas_half_mm());
+  grasp::Histogram h{};
+  timed_loop(state, name, [&] {
+    counter->count(links, h);
+    benchmark::DoNotOptimize(h.data());
+    benchmark::ClobberMemory();
+  });
+  int64_t overlap = 0;  // kFull units
+  for (int n = 0; n < grasp::kLinkCount; ++n) {
+    overlap += h[static_cast<size_t>(grasp::label_inner(n) + 1)] +
+               h[static_cast<size_t>(grasp::label_outer(n) + 1)];
+  }
+  state.counters["overlap_px"] = static_cast<double>(overlap) / grasp::kFull;
+}
+
+/// One GraspGenerator::run (Algorithm 1) at θp = 30 degrees on the 60 mm disc.
+void BM_GeneratorRun(benchmark::State& state, const std::string& name, Implementation impl) {
+  const grasp::Planner planner = make_planner(grasp::testing::disc(kDiscMm), params_for(impl));
+  const grasp::GraspGenerator& gen = planner.generator();
+  grasp::Grasp g;
+  timed_loop(state, name, [&] {
+    g = gen.run(kCountAngleDeg);
+    benchmark::DoNotOptimize(g);
+  });
+  state.counters["iterations"] = g.iterations;
+  state.counters["q"] = g.quality.q;
+  state.counters["feasible"] = g.feasible ? 1 : 0;
+}
+
+/// Planner::search (Algorithm 2) over params.search with `threads` std::threads.
+void BM_Sweep(benchmark::State& state, const std::string& name, const grasp::Polygon& shape,
+              const grasp::PlanParams& params, int threads) {
+  const grasp::Planner planner = make_planner(shape, params);
+  const grasp::Executor exec = grasp::testing::thread_executor(threads);
+  double best_q = 0;
+  bool ok = true;
+  timed_loop(state, name, [&] {
+    auto r = planner.search(exec);
+    benchmark::DoNotOptimize(r);
+    ok = r.ok();
+    if (ok) best_q = r->best.quality.q;
+  });
+  if (!ok) state.SkipWithError("search failed");
+  const double angles = params.search.angle_count();
+  state.counters["angles"] = angles;
+  state.counters["angles/s"] = benchmark::Counter(angles, benchmark::Counter::kIsRate);
+  state.counters["best_q"] = best_q;
+}
+
+// ---- registration -------------------------------------------------------------------------------
+
+/// Registers fn under name; in smoke mode with a single iteration.
+template <typename F>
+benchmark::internal::Benchmark* add(const std::string& name, F fn) {
+  auto* b = benchmark::RegisterBenchmark(name.c_str(),
+                                         [name, fn](benchmark::State& st) { fn(st, name); });
+  if (g_smoke) b->Iterations(1);
+  return b;
+}
+
+struct SweepNames {
+  std::string fast;     ///< fast, 2 threads
+  std::string literal;  ///< literal, 2 threads
+  int literal_angles = 0;
+};
+
+SweepNames register_all() {
+  add("BM_Rasterize", BM_Rasterize)->Unit(benchmark::kMillisecond);
+  for (Implementation impl : {Implementation::kFast, Implementation::kLiteral}) {
+    add(std::string("BM_Count/") + impl_tag(impl), [impl](benchmark::State& st,
+                                                          const std::string& n) {
+      BM_Count(st, n, impl);
+    })->Unit(benchmark::kMicrosecond);
+  }
+  for (Implementation impl : {Implementation::kFast, Implementation::kLiteral}) {
+    add(std::string("BM_GeneratorRun/") + impl_tag(impl), [impl](benchmark::State& st,
+                                                                 const std::string& n) {
+      BM_GeneratorRun(st, n, impl);
+    })->Unit(benchmark::kMillisecond);
+  }
+
+  const grasp::Polygon disc = grasp::testing::disc(kDiscMm);
+  const grasp::PlanParams fast = params_for(Implementation::kFast);  // 0..359 step 1
+  SweepNames names;
+  for (int threads : {1, 2}) {
+    const std::string n = "BM_Sweep/fast/threads:" + std::to_string(threads);
+    add(n,
+        [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, disc, fast, threads); })
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    if (threads == 2) names.fast = n;
+  }
+
+  grasp::PlanParams literal = params_for(Implementation::kLiteral);
+  if (g_smoke) {
+    literal.search.step_deg = 30;  // 0, 30, ..., 330: 12 angles
+    names.literal = "BM_Sweep/literal12/threads:2";
+  } else {
+    names.literal = "BM_Sweep/literal/threads:2";
+  }
+  names.literal_angles = literal.search.angle_count();
+  add(names.literal,
+      [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, disc, literal, 2); })
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime()
+      ->Iterations(1)
+      ->Repetitions(1);  // ~30-60 s: one run even under --benchmark_repetitions
+
+  const grasp::Polygon half = grasp::testing::half_disc(kHalfDiscMm);
+  add("BM_Sweep/half_disc70/fast/threads:2",
+      [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, half, fast, 2); })
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
+  return names;
+}
+
+std::string ratio(std::optional<double> slow, std::optional<double> fast) {
+  if (!slow || !fast || *fast <= 0) return "n/a";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1fx", *slow / *fast);
+  return buf;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const char* smoke = std::getenv("GRASP_BENCH_SMOKE");
+  g_smoke = smoke != nullptr && std::strcmp(smoke, "1") == 0;
+  const SweepNames sweeps = register_all();
+
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+
+  // Sweeps are compared per approach angle, so the smoke run's 12-angle literal sweep still
+  // gives a (rougher) figure.
+  const auto per_angle = [](std::optional<double> s, int angles) -> std::optional<double> {
+    if (!s || angles <= 0) return std::nullopt;
+    return *s / angles;
+  };
+  const int fast_angles = params_for(Implementation::kFast).search.angle_count();
+  std::printf(
+      "fast/literal speed-up: one generator run %s, full sweep %s%s\n",
+      ratio(median_seconds("BM_GeneratorRun/literal"), median_seconds("BM_GeneratorRun/fast"))
+          .c_str(),
+      ratio(per_angle(median_seconds(sweeps.literal), sweeps.literal_angles),
+            per_angle(median_seconds(sweeps.fast), fast_angles))
+          .c_str(),
+      g_smoke ? " (smoke: literal sweep of 12 angles, per angle)" : "");
+  return 0;
+}
