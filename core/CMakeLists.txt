@@ -1,5 +1,6 @@
 grasp_add_library(grasp_core ALIAS grasp::core
   SOURCES
+    src/clearance.cpp
     src/counter_fast.cpp
     src/counter_literal.cpp
     src/generator.cpp

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <initializer_list>
 #include <numbers>
 #include <string>
 
+#include "clearance.h"
 #include "counters.h"
 
 namespace grasp {
@@ -20,6 +22,7 @@ Problem GeneratorParams::validate() const {
       {"lambda", lambda, 0, 1e3},        {"mu", mu, 0, 1e4},
       {"gamma", gamma, 0, 1e3},          {"max_step_fraction", max_step_fraction, 1e-3, 10},
       {"contact_step_fraction", contact_step_fraction, 1e-3, 10},
+      {"approach_fraction", approach_fraction, 0, 10},
       {"stop_threshold", stop_threshold, 1e-9, 10},
       {"decay_rate", decay_rate, 0.5, 1}, {"gain_recovery", gain_recovery, 1, 2},
       {"start_clearance_mm", start_clearance_mm, 0, 1e3},
@@ -116,25 +119,52 @@ double finger_step(const std::array<int, 3>& chain, int count, const Forces& f,
   return residual;
 }
 
-/// Caps how far any hand point travels in one iteration (first order, mm): the whole step is
-/// scaled down so that no point of the hand moves more than the cap; the cap is smaller once any
-/// strip touches the object, so links settle onto it instead of tunnelling.
-void limit_travel(const HandModel& hand, const GeneratorParams& p, const Forces& f, Step& s) {
-  const bool touching = f.palm_touching || f.index_touching || f.thumb_touching;
-  const double cap = (touching ? p.contact_step_fraction : p.max_step_fraction) * hand.strip_mm;
+/// Lower bound of the distance (mm) from a chain of links to the object: their long edges
+/// sampled every 2 mm or less.
+double chain_clearance(const ClearanceMap& map, const std::array<LinkFrame, kLinkCount>& links,
+                       std::initializer_list<int> chain, double h) {
+  double c = std::numeric_limits<double>::infinity();
+  for (int n : chain) {
+    const LinkFrame& f = links[static_cast<size_t>(n)];
+    const int k = std::max(1, static_cast<int>(std::ceil(f.length_mm / 2.0)));
+    const double spacing = f.length_mm / k;
+    for (const double side : {h, -h}) {
+      const Vec2 a = f.base + side * f.normal;
+      for (int s = 0; s <= k; ++s) c = std::min(c, map.at(a + (s * spacing) * f.dir) - 0.5 * spacing);
+    }
+  }
+  return std::max(0.0, c);
+}
+
+/// Caps how far hand points travel in one iteration (first order, mm). Each part (palm, index
+/// finger, thumb) may move a share of its clearance from the object, between the contact cap
+/// and the free cap, and only the contact cap once it touches: links approach the object in
+/// small steps and settle onto it instead of tunnelling, but close quickly while far from it.
+/// The palm's move counts against each finger's allowance, since it carries the fingers.
+void limit_travel(const HandModel& hand, const GeneratorParams& p, const Forces& f,
+                  const ClearanceMap& map, const std::array<LinkFrame, kLinkCount>& links,
+                  Step& s) {
+  const double h = hand.strip_mm;
+  const double free_cap = p.max_step_fraction * h, touch_cap = p.contact_step_fraction * h;
+  auto cap = [&](bool touching, std::initializer_list<int> chain) {
+    if (touching) return touch_cap;
+    return std::clamp(p.approach_fraction * chain_clearance(map, links, chain, h), touch_cap, free_cap);
+  };
   const double palm = norm(s.palm);
-  double index = palm, thumb = palm;
-  for (int n : {0, 1, 2}) {
-    index += std::abs(s.joint[static_cast<size_t>(n)]) * kDegToRad * joint_reach_mm(hand, n);
-  }
-  for (int n : {4, 5}) {
-    thumb += std::abs(s.joint[static_cast<size_t>(n)]) * kDegToRad * joint_reach_mm(hand, n);
-  }
-  const double travel = std::max(index, thumb);
-  if (travel <= cap) return;
-  const double k = cap / travel;
-  for (double& d : s.joint) d *= k;
-  s.palm = k * s.palm;
+  const double palm_cap = cap(f.palm_touching, {kPalm});
+  const double kp = palm > palm_cap ? palm_cap / palm : 1.0;
+  s.palm = kp * s.palm;
+  auto limit_finger = [&](std::initializer_list<int> chain, bool touching) {
+    double travel = 0;
+    for (int n : chain) travel += std::abs(s.joint[static_cast<size_t>(n)]) * kDegToRad * joint_reach_mm(hand, n);
+    const double room = std::max(0.0, cap(touching, chain) - kp * palm);
+    if (travel > room) {
+      const double k = room / travel;
+      for (int n : chain) s.joint[static_cast<size_t>(n)] *= k;
+    }
+  };
+  limit_finger({0, 1, 2}, f.index_touching);
+  limit_finger({4, 5}, f.thumb_touching);
 }
 
 }  // namespace
@@ -144,6 +174,7 @@ GraspGenerator::GraspGenerator(const ObjectImage& object, double object_radius_m
                                const QualityParams& quality)
     : object_(object), radius_(object_radius_mm), hand_(hand), params_(params), quality_(quality) {
   counter_ = make_counter(params_.implementation, object_, canvas_half_mm());
+  clearance_ = std::make_shared<const ClearanceMap>(object_, 4.0 * hand_.strip_mm);
 }
 
 double GraspGenerator::start_distance_mm() const {
@@ -174,6 +205,7 @@ struct Loop {
   const HandModel& hand;
   const GeneratorParams& p;
   const OverlapCounter& counter;
+  const ClearanceMap& clearance;
   double res;
   double max_palm_distance;
 
@@ -207,7 +239,7 @@ struct Loop {
       if (f.outer[kPalm] > 0 && own > -min_push_mm) own = -min_push_mm;
       s.palm = g.palm * (p.gamma * r2 * links[2].normal + p.gamma * r5 * links[5].normal +
                          own * links[kPalm].normal);
-      limit_travel(hand, p, f, s);
+      limit_travel(hand, p, f, clearance, links, s);
       apply(pose, s);
       // Step control: halve a gain whose step reversed; decay all after decay_after.
       for (int n : kJoints) {
@@ -253,7 +285,7 @@ struct Loop {
 
 Grasp GraspGenerator::run(double approach_deg) const {
   HandPose pose = start_pose(approach_deg);
-  const Loop loop{hand_, params_, *counter_, object_.resolution_mm, start_distance_mm()};
+  const Loop loop{hand_, params_, *counter_, *clearance_, object_.resolution_mm, start_distance_mm()};
   Grasp g;
   g.approach_deg = approach_deg;
   bool converged = false, feasible = false;

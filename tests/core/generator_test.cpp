@@ -172,24 +172,24 @@ namespace grasp {
 namespace {
 
 // Eqs (9)-(12) by hand on the first iteration from the start pose, where no strip touches:
-// F(A_n) = (L_n h / r^2) / (L_n / r) = h / r = 6, F(B_n) = 0. Every joint wants α·6 = 1.5°, the
-// palm λ·6 = 1.5 mm along its normal (t3); then the whole step is scaled so that no point moves
-// more than 0.5 h = 1.5 mm.
-TEST(GeneratorEquations, FirstStepFromTheOpenHandByHand) {
-  auto img = rasterize(testing::disc(40), {});
-  ASSERT_TRUE(img.ok());
-  HandModel hand;
+// F(A_n) = (L_n h / r^2) / (L_n / r) = h / r = 6, F(B_n) = 0. Every joint steps α·6 = 1.5°, the
+// palm λ·6 = 1.5 mm along its normal (t3). The step caps are lifted to see the raw equations.
+GeneratorParams one_raw_step() {
   GeneratorParams gp;
   gp.max_iterations = 1;
   gp.min_iterations = 0;
   gp.feasibility_iterations = 0;
-  GraspGenerator gen(*img, 20.0, hand, gp, {});
+  gp.max_step_fraction = gp.contact_step_fraction = gp.approach_fraction = 10;
+  return gp;
+}
+
+TEST(GeneratorEquations, FirstStepFromTheOpenHandByHand) {
+  auto img = rasterize(testing::disc(40), {});
+  ASSERT_TRUE(img.ok());
+  GraspGenerator gen(*img, 20.0, HandModel{}, one_raw_step(), {});
   const Grasp g = gen.run(0);
-  const double rad = M_PI / 180;
-  const double index_travel = 1.5 + 1.5 * rad * ((20 + 3) + (45 + 3) + (90 + 3));
-  const double k = 1.5 / index_travel;  // the index finger travels farthest
-  for (int n : kJoints) EXPECT_NEAR(g.pose.joint_deg[static_cast<size_t>(n)], 1.5 * k, 1e-12) << n;
-  EXPECT_NEAR(norm(g.pose.palm), gen.start_distance_mm() - 1.5 * k, 1e-12);
+  for (int n : kJoints) EXPECT_NEAR(g.pose.joint_deg[static_cast<size_t>(n)], 1.5, 1e-12) << n;
+  EXPECT_NEAR(norm(g.pose.palm), gen.start_distance_mm() - 1.5, 1e-12);
   EXPECT_EQ(g.iterations, 1);
 }
 
@@ -199,39 +199,52 @@ TEST(GeneratorEquations, ResidualOfASaturatedJointPassesTowardThePalm) {
   ASSERT_TRUE(img.ok());
   HandModel hand;
   hand.joint_max_deg[0] = 0;
-  GeneratorParams gp;
-  gp.max_iterations = 1;
-  gp.min_iterations = 0;
-  gp.feasibility_iterations = 0;
-  GraspGenerator gen(*img, 20.0, hand, gp, {});
+  GraspGenerator gen(*img, 20.0, hand, one_raw_step(), {});
   const Grasp g = gen.run(0);
-  const double rad = M_PI / 180;
-  const double index_travel = 1.5 + rad * (3.0 * 48 + 1.5 * 93);
-  const double k = 1.5 / index_travel;
   EXPECT_EQ(g.pose.joint_deg[0], 0.0);
-  EXPECT_NEAR(g.pose.joint_deg[1], 3.0 * k, 1e-12);  // own 1.5° + 1.5° passed on
-  EXPECT_NEAR(g.pose.joint_deg[2], 1.5 * k, 1e-12);
-  EXPECT_NEAR(g.pose.joint_deg[4], 1.5 * k, 1e-12);
+  EXPECT_NEAR(g.pose.joint_deg[1], 3.0, 1e-12);  // own 1.5° + 1.5° passed on
+  EXPECT_NEAR(g.pose.joint_deg[2], 1.5, 1e-12);
+  EXPECT_NEAR(g.pose.joint_deg[4], 1.5, 1e-12);
 }
 
-// Eq. (12): a residual at θ2 moves the palm along link 2's inner normal by γ per degree.
+// Eq. (12): residuals at θ2 and θ5 move the palm along links 2 and 5's inner normals, γ per degree.
 TEST(GeneratorEquations, ResidualAtThePalmJointMovesThePalm) {
   auto img = rasterize(testing::disc(40), {});
   ASSERT_TRUE(img.ok());
   HandModel hand;
   for (int n : kJoints) hand.joint_max_deg[static_cast<size_t>(n)] = 0;  // nothing can flex
-  GeneratorParams gp;
-  gp.max_iterations = 1;
-  gp.min_iterations = 0;
-  gp.feasibility_iterations = 0;
+  GeneratorParams gp = one_raw_step();
   gp.lambda = 0;  // isolate t2 and t5
   GraspGenerator gen(*img, 20.0, hand, gp, {});
-  const HandPose start = gen.start_pose(90);  // palm faces +y; index at -x, thumb at +x
+  const HandPose start = gen.start_pose(90);  // palm faces +y; flat hand: every normal is +y
   const Grasp g = gen.run(90);
-  // Index residual 3 x 1.5° = 4.5° along link 2's inner normal (+y, flat hand); thumb 3.0° along
-  // link 5's (+y): t = 0.4 * 7.5 = 3 mm, scaled to the 1.5 mm cap.
+  // Index residual 3 x 1.5° = 4.5°, thumb 2 x 1.5° = 3°: t = 0.4 mm/deg x 7.5° = 3 mm along +y.
   EXPECT_NEAR(g.pose.palm.x - start.palm.x, 0.0, 1e-12);
-  EXPECT_NEAR(g.pose.palm.y - start.palm.y, 1.5, 1e-12);
+  EXPECT_NEAR(g.pose.palm.y - start.palm.y, 3.0, 1e-12);
+}
+
+// The step cap: with the defaults no point of the hand moves more than 0.5 h in one iteration.
+TEST(GeneratorEquations, TheFirstStepIsCappedAtHalfAStrip) {
+  auto img = rasterize(testing::disc(40), {});
+  ASSERT_TRUE(img.ok());
+  HandModel hand;
+  GeneratorParams gp = one_raw_step();
+  gp.max_step_fraction = 0.5;
+  gp.contact_step_fraction = 0.2;
+  gp.approach_fraction = 0.2;
+  GraspGenerator gen(*img, 20.0, hand, gp, {});
+  const HandPose start = gen.start_pose(0);
+  const Grasp g = gen.run(0);
+  const auto before = place_links(hand, start), after = place_links(hand, g.pose);
+  double moved = 0;
+  for (int n = 0; n < kLinkCount; ++n) {
+    for (int k = 0; k < 4; ++k) {
+      moved = std::max(moved, norm(after[static_cast<size_t>(n)].inner[static_cast<size_t>(k)] -
+                                   before[static_cast<size_t>(n)].inner[static_cast<size_t>(k)]));
+    }
+  }
+  EXPECT_GT(moved, 0.1);
+  EXPECT_LE(moved, 0.5 * hand.strip_mm + 1e-9);
 }
 
 }  // namespace

@@ -50,11 +50,11 @@ class Shapes : public ::testing::TestWithParam<int> {};
 
 ShapeCase shape_case(int k) {
   switch (k) {
-    case 0: return {"half_disc_70", testing::half_disc(70), true};
+    case 0: return {"half_disc_65", testing::half_disc(65), true};
     case 1: return {"rectangle_80x70", testing::rectangle(80, 70), true};
     case 2: return {"ellipse_70x60", testing::ellipse(70, 60), true};
     case 3: return {"triangle_70", testing::triangle(70), false};
-    default: return {"rounded_square_70", testing::rounded_square(70, 15), false};
+    default: return {"rounded_square_50", testing::rounded_square(50, 15), false};
   }
 }
 

@@ -56,7 +56,8 @@ struct GeneratorParams {
   double mu = 10.0;     ///< μ, mm per force unit (eq. 12), λ << μ
   double gamma = 0.4;   ///< γ, mm of palm travel per degree of residual (eq. 12)
   double max_step_fraction = 0.5;  ///< cap on any hand point's travel per iteration, in h
-  double contact_step_fraction = 0.2;  ///< the same cap once any strip touches the object
+  double contact_step_fraction = 0.2;  ///< the cap of a part (palm, finger) touching the object
+  double approach_fraction = 0.2;  ///< a free part moves at most this share of its clearance
   double stop_threshold = 0.02;    ///< stop when Σ|Δθ| (deg) + |Δx| + |Δy| (mm) falls below
   int min_iterations = 10;
   int max_iterations = 1000;       ///< cap of the main loop
@@ -104,6 +105,7 @@ class GraspGenerator {
   GeneratorParams params_;
   QualityParams quality_;
   std::unique_ptr<OverlapCounter> counter_;
+  std::shared_ptr<const class ClearanceMap> clearance_;
 };
 
 }  // namespace grasp

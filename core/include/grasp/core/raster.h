@@ -90,57 +90,62 @@ void quad_rows(const PreparedQuad& quad, double res, int& j0, int& j1);
 /// Columns [lo, hi] of row j of a quad; empty when lo > hi.
 void quad_row_span(const PreparedQuad& quad, double res, int j, int& lo, int& hi);
 
-/// Columns [lo, hi] of row j whose span is bounded by edges a and b alone (y strictly between
-/// vertex heights): the same values quad_row_span computes, with two edges instead of four.
-inline void quad_band_span(const PreparedQuad& quad, double res, int j, int a, int b, int& lo,
-                           int& hi) {
-  const double y = lattice_center(j, res);
-  const auto ka = static_cast<size_t>(a), kb = static_cast<size_t>(b);
-  const double xa = quad.p[ka].x + (y - quad.p[ka].y) * quad.slope[ka];
-  const double xb = quad.p[kb].x + (y - quad.p[kb].y) * quad.slope[kb];
-  const double inv = 1.0 / res;
-  lo = first_at_or_above(xa < xb ? xa : xb, res, inv);
-  hi = last_at_or_below(xa < xb ? xb : xa, res, inv);
-}
-
 /// Calls f(j, lo, hi) for every row j in [row_min, row_max] of the quad with a non-empty span
-/// (same membership as quad_spans, without allocating). Rows strictly between vertex heights use
-/// the two edges that bound them; rows through a vertex take the general path.
+/// (same membership as quad_spans, without allocating). Rows strictly between two vertex heights
+/// are bounded by the same two edges, so they are walked band by band with two edges each;
+/// rows through a vertex take the general path. Same values either way.
 template <typename F>
 void for_each_span(const std::array<Vec2, 4>& quad, double res, F&& f, int row_min = -(1 << 30),
                    int row_max = (1 << 30)) {
   const PreparedQuad q(quad);
-  int j0, j1;
-  quad_rows(q, res, j0, j1);
-  if (j0 < row_min) j0 = row_min;
-  if (j1 > row_max) j1 = row_max;
+  const double inv = 1.0 / res;
+  int j, j_end;
+  quad_rows(q, res, j, j_end);
+  if (j < row_min) j = row_min;
+  if (j_end > row_max) j_end = row_max;
   std::array<double, 4> ys = {quad[0].y, quad[1].y, quad[2].y, quad[3].y};
   std::sort(ys.begin(), ys.end());
-  int band = 0;
-  int ea = -1, eb = -1;  // edges bounding the current band
-  for (int j = j0; j <= j1; ++j) {
+  size_t band = 0;
+  while (j <= j_end) {
     const double y = lattice_center(j, res);
     int lo, hi;
     if (y == ys[0] || y == ys[1] || y == ys[2] || y == ys[3]) {
       quad_row_span(q, res, j, lo, hi);
-    } else {
-      int b = band;
-      while (b < 2 && y > ys[static_cast<size_t>(b + 1)]) ++b;
-      if (b != band || ea < 0) {
-        band = b;
-        ea = eb = -1;
-        for (int e = 0; e < 4; ++e) {
-          const auto k = static_cast<size_t>(e);
-          if (!q.flat[k] && q.ylo[k] < y && y < q.yhi[k]) (ea < 0 ? ea : eb) = e;
-        }
-      }
-      if (eb < 0) {
-        quad_row_span(q, res, j, lo, hi);
-      } else {
-        quad_band_span(q, res, j, ea, eb, lo, hi);
+      if (lo <= hi) f(j, lo, hi);
+      ++j;
+      continue;
+    }
+    while (band < 2 && y > ys[band + 1]) ++band;
+    // The band's rows: centres strictly between ys[band] and ys[band + 1].
+    int last = last_at_or_below(ys[band + 1], res, inv);
+    if (lattice_center(last, res) == ys[band + 1]) --last;
+    if (last > j_end) last = j_end;
+    int ea = -1, eb = -1, edges = 0;
+    for (int e = 0; e < 4; ++e) {
+      const auto k = static_cast<size_t>(e);
+      if (!q.flat[k] && q.ylo[k] < y && y < q.yhi[k]) {
+        (edges == 0 ? ea : eb) = e;
+        ++edges;
       }
     }
-    if (lo <= hi) f(j, lo, hi);
+    if (edges != 2) {  // degenerate quad: the general path
+      for (; j <= last; ++j) {
+        quad_row_span(q, res, j, lo, hi);
+        if (lo <= hi) f(j, lo, hi);
+      }
+      continue;
+    }
+    const auto ka = static_cast<size_t>(ea), kb = static_cast<size_t>(eb);
+    const Vec2 pa = q.p[ka], pb = q.p[kb];
+    const double sa = q.slope[ka], sb = q.slope[kb];
+    for (; j <= last; ++j) {
+      const double yj = lattice_center(j, res);
+      const double xa = pa.x + (yj - pa.y) * sa;
+      const double xb = pb.x + (yj - pb.y) * sb;
+      lo = first_at_or_above(xa < xb ? xa : xb, res, inv);
+      hi = last_at_or_below(xa < xb ? xb : xa, res, inv);
+      if (lo <= hi) f(j, lo, hi);
+    }
   }
 }
 
