@@ -46,27 +46,40 @@ json contact_json(const std::optional<Contact>& c) {
 
 const char* coverage_name(Coverage c) { return c == Coverage::kBinary ? "binary" : "area"; }
 
-}  // namespace
-
-Result<Polygon> canonical_contour(const Polygon& mm_polygon) {
-  auto cleaned = clean_polygon(mm_polygon);
-  if (!cleaned) return cleaned.error();
-  Polygon p = std::move(cleaned).value();
-  for (Vec2& v : p) v = {round_fixed(v.x), round_fixed(v.y)};
-  auto again = clean_polygon(p);  // rounding may merge neighbours
-  if (!again) return again.error();
-  p = std::move(again).value();
+/// Counter-clockwise, from the lexicographically smallest (x, then y) vertex.
+void orient_and_start(Polygon& p) {
   if (signed_area(p) < 0) std::reverse(p.begin(), p.end());
   const auto first = std::min_element(p.begin(), p.end(), [](Vec2 a, Vec2 b) {
     return a.x < b.x || (a.x == b.x && a.y < b.y);
   });
   std::rotate(p.begin(), first, p.end());
-  return p;
 }
 
-std::string contour_hash(const Polygon& mm_polygon, const PlanParams& params) {
-  auto canonical = canonical_contour(mm_polygon);
-  const Polygon& poly = canonical ? canonical.value() : mm_polygon;
+}  // namespace
+
+Result<CanonicalContour> canonicalize(const Polygon& mm_polygon) {
+  auto cleaned = clean_polygon(mm_polygon);
+  if (!cleaned) return cleaned.error();
+  Polygon p = std::move(cleaned).value();
+  // Ordered before the centroid is summed, so any start vertex or orientation gives the same
+  // offset to the last bit.
+  orient_and_start(p);
+  const Vec2 offset = area_centroid(p);
+  for (Vec2& v : p) v = {round_fixed(v.x - offset.x), round_fixed(v.y - offset.y)};
+  auto again = clean_polygon(p);  // rounding may merge neighbours
+  if (!again) return again.error();
+  p = std::move(again).value();
+  orient_and_start(p);
+  return CanonicalContour{std::move(p), offset};
+}
+
+Result<Polygon> canonical_contour(const Polygon& mm_polygon) {
+  auto c = canonicalize(mm_polygon);
+  if (!c) return c.error();
+  return std::move(c).value().contour;
+}
+
+std::string canonical_hash(const Polygon& poly, const PlanParams& params) {
   Sha256 h;
   h.update("graspd contour hash\nalgorithm ");
   h.update(kAlgorithmVersion);
@@ -76,6 +89,51 @@ std::string contour_hash(const Polygon& mm_polygon, const PlanParams& params) {
   h.update(params_json(params).dump());
   h.update("\n");
   return "sha256:" + to_hex(h.digest());
+}
+
+std::string contour_hash(const Polygon& mm_polygon, const PlanParams& params) {
+  auto canonical = canonicalize(mm_polygon);
+  return canonical_hash(canonical ? canonical.value().contour : mm_polygon, params);
+}
+
+json translate_result(const json& result, Vec2 offset) {
+  json out = result;
+  const auto shift = [&](json& p) {
+    if (!p.is_array() || p.size() != 2) return;
+    p[0] = p[0].get<double>() + offset.x;
+    p[1] = p[1].get<double>() + offset.y;
+  };
+  const auto shift_grasp = [&](json& g) {
+    if (!g.is_object()) return;
+    if (auto palm = g.find("palm"); palm != g.end()) {
+      (*palm)["x"] = palm->at("x").get<double>() + offset.x;
+      (*palm)["y"] = palm->at("y").get<double>() + offset.y;
+    }
+    if (auto links = g.find("links"); links != g.end()) {
+      for (json& link : *links) {
+        for (const char* strip : {"inner", "outer"}) {
+          for (json& p : link.at(strip)) shift(p);
+        }
+        json& contact = link.at("contact");
+        if (contact.is_object()) shift(contact.at("center"));
+      }
+    }
+  };
+  if (auto object = out.find("object"); object != out.end() && object->is_object()) {
+    shift(object->at("centroid"));
+    json& bbox = object->at("bbox");
+    bbox[0] = bbox[0].get<double>() + offset.x;
+    bbox[1] = bbox[1].get<double>() + offset.y;
+    bbox[2] = bbox[2].get<double>() + offset.x;
+    bbox[3] = bbox[3].get<double>() + offset.y;
+  }
+  if (auto best = out.find("best"); best != out.end()) shift_grasp(*best);
+  for (const char* list : {"alternatives", "grasps"}) {
+    if (auto it = out.find(list); it != out.end() && it->is_array()) {
+      for (json& g : *it) shift_grasp(g);
+    }
+  }
+  return out;
 }
 
 json hand_json(const HandModel& hand) {

@@ -1,6 +1,7 @@
 #include "grasp/api/service.h"
 
 #include <exception>
+#include <vector>
 
 #include "grasp/api/response.h"
 
@@ -16,52 +17,84 @@ double ms_since(Clock::time_point t0) {
 
 constexpr const char* kPolygonPointer = "/object/polygon";
 
-/// Canonical contour and planner, or the problem with them.
-ApiResult<Planner> make_planner(const Polygon& polygon, const PlanParams& params, Polygon& canonical) {
-  auto c = canonical_contour(polygon);
+ApiResult<CanonicalContour> canonical_for(const Polygon& polygon) {
+  auto c = canonicalize(polygon);
   if (!c) return problem_from_error(c.error(), kPolygonPointer);
-  canonical = std::move(c).value();
+  return std::move(c).value();
+}
+
+ApiResult<Planner> make_planner(const Polygon& canonical, const PlanParams& params) {
   auto planner = Planner::create(canonical, params);
   if (!planner) return problem_from_error(planner.error(), kPolygonPointer);
   return std::move(planner).value();
 }
 
-ApiResult<json> plan_impl(const json& request, const Executor& exec, const StopPredicate& stop,
-                          const RequestLimits& limits, Clock::time_point t0) {
+ApiResult<PreparedPlan> prepare_impl(const json& request, const RequestLimits& limits) {
   auto req = parse_plan_request(request, limits);
   if (!req) return req.problem();
-  Polygon canonical;
-  auto planner = make_planner(req->polygon, req->params, canonical);
+  auto canonical = canonical_for(req->polygon);
+  if (!canonical) return canonical.problem();
+  PreparedPlan plan{std::move(req).value().params, std::move(canonical).value(), {}};
+  plan.contour_hash = canonical_hash(plan.canonical.contour, plan.params);
+  return plan;
+}
+
+ApiResult<json> plan_prepared_impl(const PreparedPlan& plan, const Executor& exec,
+                                   const StopPredicate& stop, Clock::time_point t0) {
+  auto planner = make_planner(plan.canonical.contour, plan.params);
   if (!planner) return planner.problem();
   const auto sweep_start = Clock::now();
   auto result = planner->search(exec, stop);
   const double sweep_ms = ms_since(sweep_start);
   if (!result) return problem_from_error(result.error());
-  json out = result_json(*planner, *result, contour_hash(canonical, req->params), {});
+  json out = result_json(*planner, *result, plan.contour_hash, {});
   out["timing_ms"] = timing_json({ms_since(t0), sweep_ms});
   return out;
 }
 
-ApiResult<json> evaluate_impl(const json& request, const RequestLimits& limits, Clock::time_point t0) {
+ApiResult<json> plan_impl(const json& request, const Executor& exec, const StopPredicate& stop,
+                          const RequestLimits& limits, Clock::time_point t0) {
+  auto plan = prepare_impl(request, limits);
+  if (!plan) return plan.problem();
+  auto out = plan_prepared_impl(*plan, exec, stop, t0);
+  if (!out) return out;
+  json moved = translate_result(*out, plan->canonical.offset);
+  moved["timing_ms"] = timing_json({ms_since(t0), (*out)["timing_ms"]["sweep"].get<double>()});
+  return moved;
+}
+
+ApiResult<json> evaluate_impl(const json& request, const RequestLimits& limits, const Executor& exec,
+                              Clock::time_point t0) {
   auto req = parse_evaluate_request(request, limits);
   if (!req) return req.problem();
-  Polygon canonical;
-  auto planner = make_planner(req->polygon, req->params, canonical);
+  auto canonical = canonical_for(req->polygon);
+  if (!canonical) return canonical.problem();
+  const Vec2 offset = canonical->offset;
+  auto planner = make_planner(canonical->contour, req->params);
   if (!planner) return planner.problem();
   const auto sweep_start = Clock::now();
-  json grasps = json::array();
-  for (const HandPose& pose : req->poses) {
+  std::vector<json> each(req->poses.size());
+  exec(each.size(), [&](std::size_t k) {
+    HandPose pose = req->poses[k];
+    pose.palm = pose.palm - offset;  // into the canonical frame
     Grasp g = planner->evaluate(pose);
-    g.pose = pose;  // exactly as sent (the core's frame round trip may move it by an ulp)
-    grasps.push_back(grasp_json(g, *planner));
-  }
+    g.pose = pose;
+    each[k] = grasp_json(g, *planner);
+  });
   const double sweep_ms = ms_since(sweep_start);
-  return json{{"contour_hash", contour_hash(canonical, req->params)},
-              {"algorithm_version", kAlgorithmVersion},
-              {"object", object_json(planner->object())},
-              {"grasps", std::move(grasps)},
-              {"params", params_json(req->params)},
-              {"timing_ms", timing_json({ms_since(t0), sweep_ms})}};
+  json out = translate_result(json{{"contour_hash", canonical_hash(canonical->contour, req->params)},
+                                   {"algorithm_version", kAlgorithmVersion},
+                                   {"object", object_json(planner->object())},
+                                   {"grasps", std::move(each)},
+                                   {"params", params_json(req->params)}},
+                              offset);
+  for (std::size_t k = 0; k < req->poses.size(); ++k) {
+    // Exactly as sent (the round trip through the canonical frame may move it by an ulp).
+    out["grasps"][k]["palm"]["x"] = req->poses[k].palm.x;
+    out["grasps"][k]["palm"]["y"] = req->poses[k].palm.y;
+  }
+  out["timing_ms"] = timing_json({ms_since(t0), sweep_ms});
+  return out;
 }
 
 /// Runs f, turning an escaped exception (a bug or exhaustion) into a 500 problem.
@@ -82,9 +115,22 @@ ApiResult<json> run_plan(const json& request, const Executor& exec, const StopPr
   return guarded([&] { return plan_impl(request, exec, stop, limits, t0); });
 }
 
-ApiResult<json> run_evaluate(const json& request, const RequestLimits& limits) {
+ApiResult<json> run_evaluate(const json& request, const RequestLimits& limits, const Executor& exec) {
   const auto t0 = Clock::now();
-  return guarded([&] { return evaluate_impl(request, limits, t0); });
+  return guarded([&] { return evaluate_impl(request, limits, exec, t0); });
+}
+
+ApiResult<PreparedPlan> prepare_plan(const json& request, const RequestLimits& limits) {
+  try {
+    return prepare_impl(request, limits);
+  } catch (const std::exception& e) {
+    return make_problem(500, "internal-error", std::string("internal error: ") + e.what());
+  }
+}
+
+ApiResult<json> plan_prepared(const PreparedPlan& plan, const Executor& exec, const StopPredicate& stop) {
+  const auto t0 = Clock::now();
+  return guarded([&] { return plan_prepared_impl(plan, exec, stop, t0); });
 }
 
 ApiResult<json> run_plan_text(std::string_view body, const Executor& exec, const StopPredicate& stop,
@@ -102,7 +148,7 @@ ApiResult<json> run_evaluate_text(std::string_view body, const RequestLimits& li
   return guarded([&]() -> ApiResult<json> {
     auto request = parse_json_text(body, limits);
     if (!request) return request.problem();
-    return evaluate_impl(*request, limits, t0);
+    return evaluate_impl(*request, limits, serial_executor(), t0);
   });
 }
 

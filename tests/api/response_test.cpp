@@ -270,7 +270,7 @@ TEST(ContourHash, ChangesWithTheContourAndEveryParameter) {
   const Polygon p = disc_mm();
   const std::string h = contour_hash(p, params);
   Polygon moved = p;
-  for (Vec2& v : moved) v.x += 0.001;
+  moved[7].x += 0.001;  // one vertex: a different outline (a translation of all is the same one)
   EXPECT_NE(contour_hash(moved, params), h);
   EXPECT_NE(contour_hash(disc_mm(63), params), h);
   PlanParams q = params;
@@ -299,12 +299,132 @@ TEST(ContourHash, UnitsAreConvertedBeforeHashing) {
   EXPECT_EQ(contour_hash(mm->polygon, mm->params), contour_hash(cm->polygon, cm->params));
 }
 
-TEST(CanonicalContour, IsCounterClockwiseFromTheSmallestVertex) {
+TEST(ContourHash, IsTheSameForATranslatedCopy) {
+  const PlanParams params;
+  const Polygon p = disc_mm();
+  for (const Vec2 t : {Vec2{1000.25, -3.5}, Vec2{-0.1, 0.3}, Vec2{123456.789, 98765.4321}}) {
+    Polygon moved = p;
+    for (Vec2& v : moved) v = v + t;
+    EXPECT_EQ(contour_hash(moved, params), contour_hash(p, params)) << t.x << ", " << t.y;
+    auto a = canonicalize(p), b = canonicalize(moved);
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_EQ(a->contour, b->contour);
+    EXPECT_NEAR(b->offset.x - a->offset.x, t.x, 1e-9);
+    EXPECT_NEAR(b->offset.y - a->offset.y, t.y, 1e-9);
+  }
+}
+
+/// Every number of a and b equal, except that b's positions are a's + t: compared through
+/// translate_result, whose own correctness the per-field checks below pin down.
+void expect_translated(const json& a, const json& b, Vec2 t) {
+  const json expected = translate_result(a, t);
+  ASSERT_EQ(expected.size(), b.size());
+  std::vector<std::pair<std::string, std::pair<const json*, const json*>>> todo = {{"", {&expected, &b}}};
+  int compared = 0;
+  while (!todo.empty()) {
+    auto [where, pair] = todo.back();
+    todo.pop_back();
+    const json& x = *pair.first;
+    const json& y = *pair.second;
+    ASSERT_EQ(x.is_number(), y.is_number()) << where;
+    if (x.is_number()) {
+      EXPECT_NEAR(x.get<double>(), y.get<double>(), 1e-9) << where;
+      ++compared;
+    } else if (x.is_object()) {
+      ASSERT_EQ(x.size(), y.size()) << where;
+      for (auto it = x.begin(); it != x.end(); ++it) {
+        ASSERT_TRUE(y.contains(it.key())) << where << "/" << it.key();
+        todo.push_back({where + "/" + it.key(), {&it.value(), &y.at(it.key())}});
+      }
+    } else if (x.is_array()) {
+      ASSERT_EQ(x.size(), y.size()) << where;
+      for (std::size_t k = 0; k < x.size(); ++k) todo.push_back({where + "/" + std::to_string(k), {&x[k], &y[k]}});
+    } else {
+      EXPECT_EQ(x, y) << where;
+    }
+  }
+  EXPECT_GT(compared, 100);
+}
+
+TEST(Translation, ATranslatedCopyGetsTheSameResultShiftedByTheTranslation) {
+  const json poly = coarse_request()["object"]["polygon"];
+  const Vec2 t{250.5, -75.25};
+  json moved = json::array();
+  for (const json& v : poly) moved.push_back({v[0].get<double>() + t.x, v[1].get<double>() + t.y});
+  const json a = without_timing(plan_ok(coarse_request(poly)));
+  const json b = without_timing(plan_ok(coarse_request(moved)));
+  EXPECT_EQ(a["contour_hash"], b["contour_hash"]);
+  EXPECT_EQ(a["curve"], b["curve"]);  // bit for bit: the same canonical contour was planned
+  EXPECT_EQ(a["best"]["q"], b["best"]["q"]);
+  EXPECT_NEAR(b["best"]["palm"]["x"].get<double>() - a["best"]["palm"]["x"].get<double>(), t.x, 1e-9);
+  EXPECT_NEAR(b["object"]["centroid"][1].get<double>() - a["object"]["centroid"][1].get<double>(), t.y, 1e-9);
+  EXPECT_NEAR(b["object"]["bbox"][2].get<double>() - a["object"]["bbox"][2].get<double>(), t.x, 1e-9);
+  expect_translated(a, b, t);
+}
+
+TEST(Translation, MovesEveryPositionAndNothingElse) {
+  const json r = plan_ok(coarse_request());
+  const Vec2 t{3, -4};
+  const json m = translate_result(r, t);
+  EXPECT_EQ(m["curve"], r["curve"]);
+  EXPECT_EQ(m["params"], r["params"]);
+  EXPECT_EQ(m["contour_hash"], r["contour_hash"]);
+  EXPECT_EQ(m["object"]["area_mm2"], r["object"]["area_mm2"]);
+  EXPECT_EQ(m["object"]["centroid"][0].get<double>(), r["object"]["centroid"][0].get<double>() + 3);
+  EXPECT_EQ(m["object"]["bbox"][1].get<double>(), r["object"]["bbox"][1].get<double>() - 4);
+  EXPECT_EQ(m["object"]["bbox"][3].get<double>(), r["object"]["bbox"][3].get<double>() - 4);
+  const json& g = m["best"];
+  const json& o = r["best"];
+  EXPECT_EQ(g["palm"]["x"].get<double>(), o["palm"]["x"].get<double>() + 3);
+  EXPECT_EQ(g["palm"]["y"].get<double>(), o["palm"]["y"].get<double>() - 4);
+  EXPECT_EQ(g["palm"]["angle_deg"], o["palm"]["angle_deg"]);
+  EXPECT_EQ(g["joints_deg"], o["joints_deg"]);
+  int contacts = 0;
+  for (std::size_t n = 0; n < 6; ++n) {
+    for (const char* strip : {"inner", "outer"}) {
+      for (std::size_t k = 0; k < 4; ++k) {
+        EXPECT_EQ(g["links"][n][strip][k][0].get<double>(), o["links"][n][strip][k][0].get<double>() + 3);
+        EXPECT_EQ(g["links"][n][strip][k][1].get<double>(), o["links"][n][strip][k][1].get<double>() - 4);
+      }
+    }
+    if (o["links"][n]["contact"].is_null()) continue;
+    ++contacts;
+    EXPECT_EQ(g["links"][n]["contact"]["center"][0].get<double>(), o["links"][n]["contact"]["center"][0].get<double>() + 3);
+    EXPECT_EQ(g["links"][n]["contact"]["l_mid_mm"], o["links"][n]["contact"]["l_mid_mm"]);
+  }
+  EXPECT_GT(contacts, 0);
+  ASSERT_EQ(m["alternatives"].size(), r["alternatives"].size());
+  for (std::size_t k = 0; k < m["alternatives"].size(); ++k) {
+    EXPECT_EQ(m["alternatives"][k]["palm"]["x"].get<double>(), r["alternatives"][k]["palm"]["x"].get<double>() + 3);
+  }
+}
+
+TEST(Translation, EvaluateAnswersInTheCallersFrame) {
+  // The same disc at two places, the same pose relative to it: the same score, poses as sent.
+  const Vec2 t{-500, 42};
+  json moved = json::array();
+  for (const json& v : disc_polygon()) moved.push_back({v[0].get<double>() + t.x, v[1].get<double>() + t.y});
+  const json pose = {{"palm", {{"x", 0.1}, {"y", -30.3}, {"angle_deg", 90}}},
+                     {"joints_deg", {{"index", {10, 60, 70}}, {"thumb", {55, 80}}}}};
+  json moved_pose = pose;
+  moved_pose["palm"]["x"] = 0.1 + t.x;
+  moved_pose["palm"]["y"] = -30.3 + t.y;
+  auto a = run_evaluate({{"object", {{"polygon", disc_polygon()}}}, {"poses", {pose}}});
+  auto b = run_evaluate({{"object", {{"polygon", moved}}}, {"poses", {moved_pose}}});
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ((*b)["grasps"][0]["palm"], moved_pose["palm"]);
+  EXPECT_NEAR((*b)["grasps"][0]["q"].get<double>(), (*a)["grasps"][0]["q"].get<double>(), 1e-9);
+  EXPECT_EQ((*a)["contour_hash"], (*b)["contour_hash"]);
+}
+
+TEST(CanonicalContour, IsCentredCounterClockwiseFromTheSmallestVertex) {
   const Polygon cw = {{0, 10}, {10, 10}, {10, 0}, {0, 0}};
-  auto c = canonical_contour(cw);
+  auto c = canonicalize(cw);
   ASSERT_TRUE(c.ok());
-  EXPECT_EQ(c.value(), (Polygon{{0, 0}, {10, 0}, {10, 10}, {0, 10}}));
-  EXPECT_GT(signed_area(c.value()), 0);
+  EXPECT_EQ(c->contour, (Polygon{{-5, -5}, {5, -5}, {5, 5}, {-5, 5}}));
+  EXPECT_EQ(c->offset, (Vec2{5, 5}));
+  EXPECT_GT(signed_area(c->contour), 0);
+  EXPECT_EQ(canonical_contour(cw).value(), c->contour);
   EXPECT_FALSE(canonical_contour({{0, 0}, {1, 1}, {2, 2}}).ok());  // collinear
 }
 

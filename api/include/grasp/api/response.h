@@ -18,15 +18,32 @@ inline constexpr std::string_view kAlgorithmVersion = "graspd-core/1";
 /// Decimal places of canonical contour coordinates (mm): 1e-6 mm.
 inline constexpr int kCanonicalDecimals = 6;
 
-/// The contour graspd plans on: cleaned (clean_polygon), counter-clockwise, starting at the
-/// lexicographically smallest (x, then y) vertex, coordinates rounded to kCanonicalDecimals.
-/// The same outline in either orientation or from any start vertex gives the same canonical
-/// contour, hence the same hash and the same result.
+/// The contour graspd plans on, and where it sits in the caller's frame.
+struct CanonicalContour {
+  /// The cleaned polygon (clean_polygon) minus its area centroid, coordinates rounded to
+  /// kCanonicalDecimals, counter-clockwise, starting at the lexicographically smallest (x, then
+  /// y) vertex. The same outline in either orientation, from any start vertex and at any
+  /// position gives the same canonical contour, hence the same hash and the same result.
+  Polygon contour;
+  /// caller frame = canonical frame + offset: the area centroid of the cleaned polygon (mm).
+  Vec2 offset;
+};
+Result<CanonicalContour> canonicalize(const Polygon& mm_polygon);
+/// canonicalize(mm_polygon).contour.
 Result<Polygon> canonical_contour(const Polygon& mm_polygon);
 
 /// "sha256:<64 hex>" of the canonical contour, params_json(params) and kAlgorithmVersion: equal
-/// hashes mean equal results (a cache key).
+/// hashes mean equal results in the canonical frame (a cache key). A translated copy of an
+/// outline has the same hash; its result is the same one translated by the offset.
 std::string contour_hash(const Polygon& mm_polygon, const PlanParams& params);
+/// The same hash for a contour that is already canonical (canonicalize is not idempotent to the
+/// last rounding digit, so a canonical contour is hashed as it is).
+std::string canonical_hash(const Polygon& canonical, const PlanParams& params);
+
+/// A RESULT (or an evaluate answer) moved from the canonical frame into the caller's: offset is
+/// added to every position -- object centroid and bbox; palm x, y, link strips and contact
+/// centres of "best", "alternatives" and "grasps". Angles and lengths are unchanged.
+nlohmann::json translate_result(const nlohmann::json& result_in_canonical_frame, Vec2 offset);
 
 /// Hand dimensions by name: link_length_mm, strip_mm, joint_limits_deg, max/min_object_extent_mm.
 nlohmann::json hand_json(const HandModel& hand);

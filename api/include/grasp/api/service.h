@@ -6,8 +6,9 @@
 ///   run_evaluate  EVALUATE -> {"contour_hash", "object", "grasps": [GRASP...], "params", "timing_ms"}
 ///   defaults_json          -> every default constant and limit (GET /v1/hand, graspctl hand)
 ///
-/// The object is planned as its canonical contour (response.h), so equal contour_hash values
-/// give equal results. A valid request always gets a RESULT, even when no grasp is feasible
+/// The object is planned as its canonical contour (response.h), centred at its area centroid,
+/// and the answer is translated back into the caller's frame: equal contour_hash values give
+/// equal results up to that translation. A valid request always gets a RESULT, even when no grasp is feasible
 /// (best.feasible is then false); problems are only for requests that cannot be planned.
 
 #include <chrono>
@@ -17,19 +18,37 @@
 
 #include "grasp/api/problem.h"
 #include "grasp/api/request.h"
+#include "grasp/api/response.h"
 #include "grasp/core/search.h"
 
 namespace grasp::api {
 
 ApiResult<nlohmann::json> run_plan(const nlohmann::json& request, const Executor& exec,
                                    const StopPredicate& stop = {}, const RequestLimits& limits = {});
-ApiResult<nlohmann::json> run_evaluate(const nlohmann::json& request, const RequestLimits& limits = {});
+/// Poses are independent: exec spreads them (each index exactly once; the answer does not
+/// depend on the executor).
+ApiResult<nlohmann::json> run_evaluate(const nlohmann::json& request, const RequestLimits& limits = {},
+                                       const Executor& exec = serial_executor());
 
 /// The same from JSON text (timing_ms.total then includes parsing).
 ApiResult<nlohmann::json> run_plan_text(std::string_view body, const Executor& exec,
                                         const StopPredicate& stop = {},
                                         const RequestLimits& limits = {});
 ApiResult<nlohmann::json> run_evaluate_text(std::string_view body, const RequestLimits& limits = {});
+
+/// run_plan in two steps, for a results cache: prepare_plan validates the REQUEST and finds its
+/// canonical contour and hash (the cache key) without planning; plan_prepared plans it and
+/// answers in the canonical frame (translate_result(..., canonical.offset) moves the answer into
+/// the caller's frame). run_plan == translate_result(plan_prepared(prepare_plan(r)), offset).
+struct PreparedPlan {
+  PlanParams params;           ///< validated
+  CanonicalContour canonical;  ///< what is planned
+  std::string contour_hash;    ///< canonical_hash(canonical.contour, params)
+};
+ApiResult<PreparedPlan> prepare_plan(const nlohmann::json& request, const RequestLimits& limits = {});
+/// RESULT in the canonical frame; timing_ms.total covers this call only.
+ApiResult<nlohmann::json> plan_prepared(const PreparedPlan& plan, const Executor& exec,
+                                        const StopPredicate& stop = {});
 
 /// params_json of the defaults plus "limits" and "algorithm_version".
 nlohmann::json defaults_json(const RequestLimits& limits = {});
