@@ -1,6 +1,7 @@
 grasp_add_library(grasp_core ALIAS grasp::core
   SOURCES
     src/clearance.cpp
+    src/closure.cpp
     src/counter_fast.cpp
     src/counter_literal.cpp
     src/generator.cpp
@@ -10,3 +11,7 @@ grasp_add_library(grasp_core ALIAS grasp::core
     src/raster.cpp
     src/search.cpp
     src/status.cpp)
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(QHULL REQUIRED IMPORTED_TARGET qhull_r)
+target_link_libraries(grasp_core PRIVATE PkgConfig::QHULL)

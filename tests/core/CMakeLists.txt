@@ -1,5 +1,6 @@
 grasp_add_test(grasp_core_test
   SOURCES
+    closure_test.cpp
     generator_test.cpp
     geometry_test.cpp
     hand_test.cpp

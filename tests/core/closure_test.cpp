@@ -1,0 +1,140 @@
+#include "grasp/core/closure.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "grasp/core/search.h"
+#include "shapes.h"
+
+namespace grasp {
+namespace {
+
+ClosureMetrics metrics(const std::vector<WrenchContact>& c, Vec2 ref, double lambda, double mu) {
+  auto r = closure_metrics(c, ref, lambda, mu);
+  EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().message);
+  return r.ok() ? r.value() : ClosureMetrics{};
+}
+
+TEST(Closure, TwoAntipodalFrictionlessContactsAreNotFormClosure) {
+  const std::vector<WrenchContact> c = {{{1, 0}, {-1, 0}}, {{-1, 0}, {1, 0}}};
+  const ClosureMetrics m = metrics(c, {0, 0}, 1.0, 0.0);
+  EXPECT_FALSE(m.form_closure);
+  EXPECT_EQ(m.epsilon_frictionless, 0.0);
+  EXPECT_EQ(m.epsilon, 0.0);
+}
+
+const std::vector<WrenchContact> kFourContacts = {
+    {{1, 0.5}, {-1, 0}}, {{-1, -0.5}, {1, 0}}, {{0.5, 1}, {0, -1}}, {{-0.5, -1}, {0, 1}}};
+
+TEST(Closure, FourContactsOfTheIssueAreFormClosureWithKnownEpsilon) {
+  const ClosureMetrics m = metrics(kFourContacts, {0, 0}, 1.0, 0.0);
+  EXPECT_TRUE(m.form_closure);
+  EXPECT_NEAR(m.epsilon_frictionless, 0.35355, 1e-4);
+  EXPECT_GT(m.volume, 0.0);
+}
+
+TEST(Closure, SquarePinchedWithFrictionHasEpsilonOneThird) {
+  const std::vector<WrenchContact> c = {{{1, 0}, {-1, 0}}, {{-1, 0}, {1, 0}}};
+  const ClosureMetrics m = metrics(c, {0, 0}, 1.0, 0.5);
+  EXPECT_FALSE(m.form_closure);
+  EXPECT_NEAR(m.epsilon, 1.0 / 3.0, 1e-4);
+}
+
+TEST(Closure, EpsilonIsInvariantUnderRigidMotionsOfObjectAndContacts) {
+  const ClosureMetrics base = metrics(kFourContacts, {0, 0}, 1.0, 0.3);
+  for (double angle : {17.0, 90.0, 233.0}) {
+    const Vec2 cs = unit_deg(angle), shift{12.5, -40};
+    std::vector<WrenchContact> moved;
+    for (const auto& c : kFourContacts) moved.push_back({rotate(c.point, cs) + shift, rotate(c.normal, cs)});
+    const ClosureMetrics m = metrics(moved, shift, 1.0, 0.3);
+    EXPECT_NEAR(m.epsilon_frictionless, base.epsilon_frictionless, 1e-9) << angle;
+    EXPECT_NEAR(m.epsilon, base.epsilon, 1e-9) << angle;
+    EXPECT_NEAR(m.volume, base.volume, 1e-9) << angle;
+    EXPECT_EQ(m.form_closure, base.form_closure);
+  }
+}
+
+TEST(Closure, EpsilonScalesWithTheTorqueScaleAsTheGeometryDictates) {
+  // Wrench torques scale with λ; forces do not. With λ -> 2λ the hull stretches along τ only, so
+  // ε can only grow, and it stays bounded by the force part (≤ 1: unit normals).
+  const ClosureMetrics one = metrics(kFourContacts, {0, 0}, 1.0, 0.0);
+  const ClosureMetrics two = metrics(kFourContacts, {0, 0}, 2.0, 0.0);
+  EXPECT_GT(two.epsilon_frictionless, one.epsilon_frictionless);
+  EXPECT_LE(two.epsilon_frictionless, 1.0);
+  EXPECT_NEAR(two.volume, 2.0 * one.volume, 1e-9);  // volume is linear in the τ stretch
+}
+
+TEST(Closure, DegenerateInputGetsAClearError) {
+  EXPECT_FALSE(closure_metrics({{{0, 0}, {1, 0}}}, {0, 0}, 1, 0.5).ok());
+  auto zero = closure_metrics({{{0, 0}, {0, 0}}, {{1, 0}, {1, 0}}}, {0, 0}, 1, 0.5);
+  ASSERT_FALSE(zero.ok());
+  EXPECT_NE(zero.error().message.find("contact 0"), std::string::npos);
+  EXPECT_FALSE(closure_metrics({{{NAN, 0}, {1, 0}}, {{1, 0}, {1, 0}}}, {0, 0}, 1, 0.5).ok());
+  EXPECT_FALSE(closure_metrics(kFourContacts, {0, 0}, 0, 0.5).ok());
+  EXPECT_FALSE(closure_metrics(kFourContacts, {0, 0}, 1, -1).ok());
+}
+
+TEST(Closure, ContactsOfAPalmOnASquareFaceAreItsEnds) {
+  // Palm inner strip along the bottom face of a 20 mm square, 1 mm inside it.
+  const Polygon square = testing::rectangle(20, 20);
+  HandModel hand;
+  HandPose pose;
+  pose.palm_angle_deg = 90;
+  pose.palm = {0, -10 + 1.0};
+  const auto c = grasp_contacts(square, place_links(hand, pose));
+  std::vector<WrenchContact> palm;
+  for (const auto& x : c) if (x.link == kPalm) palm.push_back(x);
+  ASSERT_EQ(palm.size(), 2u);
+  for (const auto& x : palm) {
+    EXPECT_NEAR(std::abs(x.point.x), 10.0, 1e-9);  // where the face leaves the strip
+    EXPECT_NEAR(x.normal.y, 1.0, 1e-12);           // inward: up into the square
+  }
+}
+
+ClosureMetrics grasp_metrics(const Planner& planner, const Polygon& p, const Grasp& g, double mu) {
+  const Vec2 c = area_centroid(p);
+  auto m = closure_metrics(grasp_contacts(p, planner.links(g)), c, 1.0 / max_radius(p, c), mu);
+  EXPECT_TRUE(m.ok()) << m.error().message;
+  return m.ok() ? m.value() : ClosureMetrics{};
+}
+
+std::vector<Grasp> returned_grasps(const Planner& planner) {
+  auto r = planner.search(testing::thread_executor(2));
+  EXPECT_TRUE(r.ok());
+  std::vector<Grasp> grasps = r->alternatives;
+  grasps.push_back(r->best);
+  return grasps;
+}
+
+TEST(Closure, EveryReturnedGraspOfTheRectangleIsInFormClosure) {
+  const Polygon p = testing::rectangle(80, 70);
+  PlanParams pp;
+  pp.search.step_deg = 10;
+  auto planner = Planner::create(p, pp);
+  ASSERT_TRUE(planner.ok());
+  for (const Grasp& g : returned_grasps(*planner)) {
+    const ClosureMetrics m = grasp_metrics(*planner, p, g, 0.5);
+    EXPECT_TRUE(m.form_closure) << "approach " << g.approach_deg;
+    EXPECT_GT(m.epsilon, m.epsilon_frictionless);
+  }
+}
+
+// A disc has no first-order form closure: every frictionless contact force passes (up to the
+// polygon's facets) through its centre, so nothing resists a rotation about it. With friction
+// the same grasps hold: ε > 0 at μ = 0.5.
+TEST(Closure, DiscGraspsHoldWithFrictionButBarelyWithout) {
+  const Polygon p = testing::disc(60);
+  PlanParams pp;
+  pp.search.step_deg = 10;
+  auto planner = Planner::create(p, pp);
+  ASSERT_TRUE(planner.ok());
+  for (const Grasp& g : returned_grasps(*planner)) {
+    const ClosureMetrics m = grasp_metrics(*planner, p, g, 0.5);
+    EXPECT_LT(m.epsilon_frictionless, 0.02) << "approach " << g.approach_deg;
+    EXPECT_GT(m.epsilon, 0.05) << "approach " << g.approach_deg;
+  }
+}
+
+}  // namespace
+}  // namespace grasp
