@@ -283,8 +283,11 @@ struct Loop {
 
 }  // namespace
 
-Grasp GraspGenerator::run(double approach_deg) const {
-  HandPose pose = start_pose(approach_deg);
+Grasp GraspGenerator::run(double approach_deg) const { return run_from(start_pose(approach_deg)); }
+
+Grasp GraspGenerator::run_from(const HandPose& start) const {
+  HandPose pose = start;
+  const double approach_deg = start.palm_angle_deg;
   const Loop loop{hand_, params_, *counter_, *clearance_, object_.resolution_mm, start_distance_mm()};
   Grasp g;
   g.approach_deg = approach_deg;

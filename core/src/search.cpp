@@ -47,6 +47,10 @@ Problem SearchParams::validate() const {
                                                   std::to_string(max_alternatives) + "], got " +
                                                   std::to_string(alternatives)};
   }
+  if (warm_chunk < 1 || warm_chunk > max_angles) {
+    return Error{ErrorCode::kInvalidArgument, "search.warm_chunk must be within [1, " +
+                                                  std::to_string(max_angles) + "]"};
+  }
   if (!std::isfinite(alternative_separation_deg) || alternative_separation_deg < 0 ||
       alternative_separation_deg > 180) {
     return Error{ErrorCode::kInvalidArgument,
@@ -165,13 +169,25 @@ Result<SearchResult> Planner::search(const Executor& exec, const StopPredicate& 
   const auto n = static_cast<size_t>(sp.angle_count());
   std::vector<Grasp> all(n);
   std::atomic<bool> cancelled{false};
-  exec(n, [&](size_t k) {
-    if (cancelled.load(std::memory_order_relaxed)) return;
-    if (stop && stop()) {
-      cancelled.store(true);
-      return;
+  const size_t chunk = sp.warm_start ? static_cast<size_t>(sp.warm_chunk) : 1;
+  const size_t chunks = (n + chunk - 1) / chunk;
+  exec(chunks, [&](size_t c) {
+    for (size_t k = c * chunk; k < std::min(n, (c + 1) * chunk); ++k) {
+      if (cancelled.load(std::memory_order_relaxed)) return;
+      if (stop && stop()) {
+        cancelled.store(true);
+        return;
+      }
+      const double angle = sp.angle(static_cast<int>(k));
+      if (k == c * chunk) {
+        all[k] = generator_->run(angle);
+      } else {
+        HandPose start = all[k - 1].pose;  // the neighbour's grasp, turned about the centroid
+        start.palm = rotate(start.palm, unit_deg(angle - all[k - 1].approach_deg));
+        start.palm_angle_deg = angle;
+        all[k] = generator_->run_from(start);
+      }
     }
-    all[k] = generator_->run(sp.angle(static_cast<int>(k)));
   });
   if (cancelled.load()) {
     return Error{ErrorCode::kCancelled, "search stopped before all approach angles were tried"};

@@ -216,3 +216,34 @@ TEST(Search, BadInputGivesErrorsNotCrashes) {
 
 }  // namespace
 }  // namespace grasp
+
+namespace grasp {
+namespace {
+
+TEST(SearchWarmStart, IsBitIdenticalForAnyThreadCountAndCheaperThanColdStarts) {
+  PlanParams warm;
+  warm.search.step_deg = 2;
+  warm.search.warm_start = true;
+  PlanParams cold = warm;
+  cold.search.warm_start = false;
+  const Polygon p = testing::ellipse(70, 60);
+  const SearchResult w1 = plan(p, warm, 1), w2 = plan(p, warm, 2), w8 = plan(p, warm, 8);
+  const SearchResult c2 = plan(p, cold, 2);
+  long warm_iterations = 0, cold_iterations = 0;
+  for (size_t k = 0; k < w1.curve.size(); ++k) {
+    EXPECT_EQ(w1.curve[k].q, w2.curve[k].q);
+    EXPECT_EQ(w1.curve[k].q, w8.curve[k].q);
+    warm_iterations += w1.curve[k].iterations;
+    cold_iterations += c2.curve[k].iterations;
+  }
+  EXPECT_EQ(w1.best.pose.palm, w8.best.pose.palm);
+  EXPECT_LT(warm_iterations * 3, cold_iterations);
+  // Chunk starts are cold: the same grasp as the cold search there.
+  EXPECT_EQ(w1.curve[0].q, c2.curve[0].q);
+  EXPECT_EQ(w1.curve[15].q, c2.curve[15].q);
+  EXPECT_TRUE(w1.best.feasible);
+  EXPECT_NEAR(w1.best.quality.q, c2.best.quality.q, 0.05);
+}
+
+}  // namespace
+}  // namespace grasp

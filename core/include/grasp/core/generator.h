@@ -86,8 +86,11 @@ class GraspGenerator {
   /// object_radius_mm: largest distance from the origin (centroid) to the contour.
   GraspGenerator(const ObjectImage& object, double object_radius_mm, const HandModel& hand,
                  const GeneratorParams& params, const QualityParams& quality);
-  /// Runs Algorithm 1 at approach angle θp (degrees).
+  /// Runs Algorithm 1 at approach angle θp (degrees) from start_pose(θp).
   Grasp run(double approach_deg) const;
+  /// Runs Algorithm 1 from a given pose (its palm angle is the approach angle), e.g. a warm start
+  /// from a neighbouring angle's grasp.
+  Grasp run_from(const HandPose& start) const;
   /// Scores a pose as given (no motion): contacts, Q, feasibility.
   Grasp evaluate(const HandPose& pose) const;
   /// H for a pose (tests compare implementations with it).

@@ -16,6 +16,11 @@ struct SearchParams {
   double step_deg = 1;
   int alternatives = 3;               ///< top-k other grasps at distinct approach angles
   double alternative_separation_deg = 15;  ///< alternatives lie at least this far apart
+  /// Start each angle from the previous angle's grasp, turned by the step (within a chunk of
+  /// warm_chunk consecutive angles; chunks start cold). Fixed chunks keep results independent of
+  /// the thread count. Off by default: every angle starts from the paper-style open hand.
+  bool warm_start = false;
+  int warm_chunk = 15;
   int max_angles = 36000;
   int max_alternatives = 32;
   int angle_count() const;
