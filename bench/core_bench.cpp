@@ -220,6 +220,13 @@ SweepNames register_all() {
       ->Iterations(1)
       ->Repetitions(1);  // ~30-60 s: one run even under --benchmark_repetitions
 
+  grasp::PlanParams warm = fast;
+  warm.search.warm_start = true;
+  add("BM_Sweep/fast_warm/threads:2",
+      [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, disc, warm, 2); })
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
+
   const grasp::Polygon half = grasp::testing::half_disc(kHalfDiscMm);
   add("BM_Sweep/half_disc70/fast/threads:2",
       [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, half, fast, 2); })
