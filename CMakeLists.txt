@@ -19,6 +19,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 add_subdirectory(core)
 add_subdirectory(api)
 add_subdirectory(client)
+add_subdirectory(server)
 
 if(GRASP_BUILD_TESTS)
   enable_testing()

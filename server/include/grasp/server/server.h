@@ -1,0 +1,84 @@
+#pragma once
+/// graspd's HTTP service: routes (cpp-httplib), the sweep worker pool with admission control,
+/// the results cache, metrics, the access log and the hardening that Debian's cpp-httplib 0.11.4
+/// leaves to the application. docs/api.md describes every endpoint; server/openapi.json is the
+/// contract, served at GET /openapi.json.
+///
+/// Lifecycle: bind() -> listen() (blocks; readiness 200 once a warm-up plan has run) ->, from
+/// another thread, begin_drain() (readiness 503, new sweeps 503) -> wait_sweeps_idle() ->
+/// stop() (stops accepting, in-flight requests finish) -> listen() returns.
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "grasp/api/problem.h"
+#include "grasp/core/geometry.h"
+#include "grasp/server/config.h"
+
+namespace grasp::server {
+
+/// An image to turn into the object's outline.
+struct ImageInput {
+  std::string bytes;
+  std::string media_type;   ///< "image/png", ...; "" when the sender did not say (JSON base64)
+  /// Image options as sent: JSON input {"object": {"image", ...}}: the object's other fields;
+  /// multipart: the "options" part's "image" object plus its "pixels_per_mm"; a raw body: the
+  /// query parameters pixels_per_mm and fit_mm.
+  nlohmann::json options;
+};
+
+/// What an image decoder found.
+struct DecodedImage {
+  Polygon polygon_mm;    ///< the object's outline, mm, the image's frame: what is planned
+  nlohmann::json info;   ///< null, or added to the answer as "image" (format, size, warnings...)
+};
+
+/// Image bytes -> the object's outline, or a Problem (400/413/415/422). Runs on an HTTP thread;
+/// may be called concurrently. The plan itself then goes through the cache like a polygon's.
+using ImageDecoder = std::function<api::ApiResult<DecodedImage>(const ImageInput&)>;
+
+/// Extension points, empty by default.
+struct Hooks {
+  /// Empty: every image input (JSON {"image": ...}, a raw image/* body, a multipart "image"
+  /// part) gets 415 "image decoding is not available yet".
+  ImageDecoder image_decoder;
+};
+
+class Server {
+ public:
+  explicit Server(Config config, Hooks hooks = {});
+  ~Server();
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  /// Binds config.host:config.port (0: a free port). Returns the port, or -1.
+  int bind();
+  /// Serves until stop(). Call after bind(). Returns true when it stopped cleanly.
+  bool listen();
+  /// From another thread: readiness 503 and new sweeps 503; in-flight requests go on.
+  void begin_drain();
+  /// Waits until no sweep is admitted, at most timeout; true when none is.
+  bool wait_sweeps_idle(std::chrono::milliseconds timeout);
+  /// Cancels every sweep at its next approach angle (their requests answer 503).
+  void cancel_sweeps();
+  /// Stops accepting and makes listen() return once in-flight requests are answered.
+  void stop();
+  /// True once the warm-up has run and the server is not draining.
+  bool ready() const;
+
+  const Config& config() const;  ///< resolved
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The whole graspd program: flags and environment, logging, signals (SIGTERM/SIGINT drain and
+/// exit 0), serve. main() is run_graspd(argc, argv, {}); tests may pass hooks.
+int run_graspd(int argc, char** argv, const Hooks& hooks);
+
+}  // namespace grasp::server

@@ -1,0 +1,253 @@
+#include "grasp/server/config.h"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cstdlib>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <thread>
+
+extern char** environ;
+
+namespace grasp::server {
+namespace {
+
+using Setter = std::function<std::string(Config&, const std::string&)>;  // "" when ok
+
+struct Option {
+  const char* flag;     ///< without "--"
+  const char* meaning;
+  const char* fallback; ///< default, as shown by --help
+  Setter set;
+};
+
+std::string env_name(const char* flag) {
+  std::string out = "GRASPD_";
+  for (const char* c = flag; *c; ++c) out += *c == '-' ? '_' : static_cast<char>(std::toupper(*c));
+  return out;
+}
+
+/// Whole-string unsigned integer in [lo, hi].
+template <typename T>
+std::string parse_uint(const std::string& text, T lo, T hi, T& out) {
+  unsigned long long v = 0;
+  const char* end = text.data() + text.size();
+  const auto r = std::from_chars(text.data(), end, v);
+  if (text.empty() || r.ec != std::errc() || r.ptr != end) return "expects a whole number, got \"" + text + "\"";
+  if (v < static_cast<unsigned long long>(lo) || v > static_cast<unsigned long long>(hi)) {
+    return "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + text;
+  }
+  out = static_cast<T>(v);
+  return {};
+}
+
+/// A size in bytes with an optional K, M or G suffix (powers of 1024).
+std::string parse_bytes(const std::string& text, std::size_t lo, std::size_t hi, std::size_t& out) {
+  std::string digits = text;
+  unsigned long long scale = 1;
+  if (!digits.empty()) {
+    switch (std::toupper(static_cast<unsigned char>(digits.back()))) {
+      case 'K': scale = 1ull << 10; break;
+      case 'M': scale = 1ull << 20; break;
+      case 'G': scale = 1ull << 30; break;
+      default: break;
+    }
+    if (scale != 1) digits.pop_back();
+  }
+  unsigned long long v = 0;
+  const char* end = digits.data() + digits.size();
+  const auto r = std::from_chars(digits.data(), end, v);
+  if (digits.empty() || r.ec != std::errc() || r.ptr != end) {
+    return "expects bytes (a whole number, optionally with K, M or G), got \"" + text + "\"";
+  }
+  if (v > std::numeric_limits<unsigned long long>::max() / scale) return "is too large: " + text;
+  v *= scale;
+  if (v < lo || v > hi) {
+    return "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] bytes, got " + text;
+  }
+  out = static_cast<std::size_t>(v);
+  return {};
+}
+
+const std::vector<Option>& options() {
+  static const std::vector<Option> table = {
+      {"host", "address to listen on (IPv4 or IPv6 literal, or a host name)", "127.0.0.1",
+       [](Config& c, const std::string& v) -> std::string {
+         if (v.empty()) return "must not be empty";
+         c.host = v;
+         return {};
+       }},
+      {"port", "TCP port; 0 picks a free one (printed as \"graspd listening on HOST:PORT\")", "8080",
+       [](Config& c, const std::string& v) { return parse_uint(v, 0, 65535, c.port); }},
+      {"workers", "sweep worker threads (one request's approach angles are spread over them)",
+       "hardware concurrency",
+       [](Config& c, const std::string& v) { return parse_uint(v, 1u, 256u, c.workers); }},
+      {"queue-depth", "sweeps queued + running; past it 503 + Retry-After at once", "2 x workers",
+       [](Config& c, const std::string& v) { return parse_uint(v, 1u, 100000u, c.queue_depth); }},
+      {"client-sweeps", "sweeps one client address may hold queued + running, past it 429; 0: no limit",
+       "0",
+       [](Config& c, const std::string& v) { return parse_uint(v, 0u, 100000u, c.client_sweeps); }},
+      {"http-threads", "HTTP connection threads", "max(16, 2 x queue-depth + 8)",
+       [](Config& c, const std::string& v) { return parse_uint(v, 2u, 4096u, c.http_threads); }},
+      {"http-queue", "accepted connections waiting for an HTTP thread (then accepting pauses)", "256",
+       [](Config& c, const std::string& v) { return parse_uint(v, 1u, 1000000u, c.http_queue); }},
+      {"cache-entries", "results kept in the cache (LRU)", "1024",
+       [](Config& c, const std::string& v) {
+         return parse_uint<std::size_t>(v, 0, std::size_t{1} << 32, c.cache_entries);
+       }},
+      {"cache-bytes", "bytes of results kept in the cache (K, M, G suffixes)", "128M",
+       [](Config& c, const std::string& v) { return parse_bytes(v, 0, std::size_t{1} << 40, c.cache_bytes); }},
+      {"max-body-bytes", "largest request body; larger ones get 413 before they are read", "8M",
+       [](Config& c, const std::string& v) {
+         return parse_bytes(v, 1024, std::size_t{1} << 31, c.max_body_bytes);
+       }},
+      {"deadline-ms", "deadline of a request that names none (ms); past it 503", "10000",
+       [](Config& c, const std::string& v) { return parse_uint(v, 1L, 3600000L, c.deadline_ms); }},
+      {"max-deadline-ms", "the largest \"deadline_ms\" a request may ask for", "60000",
+       [](Config& c, const std::string& v) { return parse_uint(v, 1L, 3600000L, c.max_deadline_ms); }},
+      {"max-poses", "poses of one evaluate request", "1000",
+       [](Config& c, const std::string& v) {
+         return parse_uint<std::size_t>(v, 1, 1000000, c.max_poses);
+       }},
+      {"max-vertices", "vertices of one object polygon", "100000",
+       [](Config& c, const std::string& v) {
+         return parse_uint<std::size_t>(v, 3, 10000000, c.max_vertices);
+       }},
+      {"api-token", "bearer token required on /v1/* (Authorization: Bearer TOKEN)", "none: no auth",
+       [](Config& c, const std::string& v) -> std::string {
+         if (v.find_first_of(" \t\r\n") != std::string::npos) return "must not contain white space";
+         c.api_token = v;
+         return {};
+       }},
+      {"log-format", "access and server log format: text or json", "text",
+       [](Config& c, const std::string& v) -> std::string {
+         if (v == "text") {
+           c.log_format = LogFormat::kText;
+         } else if (v == "json") {
+           c.log_format = LogFormat::kJson;
+         } else {
+           return "must be text or json, got \"" + v + "\"";
+         }
+         return {};
+       }},
+  };
+  return table;
+}
+
+const Option* find_option(const std::string& flag) {
+  for (const Option& o : options()) {
+    if (flag == o.flag) return &o;
+  }
+  return nullptr;
+}
+
+std::string validate(const Config& c) {
+  if (c.deadline_ms > c.max_deadline_ms) {
+    return "--deadline-ms (" + std::to_string(c.deadline_ms) + ") must not exceed --max-deadline-ms (" +
+           std::to_string(c.max_deadline_ms) + ")";
+  }
+  return {};
+}
+
+}  // namespace
+
+Config Config::resolved() const {
+  Config c = *this;
+  if (c.workers == 0) c.workers = std::max(1u, std::thread::hardware_concurrency());
+  if (c.queue_depth == 0) c.queue_depth = 2 * c.workers;
+  if (c.http_threads == 0) c.http_threads = std::max(16u, 2 * c.queue_depth + 8);
+  return c;
+}
+
+ParsedConfig parse_config(const std::vector<std::string>& args,
+                          const std::map<std::string, std::string>& env) {
+  ParsedConfig out;
+  Config c;
+  // Environment first, so flags override it.
+  for (const Option& o : options()) {
+    const auto it = env.find(env_name(o.flag));
+    if (it == env.end()) continue;
+    if (std::string e = o.set(c, it->second); !e.empty()) {
+      out.error = env_name(o.flag) + " " + e;
+      return out;
+    }
+  }
+  for (std::size_t k = 0; k < args.size(); ++k) {
+    const std::string& a = args[k];
+    if (a == "--help" || a == "-h") {
+      out.output = help_text();
+      return out;
+    }
+    if (a == "--version") {
+      out.output = "graspd " GRASPD_VERSION "\n";
+      return out;
+    }
+    if (a.rfind("--", 0) != 0) {
+      out.error = "unexpected argument \"" + a + "\": graspd takes only --flags (see --help)";
+      return out;
+    }
+    std::string name = a.substr(2), value;
+    const auto eq = name.find('=');
+    bool have_value = false;
+    if (eq != std::string::npos) {
+      value = name.substr(eq + 1);
+      name.resize(eq);
+      have_value = true;
+    }
+    const Option* o = find_option(name);
+    if (!o) {
+      out.error = "unknown flag --" + name + " (see --help for the list)";
+      return out;
+    }
+    if (!have_value) {
+      if (k + 1 >= args.size()) {
+        out.error = "--" + name + " needs a value (default: " + o->fallback + ")";
+        return out;
+      }
+      value = args[++k];
+    }
+    if (std::string e = o->set(c, value); !e.empty()) {
+      out.error = "--" + name + " " + e;
+      return out;
+    }
+  }
+  if (std::string e = validate(c); !e.empty()) {
+    out.error = e;
+    return out;
+  }
+  out.config = c;
+  return out;
+}
+
+std::string help_text() {
+  std::ostringstream s;
+  s << "graspd " GRASPD_VERSION " -- plans enveloping grasps of planar objects over HTTP\n\n"
+    << "Usage: graspd [--flag VALUE | --flag=VALUE]...\n\n"
+    << "Every flag may also be given as an environment variable (a flag wins):\n\n";
+  for (const Option& o : options()) {
+    s << "  --" << o.flag << "  (" << env_name(o.flag) << ")\n"
+      << "      " << o.meaning << "\n"
+      << "      default: " << o.fallback << "\n";
+  }
+  s << "\n  --help     this text\n  --version  the version\n\n"
+    << "Endpoints: GET / lists them; GET /openapi.json describes them. Docs: docs/api.md.\n"
+    << "Exit status: 0 after SIGTERM/SIGINT (in-flight requests finish), 1 when the port cannot\n"
+    << "be bound, 2 for a bad flag or variable.\n";
+  return s.str();
+}
+
+std::map<std::string, std::string> graspd_environment() {
+  std::map<std::string, std::string> env;
+  for (char** e = environ; e && *e; ++e) {
+    const std::string entry = *e;
+    if (entry.rfind("GRASPD_", 0) != 0) continue;
+    const auto eq = entry.find('=');
+    if (eq == std::string::npos) continue;
+    env[entry.substr(0, eq)] = entry.substr(eq + 1);
+  }
+  return env;
+}
+
+}  // namespace grasp::server

@@ -1,0 +1,192 @@
+#include "grasp/server/metrics.h"
+
+#include <charconv>
+#include <cmath>
+
+#include <httplib.h>
+
+#include "grasp/api/response.h"
+
+namespace grasp::server {
+namespace {
+
+const std::vector<double>& latency_bounds() {
+  static const std::vector<double> b = {0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05,
+                                        0.1,    0.25,  0.5,    1,     2.5,  5,     10, 30};
+  return b;
+}
+
+const std::vector<double>& sweep_bounds() {
+  static const std::vector<double> b = {0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5,
+                                        1,     2.5,  5,     10,   30,  60};
+  return b;
+}
+
+std::string num(double v) {
+  if (std::isinf(v)) return v > 0 ? "+Inf" : "-Inf";
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+void head(std::string& out, const char* name, const char* type, const char* help) {
+  out += "# HELP ";
+  out += name;
+  out += ' ';
+  out += help;
+  out += "\n# TYPE ";
+  out += name;
+  out += ' ';
+  out += type;
+  out += '\n';
+}
+
+void sample(std::string& out, const std::string& name, const std::string& labels, double v) {
+  out += name;
+  if (!labels.empty()) out += "{" + labels + "}";
+  out += ' ';
+  out += num(v);
+  out += '\n';
+}
+
+void gauge(std::string& out, const char* name, const char* help, double v) {
+  head(out, name, "gauge", help);
+  sample(out, name, "", v);
+}
+
+void counter(std::string& out, const char* name, const char* help, double v) {
+  head(out, name, "counter", help);
+  sample(out, name, "", v);
+}
+
+}  // namespace
+
+std::string label_value(const std::string& v) {
+  std::string out;
+  out.reserve(v.size());
+  for (char c : v) {
+    if (c == '\\') {
+      out += "\\\\";
+    } else if (c == '"') {
+      out += "\\\"";
+    } else if (c == '\n') {
+      out += "\\n";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+Histogram::Histogram(std::vector<double> upper_bounds)
+    : bounds_(std::move(upper_bounds)), counts_(bounds_.size() + 1, 0) {}
+
+void Histogram::observe(double seconds) {
+  std::size_t k = 0;
+  while (k < bounds_.size() && seconds > bounds_[k]) ++k;
+  ++counts_[k];
+  sum_ += seconds;
+  ++count_;
+}
+
+void Histogram::render(std::string& out, const std::string& name, const std::string& labels) const {
+  const std::string sep = labels.empty() ? "" : labels + ",";
+  std::uint64_t cumulative = 0;
+  for (std::size_t k = 0; k <= bounds_.size(); ++k) {
+    cumulative += counts_[k];
+    const double le = k < bounds_.size() ? bounds_[k] : INFINITY;
+    sample(out, name + "_bucket", sep + "le=\"" + num(le) + "\"", static_cast<double>(cumulative));
+  }
+  sample(out, name + "_sum", labels, sum_);
+  sample(out, name + "_count", labels, static_cast<double>(count_));
+}
+
+Metrics::Metrics() = default;
+
+void Metrics::observe_request(const std::string& route, const std::string& method, int status,
+                              double seconds) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  ++requests_[{route, method, status}];
+  latency_.try_emplace(route, latency_bounds()).first->second.observe(seconds);
+}
+
+void Metrics::observe_sweep(const std::string& kind, const std::string& outcome, double seconds) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  ++sweeps_[{kind, outcome}];
+  sweep_seconds_.try_emplace(kind, sweep_bounds()).first->second.observe(seconds);
+}
+
+void Metrics::count_rejection(const std::string& reason) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  ++rejections_[reason];
+}
+
+std::string Metrics::render(const Gauges& g) const {
+  std::string out;
+  out.reserve(16384);
+  head(out, "graspd_build_info", "gauge", "Build of the running graspd; always 1.");
+  sample(out, "graspd_build_info",
+         "version=\"" GRASPD_VERSION "\",algorithm_version=\"" + label_value(std::string(api::kAlgorithmVersion)) +
+             "\",httplib=\"" CPPHTTPLIB_VERSION "\"",
+         1);
+  gauge(out, "graspd_ready", "1 when /readyz answers 200.", g.ready ? 1 : 0);
+  gauge(out, "graspd_uptime_seconds", "Seconds since graspd started.", g.uptime_seconds);
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    head(out, "graspd_http_requests_total", "counter", "HTTP requests answered, by route, method and status.");
+    for (const auto& [key, n] : requests_) {
+      const auto& [route, method, status] = key;
+      sample(out, "graspd_http_requests_total",
+             "route=\"" + label_value(route) + "\",method=\"" + label_value(method) + "\",status=\"" +
+                 std::to_string(status) + "\"",
+             static_cast<double>(n));
+    }
+    head(out, "graspd_http_request_duration_seconds", "histogram",
+         "Time from the request's headers to its answer, by route.");
+    for (const auto& [route, h] : latency_) {
+      h.render(out, "graspd_http_request_duration_seconds", "route=\"" + label_value(route) + "\"");
+    }
+    head(out, "graspd_sweeps_total", "counter",
+         "Sweeps run on the workers (plan: an approach-angle search; evaluate: a set of poses), by outcome.");
+    for (const auto& [key, n] : sweeps_) {
+      sample(out, "graspd_sweeps_total",
+             "kind=\"" + label_value(key.first) + "\",outcome=\"" + label_value(key.second) + "\"",
+             static_cast<double>(n));
+    }
+    head(out, "graspd_sweep_duration_seconds", "histogram", "Duration of a sweep on the workers, by kind.");
+    for (const auto& [kind, h] : sweep_seconds_) {
+      h.render(out, "graspd_sweep_duration_seconds", "kind=\"" + label_value(kind) + "\"");
+    }
+    head(out, "graspd_sweeps_rejected_total", "counter",
+         "Sweeps refused at admission (503 queue_full or draining, 429 client_limit), by reason.");
+    for (const auto& [reason, n] : rejections_) {
+      sample(out, "graspd_sweeps_rejected_total", "reason=\"" + label_value(reason) + "\"", static_cast<double>(n));
+    }
+  }
+  gauge(out, "graspd_sweeps_queued", "Admitted sweeps waiting for a worker (the queue depth).",
+        static_cast<double>(g.sweeps_queued));
+  gauge(out, "graspd_sweeps_in_flight", "Sweeps running on the workers.", static_cast<double>(g.sweeps_in_flight));
+  gauge(out, "graspd_sweeps_capacity", "Sweeps that may be queued + running (--queue-depth).",
+        static_cast<double>(g.queue_capacity));
+  gauge(out, "graspd_workers", "Sweep worker threads.", static_cast<double>(g.workers));
+  gauge(out, "graspd_http_threads", "HTTP connection threads.", static_cast<double>(g.http_threads));
+  gauge(out, "graspd_http_connections_queued", "Accepted connections waiting for an HTTP thread.",
+        static_cast<double>(g.http_connections_queued));
+  counter(out, "graspd_cache_hits_total", "Plan requests answered from the cache.", static_cast<double>(g.cache.hits));
+  counter(out, "graspd_cache_misses_total", "Plan requests that ran a sweep (led the single flight).",
+          static_cast<double>(g.cache.misses));
+  counter(out, "graspd_cache_shared_total",
+          "Plan requests that waited for an identical concurrent request's sweep (single flight).",
+          static_cast<double>(g.cache.shared));
+  counter(out, "graspd_cache_evictions_total", "Results evicted to stay within the cache bounds.",
+          static_cast<double>(g.cache.evictions));
+  gauge(out, "graspd_cache_entries", "Results in the cache.", static_cast<double>(g.cache.entries));
+  gauge(out, "graspd_cache_bytes", "Bytes of results in the cache (JSON text).", static_cast<double>(g.cache.bytes));
+  gauge(out, "graspd_cache_max_entries", "Bound on results in the cache (--cache-entries).",
+        static_cast<double>(g.cache_max_entries));
+  gauge(out, "graspd_cache_max_bytes", "Bound on bytes in the cache (--cache-bytes).",
+        static_cast<double>(g.cache_max_bytes));
+  return out;
+}
+
+}  // namespace grasp::server

@@ -1,0 +1,414 @@
+// The endpoints of graspd (docs/api.md, server/openapi.json).
+
+#include <cmath>
+#include <string>
+
+#include "grasp/api/response.h"
+#include "grasp/api/service.h"
+#include "http_util.h"
+#include "server_impl.h"
+
+namespace grasp::server {
+namespace {
+
+using httplib::Request;
+using httplib::Response;
+using nlohmann::json;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+api::Problem no_image_decoder() {
+  return api::make_problem(415, "unsupported-media-type",
+                           "image decoding is not available yet in this graspd: send the object's outline as "
+                           "application/json {\"object\": {\"polygon\": [[x, y], ...]}} (mm unless \"units\" says "
+                           "otherwise)");
+}
+
+const char* outcome_label(const api::ApiResult<json>& r) {
+  if (r.ok()) return "ok";
+  if (r.problem().status == 503) return "cancelled";
+  return r.problem().status >= 500 ? "error" : "invalid";
+}
+
+/// An If-None-Match that matches: 304 with the tag, no body.
+bool not_modified(const Request& req, Response& res, const std::string& etag) {
+  res.set_header("ETag", etag);
+  if (!req.has_header("If-None-Match") || !detail::if_none_match(req.get_header_value("If-None-Match"), etag)) {
+    return false;
+  }
+  res.status = 304;
+  detail::context().answered = true;
+  return true;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------ inputs
+
+api::ApiResult<long> Server::Impl::take_deadline(json& request) const {
+  long deadline = config.deadline_ms;
+  if (!request.is_object()) return deadline;
+  const auto it = request.find("deadline_ms");
+  if (it == request.end()) return deadline;
+  const bool whole = it->is_number_integer() ||
+                     (it->is_number_float() && std::isfinite(it->get<double>()) &&
+                      std::floor(it->get<double>()) == it->get<double>() && std::abs(it->get<double>()) < 1e12);
+  if (!whole) {
+    return api::make_problem(400, "invalid-request", "deadline_ms must be a whole number of milliseconds",
+                             "/deadline_ms");
+  }
+  const double v = it->get<double>();
+  if (v < 1 || v > static_cast<double>(config.max_deadline_ms)) {
+    return api::make_problem(422, "invalid-argument",
+                             "deadline_ms must be in [1, " + std::to_string(config.max_deadline_ms) +
+                                 "] ms (the most this graspd allows, --max-deadline-ms)",
+                             "/deadline_ms");
+  }
+  deadline = static_cast<long>(v);
+  request.erase(it);
+  return deadline;
+}
+
+std::optional<api::Problem> Server::Impl::take_image_object(json& request, std::optional<ImageInput>& image) const {
+  if (!request.is_object()) return std::nullopt;
+  const auto object = request.find("object");
+  if (object == request.end() || !object->is_object() || !object->contains("image")) return std::nullopt;
+  if (!hooks.image_decoder) return no_image_decoder();
+  const json& text = (*object)["image"];
+  if (!text.is_string()) {
+    return api::make_problem(400, "invalid-request", "object.image must be a base64 string of the image file",
+                             "/object/image");
+  }
+  if (object->contains("polygon")) {
+    return api::make_problem(400, "invalid-request", "give the object as a polygon or as an image, not both",
+                             "/object");
+  }
+  std::string media;
+  auto bytes = detail::base64_decode(text.get_ref<const std::string&>(), &media);
+  if (!bytes) {
+    return api::make_problem(400, "invalid-request",
+                             "object.image is not base64 (RFC 4648, optionally a data: URL): encode the image "
+                             "file's bytes",
+                             "/object/image");
+  }
+  json options = *object;
+  options.erase("image");
+  image = ImageInput{std::move(*bytes), media, std::move(options)};
+  return std::nullopt;
+}
+
+std::optional<api::Problem> Server::Impl::read_multipart(const Request& req, json& request,
+                                                         std::optional<ImageInput>& image) const {
+  for (const auto& part : req.files) {
+    if (part.first != "image" && part.first != "options") {
+      return api::make_problem(400, "invalid-request",
+                               "unknown multipart part \"" + part.first + "\": send an \"image\" file part and "
+                               "optionally an \"options\" JSON part");
+    }
+  }
+  if (req.files.count("image") != 1) {
+    return api::make_problem(400, "invalid-request",
+                             "a multipart/form-data body needs exactly one \"image\" file part (curl -F "
+                             "image=@part.png)");
+  }
+  request = json::object();
+  if (req.has_file("options")) {
+    auto parsed = api::parse_json_text(req.get_file_value("options").content, limits);
+    if (!parsed) return parsed.problem();
+    if (!parsed->is_object()) {
+      return api::make_problem(400, "invalid-request",
+                               "the \"options\" part must be a JSON object, e.g. {\"pixels_per_mm\": 4}");
+    }
+    request = std::move(parsed).value();
+  }
+  if (request.contains("object")) {
+    return api::make_problem(400, "invalid-request",
+                             "the object comes from the \"image\" part: drop \"object\" from the options", "/object");
+  }
+  json image_options = json::object();
+  if (const auto nested = request.find("image"); nested != request.end()) {
+    if (!nested->is_object()) {
+      return api::make_problem(400, "invalid-request", "options.image must be an object of image options",
+                               "/image");
+    }
+    image_options = *nested;
+    request.erase(nested);
+  }
+  if (const auto p = request.find("pixels_per_mm"); p != request.end()) {
+    image_options["pixels_per_mm"] = *p;
+    request.erase(p);
+  }
+  const httplib::MultipartFormData part = req.get_file_value("image");
+  image = ImageInput{part.content, detail::media_type(part.content_type), std::move(image_options)};
+  return std::nullopt;
+}
+
+std::optional<api::Problem> Server::Impl::read_query_options(const Request& req, json& request,
+                                                             std::optional<ImageInput>& image) const {
+  static constexpr std::string_view kAllowed =
+      "pixels_per_mm, fit_mm, alternatives, from_deg, to_deg, step_deg, deadline_ms";
+  request = json::object();
+  json image_options = json::object();
+  for (const auto& [name, text] : req.params) {
+    if (req.get_param_value_count(name) != 1) {
+      return api::make_problem(400, "invalid-request", "query parameter " + name + " is given more than once");
+    }
+    const json value = json::parse(text, nullptr, false);
+    if (!value.is_number()) {
+      return api::make_problem(400, "invalid-request", "query parameter " + name + " must be a number, got \"" +
+                                                           text + "\"");
+    }
+    if (name == "pixels_per_mm" || name == "fit_mm") {
+      image_options[name] = value;
+    } else if (name == "alternatives" || name == "deadline_ms") {
+      request[name] = value;
+    } else if (name == "from_deg" || name == "to_deg" || name == "step_deg") {
+      request["search"][name] = value;
+    } else {
+      return api::make_problem(400, "invalid-request",
+                               "unknown query parameter " + name + "; a raw image body takes " + std::string(kAllowed));
+    }
+  }
+  image = ImageInput{req.body, detail::media_type(req.get_header_value("Content-Type")), std::move(image_options)};
+  return std::nullopt;
+}
+
+std::optional<api::Problem> Server::Impl::decode_into(json& request, const ImageInput& image, json* info) const {
+  auto decoded = hooks.image_decoder(image);
+  if (!decoded) return decoded.problem();
+  if (info) *info = decoded->info;
+  if (const auto units = request.find("units"); units != request.end() && *units != "mm") {
+    return api::make_problem(422, "invalid-argument",
+                             "an image is scaled by pixels_per_mm; \"units\" applies to polygons only: drop it",
+                             "/units");
+  }
+  json points = json::array();
+  for (const Vec2& v : decoded->polygon_mm) points.push_back({v.x, v.y});
+  request["object"] = {{"polygon", std::move(points)}};
+  return std::nullopt;
+}
+
+api::ApiResult<Server::Impl::PlanInput> Server::Impl::read_plan_input(const Request& req) const {
+  const std::string media = detail::media_type(req.get_header_value("Content-Type"));
+  json request;
+  std::optional<ImageInput> image;
+  if (media == "application/json") {
+    auto parsed = api::parse_json_text(req.body, limits);
+    if (!parsed) return parsed.problem();
+    request = std::move(parsed).value();
+    if (auto p = take_image_object(request, image)) return *p;
+  } else if (!hooks.image_decoder) {
+    return no_image_decoder();  // multipart or a raw image (pre-routing admits no other type)
+  } else if (media == "multipart/form-data") {
+    if (auto p = read_multipart(req, request, image)) return *p;
+  } else {
+    if (auto p = read_query_options(req, request, image)) return *p;
+  }
+  auto deadline = take_deadline(request);
+  if (!deadline) return deadline.problem();
+  json info;
+  if (image) {
+    if (auto p = decode_into(request, *image, &info)) return *p;
+  }
+  return PlanInput{std::move(request), *deadline, std::move(info)};
+}
+
+// ------------------------------------------------------------------ sweeps
+
+std::optional<api::Problem> Server::Impl::admit(const std::string& client, Admission::Ticket& ticket) {
+  if (draining.load()) {
+    metrics.count_rejection("draining");
+    return api::make_problem(503, "shutting-down",
+                             "graspd is shutting down and starts no new sweeps: retry on another instance or once "
+                             "it is back");
+  }
+  ticket = admission.try_admit(client);
+  if (ticket) return std::nullopt;
+  if (ticket.refusal() == Admission::Refusal::kClientLimit) {
+    metrics.count_rejection("client_limit");
+    return api::make_problem(429, "too-many-requests",
+                             "this client (" + client + ") already has " + std::to_string(config.client_sweeps) +
+                                 " sweeps queued or running, its share (--client-sweeps): wait for one to finish");
+  }
+  metrics.count_rejection("queue_full");
+  return api::make_problem(503, "overloaded",
+                           std::to_string(admission.capacity()) +
+                               " sweeps are queued or running, the most graspd takes (--queue-depth): retry after "
+                               "Retry-After seconds");
+}
+
+StopPredicate Server::Impl::stop_at(Clock::time_point deadline) const {
+  return [this, deadline] { return cancel_all.load(std::memory_order_relaxed) || Clock::now() >= deadline; };
+}
+
+api::ApiResult<json> Server::Impl::sweep_plan(const api::PreparedPlan& plan, const std::string& client,
+                                              Clock::time_point deadline) {
+  Admission::Ticket ticket;
+  if (auto p = admit(client, ticket)) return *p;
+  const auto t0 = Clock::now();
+  auto r = api::plan_prepared(plan, pool.executor(), stop_at(deadline));
+  metrics.observe_sweep("plan", outcome_label(r), std::chrono::duration<double>(Clock::now() - t0).count());
+  if (!r.ok() && api::problem_slug(r.problem()) == "cancelled") {
+    return api::make_problem(503, "cancelled",
+                             cancel_all.load()
+                                 ? "graspd is shutting down and cancelled this sweep: retry on another instance"
+                                 : "the request's deadline passed before every approach angle was tried: retry "
+                                   "later, raise deadline_ms (at most " +
+                                       std::to_string(config.max_deadline_ms) + ") or use a coarser search.step_deg");
+  }
+  return r;
+}
+
+// ------------------------------------------------------------------ /v1
+
+void Server::Impl::handle_plan(const Request& req, Response& res) {
+  detail::RequestContext& ctx = detail::context();
+  auto input = read_plan_input(req);
+  if (!input) return problem(res, input.problem());
+  auto plan = api::prepare_plan(input->request, limits);
+  if (!plan) return problem(res, plan.problem());
+  const Vec2 offset = plan->canonical.offset;
+  if (not_modified(req, res, detail::make_etag(plan->contour_hash, offset))) return;
+  const auto deadline = ctx.start + std::chrono::milliseconds(input->deadline_ms);
+  const std::string client = req.remote_addr;  // never a client-sent header
+  auto outcome = cache.get_or_compute(
+      plan->contour_hash, [&] { return sweep_plan(*plan, client, deadline); }, deadline);
+  ctx.cache = outcome.source == ResultCache::Source::kHit ? "hit" : "miss";
+  if (!outcome.value) return problem(res, *outcome.problem);
+  json out = api::translate_result(outcome.value->result, offset);
+  const double sweep_ms = outcome.source == ResultCache::Source::kMiss
+                              ? outcome.value->result["timing_ms"]["sweep"].get<double>()
+                              : 0.0;
+  out["timing_ms"] = {{"total", ms_since(ctx.start)}, {"sweep", sweep_ms}};
+  out["cache"] = ctx.cache;
+  out["request_id"] = ctx.id;
+  if (!input->image.is_null()) out["image"] = input->image;
+  json_answer(res, 200, out);
+}
+
+void Server::Impl::handle_evaluate(const Request& req, Response& res) {
+  detail::RequestContext& ctx = detail::context();
+  auto parsed = api::parse_json_text(req.body, limits);
+  if (!parsed) return problem(res, parsed.problem());
+  json request = std::move(parsed).value();
+  std::optional<ImageInput> image;
+  if (auto p = take_image_object(request, image)) return problem(res, *p);
+  auto deadline_ms = take_deadline(request);
+  if (!deadline_ms) return problem(res, deadline_ms.problem());
+  json info;
+  if (image) {
+    if (auto p = decode_into(request, *image, &info)) return problem(res, *p);
+  }
+  // Validate before taking a ticket: a bad request costs no queue slot.
+  if (auto checked = api::parse_evaluate_request(request, limits); !checked) return problem(res, checked.problem());
+  Admission::Ticket ticket;
+  if (auto p = admit(req.remote_addr, ticket)) return problem(res, *p);
+  if (Clock::now() >= ctx.start + std::chrono::milliseconds(*deadline_ms)) {
+    return problem(res, api::make_problem(503, "cancelled",
+                                          "the request's deadline passed before its poses were evaluated: retry "
+                                          "later or raise deadline_ms"));
+  }
+  const auto t0 = Clock::now();
+  auto r = api::run_evaluate(request, limits, pool.executor());
+  metrics.observe_sweep("evaluate", outcome_label(r), std::chrono::duration<double>(Clock::now() - t0).count());
+  if (!r) return problem(res, r.problem());
+  json out = std::move(r).value();
+  if (!info.is_null()) out["image"] = std::move(info);
+  out["timing_ms"]["total"] = ms_since(ctx.start);
+  out["request_id"] = ctx.id;
+  json_answer(res, 200, out);
+}
+
+void Server::Impl::handle_result(const Request& req, Response& res) {
+  detail::RequestContext& ctx = detail::context();
+  const std::string hash = req.matches.size() > 1 ? req.matches[1].str() : std::string();
+  CachedPtr value = cache.find(hash);
+  if (!value) {
+    return problem(res, api::make_problem(404, "not-found",
+                                          "no result is cached under \"" + hash +
+                                              "\" (hashes look like sha256:<64 hex>; graspd keeps the most recent "
+                                              "--cache-entries results): POST /v1/grasps plans it"));
+  }
+  if (not_modified(req, res, detail::make_etag(hash, Vec2{0, 0}))) return;
+  json out = value->result;  // the canonical frame: the contour's area centroid at the origin
+  out["timing_ms"] = {{"total", ms_since(ctx.start)}, {"sweep", 0.0}};
+  out["cache"] = "hit";
+  out["request_id"] = ctx.id;
+  ctx.cache = "hit";
+  json_answer(res, 200, out);
+}
+
+void Server::Impl::handle_hand(const Request&, Response& res) { json_answer(res, 200, api::defaults_json(limits)); }
+
+// ------------------------------------------------------------------ operations
+
+void Server::Impl::handle_root(const Request&, Response& res) {
+  res.status = 200;
+  res.set_content(
+      "graspd " GRASPD_VERSION ": plans enveloping grasps of planar objects for a two-fingered hand.\n"
+      "\n"
+      "  POST /v1/grasps                  plan a grasp (application/json REQUEST)\n"
+      "  POST /v1/grasps/evaluate         score given poses (application/json EVALUATE)\n"
+      "  GET  /v1/grasps/{contour_hash}   a cached result (canonical frame)\n"
+      "  GET  /v1/hand                    the default hand, every constant and limit\n"
+      "  GET  /livez  /readyz  /metrics   health and Prometheus metrics\n"
+      "  GET  /openapi.json               the OpenAPI 3.1 description of all of this\n"
+      "\n"
+      "Docs: docs/api.md in the graspd repository.\n",
+      "text/plain; charset=utf-8");
+}
+
+void Server::Impl::handle_livez(const Request&, Response& res) { json_answer(res, 200, {{"status", "alive"}}); }
+
+void Server::Impl::handle_readyz(const Request&, Response& res) {
+  std::string why;
+  if (!warmed.load()) {
+    why = "starting: the warm-up plan has not finished";
+  } else if (draining.load()) {
+    why = "draining: graspd is shutting down";
+  } else if (admission.admitted() >= admission.capacity()) {
+    why = "overloaded: " + std::to_string(admission.capacity()) + " sweeps are queued or running (--queue-depth)";
+  } else if (http_queued.load() >= config.http_queue) {
+    why = "overloaded: " + std::to_string(config.http_queue) + " connections wait for an HTTP thread (--http-queue)";
+  }
+  if (!why.empty()) return problem(res, api::make_problem(503, "not-ready", why));
+  const Gauges g = gauges();
+  json_answer(res, 200,
+              {{"status", "ready"},
+               {"workers", g.workers},
+               {"sweeps", {{"queued", g.sweeps_queued}, {"in_flight", g.sweeps_in_flight}, {"capacity", g.queue_capacity}}}});
+}
+
+void Server::Impl::handle_metrics(const Request&, Response& res) {
+  res.status = 200;
+  res.set_content(metrics.render(gauges()), "text/plain; version=0.0.4; charset=utf-8");
+}
+
+void Server::Impl::handle_openapi(const Request&, Response& res) {
+  res.status = 200;
+  res.set_content(detail::kOpenApiJson, "application/json");
+}
+
+void Server::Impl::warm_up() {
+  json disc = json::array();
+  for (int k = 0; k < 48; ++k) {
+    const Vec2 p = 30.0 * unit_deg(7.5 * k);
+    disc.push_back({p.x, p.y});
+  }
+  const json request = {{"object", {{"polygon", disc}}}, {"search", {{"from_deg", 0}, {"to_deg", 330}, {"step_deg", 30}}}};
+  const auto t0 = Clock::now();
+  auto r = api::run_plan(request, pool.executor());
+  if (!r) {
+    log.error("warm_up_failed", {{"detail", r.problem().detail}});
+    return;
+  }
+  warmed.store(true);
+  log.info("ready", {{"warm_up_ms", std::round(ms_since(t0) * 100) / 100},
+                     {"workers", pool.threads()},
+                     {"queue_depth", admission.capacity()},
+                     {"http_threads", config.http_threads}});
+}
+
+}  // namespace grasp::server

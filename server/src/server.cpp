@@ -1,0 +1,460 @@
+#include "grasp/server/server.h"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <exception>
+#include <memory>
+#include <utility>
+
+#include "http_util.h"
+#include "server_impl.h"
+#include "task_queue.h"
+
+namespace grasp::server {
+namespace {
+
+using httplib::Request;
+using httplib::Response;
+using HandlerResponse = httplib::Server::HandlerResponse;
+using nlohmann::json;
+
+constexpr time_t kReadTimeoutSec = 5;
+constexpr time_t kWriteTimeoutSec = 5;
+constexpr time_t kKeepAliveTimeoutSec = 2;
+constexpr std::size_t kKeepAliveMaxCount = 100;
+
+/// Titles of the problems graspd adds to the api's (which has no HTTP-level ones).
+const char* server_title(std::string_view slug) {
+  struct Entry {
+    std::string_view slug;
+    const char* title;
+  };
+  static constexpr Entry kTitles[] = {
+      {"not-found", "Not found"},
+      {"method-not-allowed", "Method not allowed"},
+      {"unauthorized", "Missing or wrong bearer token"},
+      {"length-required", "Content-Length required"},
+      {"payload-too-large", "Request body is too large"},
+      {"unsupported-media-type", "Unsupported media type"},
+      {"overloaded", "Too many sweeps queued"},
+      {"too-many-requests", "Too many sweeps from this client"},
+      {"shutting-down", "graspd is shutting down"},
+      {"not-ready", "Not ready"},
+      {"bad-request", "Bad request"},
+  };
+  for (const Entry& e : kTitles) {
+    if (e.slug == slug) return e.title;
+  }
+  return nullptr;
+}
+
+bool has_token(std::string_view list, std::string_view method) {
+  std::size_t pos = 0;
+  while (pos <= list.size()) {
+    const auto comma = list.find(',', pos);
+    std::string_view item = list.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos);
+    while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
+    if (item == method) return true;
+    if (comma == std::string_view::npos) break;
+    pos = comma + 1;
+  }
+  return false;
+}
+
+bool iequals(std::string_view a, std::string_view b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+         });
+}
+
+/// The body of the request was left unread (rejected from its headers) or will be: ends the
+/// connection after the answer, since cpp-httplib 0.11.4 would otherwise read the unread body as
+/// the next request. It honours no "Connection: close" set by a handler; a content provider that
+/// reports failure after writing everything makes it close the socket.
+void set_body_and_close(Response& res, std::string body, const std::string& type) {
+  auto text = std::make_shared<std::string>(std::move(body));
+  res.set_header("Connection", "close");
+  res.set_content_provider(text->size(), type,
+                           [text](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+                             sink.write(text->data() + offset, length);
+                             return false;
+                           });
+}
+
+/// Whether bytes of a body may follow the headers: then a request answered from its headers
+/// alone must end its connection. A length-less body of a POST runs until the client closes.
+bool body_may_follow(const Request& req) {
+  if (req.method == "GET" || req.method == "HEAD") return false;
+  return req.has_header("Transfer-Encoding") || req.get_header_value("Content-Length") != "0";
+}
+
+}  // namespace
+
+namespace detail {
+
+RouteInfo match_route(std::string_view path) {
+  static constexpr std::string_view kResultPrefix = "/v1/grasps/";
+  if (path == "/") return {RouteId::kRoot, "/", "GET, HEAD", false};
+  if (path == "/livez") return {RouteId::kLivez, "/livez", "GET, HEAD", false};
+  if (path == "/readyz") return {RouteId::kReadyz, "/readyz", "GET, HEAD", false};
+  if (path == "/metrics") return {RouteId::kMetrics, "/metrics", "GET, HEAD", false};
+  if (path == "/openapi.json") return {RouteId::kOpenApi, "/openapi.json", "GET, HEAD", false};
+  if (path == "/v1/hand") return {RouteId::kHand, "/v1/hand", "GET, HEAD", true};
+  if (path == "/v1/grasps") return {RouteId::kPlan, "/v1/grasps", "POST", true};
+  if (path == "/v1/grasps/evaluate") return {RouteId::kEvaluate, "/v1/grasps/evaluate", "POST", true};
+  if (path.size() > kResultPrefix.size() && path.substr(0, kResultPrefix.size()) == kResultPrefix &&
+      path.find('/', kResultPrefix.size()) == std::string_view::npos) {
+    return {RouteId::kResult, "/v1/grasps/{contour_hash}", "GET, HEAD", true};
+  }
+  return {};
+}
+
+RequestContext& context() {
+  thread_local RequestContext ctx;
+  return ctx;
+}
+
+}  // namespace detail
+
+// ------------------------------------------------------------------ Impl: set-up
+
+Server::Impl::Impl(Config c, Hooks h)
+    : config(c.resolved()),
+      hooks(std::move(h)),
+      limits{config.max_vertices, config.max_poses, 64},
+      log(config.log_format, spdlog::default_logger()),
+      pool(config.workers),
+      admission(config.queue_depth, config.client_sweeps),
+      cache(config.cache_entries, config.cache_bytes) {
+  install();
+}
+
+void Server::Impl::install() {
+  http.new_task_queue = [this] {
+    return new detail::BoundedTaskQueue(config.http_threads, config.http_queue, http_queued);
+  };
+  http.set_read_timeout(kReadTimeoutSec, 0);
+  http.set_write_timeout(kWriteTimeoutSec, 0);
+  http.set_keep_alive_timeout(kKeepAliveTimeoutSec);
+  http.set_keep_alive_max_count(kKeepAliveMaxCount);
+  http.set_payload_max_length(config.max_body_bytes);
+  http.set_tcp_nodelay(true);  // headers and body go out in two writes
+  http.set_pre_routing_handler([this](const Request& req, Response& res) { return pre_route(req, res); });
+  http.set_expect_100_continue_handler([this](const Request& req, Response& res) { return expect_continue(req, res); });
+  http.set_error_handler([this](const Request& req, Response& res) { on_error(req, res); });
+  http.set_exception_handler(
+      [this](const Request& req, Response& res, std::exception_ptr ep) { on_exception(req, res, std::move(ep)); });
+  http.set_logger([this](const Request& req, const Response& res) { on_logged(req, res); });
+
+  const auto route = [this](void (Impl::*handler)(const Request&, Response&)) {
+    return [this, handler](const Request& req, Response& res) { (this->*handler)(req, res); };
+  };
+  http.Get("/", route(&Impl::handle_root));
+  http.Get("/livez", route(&Impl::handle_livez));
+  http.Get("/readyz", route(&Impl::handle_readyz));
+  http.Get("/metrics", route(&Impl::handle_metrics));
+  http.Get("/openapi.json", route(&Impl::handle_openapi));
+  http.Get("/v1/hand", route(&Impl::handle_hand));
+  http.Post("/v1/grasps", route(&Impl::handle_plan));
+  http.Post("/v1/grasps/evaluate", route(&Impl::handle_evaluate));
+  http.Get(R"(/v1/grasps/([^/]+))", route(&Impl::handle_result));
+}
+
+// ------------------------------------------------------------------ Impl: per request
+
+detail::RequestContext& Server::Impl::begin(const Request& req, bool from_expect) {
+  detail::RequestContext& ctx = detail::context();
+  const bool keep = ctx.active && ctx.expect_seen && !from_expect;  // pre-routing after 100-continue
+  if (!keep) {
+    ctx = {};
+    ctx.active = true;
+    ctx.start = Clock::now();
+    // Only the header the client sent: cpp-httplib adds its own REMOTE_ADDR-style headers, never
+    // this one.
+    const std::string sent = req.get_header_value("X-Request-Id");
+    ctx.id = detail::valid_request_id(sent) ? sent : detail::new_request_id();
+    ctx.route = detail::match_route(req.path);
+  }
+  ctx.expect_seen = from_expect;
+  ctx.answered = false;
+  return ctx;
+}
+
+std::optional<api::Problem> Server::Impl::check_auth(const Request& req) const {
+  if (config.api_token.empty()) return std::nullopt;
+  const std::string header = req.get_header_value("Authorization");
+  constexpr std::string_view kScheme = "Bearer ";
+  if (header.size() <= kScheme.size() || !iequals(std::string_view(header).substr(0, kScheme.size()), kScheme)) {
+    return api::make_problem(401, "unauthorized",
+                             "this endpoint needs \"Authorization: Bearer <token>\" with the token graspd was "
+                             "started with (--api-token / GRASPD_API_TOKEN)");
+  }
+  if (!detail::constant_time_equal(std::string_view(header).substr(kScheme.size()), config.api_token)) {
+    return api::make_problem(401, "unauthorized",
+                             "the bearer token is not the one graspd was started with (--api-token / "
+                             "GRASPD_API_TOKEN): send that one");
+  }
+  return std::nullopt;
+}
+
+std::optional<api::Problem> Server::Impl::check_body_headers(const Request& req, const detail::RouteInfo& r) const {
+  if (req.has_header("Transfer-Encoding")) {
+    return api::make_problem(411, "length-required",
+                             "graspd does not accept Transfer-Encoding (chunked) request bodies: send the body "
+                             "with a Content-Length header");
+  }
+  if (!req.has_header("Content-Length")) {
+    return api::make_problem(411, "length-required",
+                             "a POST needs a Content-Length header giving the body's size in bytes");
+  }
+  if (req.get_header_value_count("Content-Length") != 1) {
+    return api::make_problem(400, "bad-request", "send exactly one Content-Length header");
+  }
+  const std::string cl = req.get_header_value("Content-Length");
+  unsigned long long length = 0;
+  const auto parsed = std::from_chars(cl.data(), cl.data() + cl.size(), length);
+  if (cl.empty() || parsed.ec != std::errc() || parsed.ptr != cl.data() + cl.size()) {
+    if (parsed.ec == std::errc::result_out_of_range) {
+      return api::make_problem(413, "payload-too-large",
+                               "the body may be at most " + std::to_string(config.max_body_bytes) +
+                                   " bytes (--max-body-bytes); Content-Length says " + cl);
+    }
+    return api::make_problem(400, "bad-request", "Content-Length must be a whole number of bytes, got \"" + cl + "\"");
+  }
+  if (length > config.max_body_bytes) {
+    return api::make_problem(413, "payload-too-large",
+                             "the body may be at most " + std::to_string(config.max_body_bytes) +
+                                 " bytes (--max-body-bytes); Content-Length says " + cl +
+                                 ": send a smaller image or polygon");
+  }
+  if (req.has_header("Content-Encoding")) {
+    return api::make_problem(415, "unsupported-media-type",
+                             "graspd does not decode request bodies with a Content-Encoding (\"" +
+                                 req.get_header_value("Content-Encoding") + "\"): send the body uncompressed");
+  }
+  const std::string media = detail::media_type(req.get_header_value("Content-Type"));
+  const bool json = media == "application/json";
+  if (r.id == detail::RouteId::kEvaluate && !json) {
+    return api::make_problem(415, "unsupported-media-type",
+                             "POST /v1/grasps/evaluate takes Content-Type: application/json, got \"" +
+                                 req.get_header_value("Content-Type") + "\"");
+  }
+  if (r.id == detail::RouteId::kPlan) {
+    static constexpr std::string_view kImages[] = {"image/png", "image/jpeg", "image/bmp", "image/tiff",
+                                                   "image/x-portable-graymap"};
+    const bool image = std::find(std::begin(kImages), std::end(kImages), media) != std::end(kImages);
+    if (!json && !image && media != "multipart/form-data") {
+      return api::make_problem(
+          415, "unsupported-media-type",
+          "POST /v1/grasps takes Content-Type application/json, multipart/form-data (an \"image\" part) or a raw "
+          "image (image/png, image/jpeg, image/bmp, image/tiff, image/x-portable-graymap), got \"" +
+              req.get_header_value("Content-Type") + "\"");
+    }
+  }
+  return std::nullopt;
+}
+
+HandlerResponse Server::Impl::pre_route(const Request& req, Response& res) {
+  detail::RequestContext& ctx = begin(req, false);
+  res.set_header("X-Request-Id", ctx.id);
+  const detail::RouteInfo& r = ctx.route;
+  const bool close = body_may_follow(req);
+  if (r.id == detail::RouteId::kNone) {
+    problem(res, api::make_problem(404, "not-found", "no endpoint at " + req.path + "; GET / lists the endpoints"),
+            close);
+    return HandlerResponse::Handled;
+  }
+  const std::string method = req.method;
+  if (!has_token(r.allow, method)) {
+    res.set_header("Allow", r.allow);
+    problem(res,
+            api::make_problem(405, "method-not-allowed",
+                              method + " is not allowed on " + r.name + ": use " + r.allow),
+            close);
+    return HandlerResponse::Handled;
+  }
+  if (r.v1) {
+    if (auto p = check_auth(req)) {
+      res.set_header("WWW-Authenticate", "Bearer realm=\"graspd\"");
+      problem(res, *p, close);
+      return HandlerResponse::Handled;
+    }
+  }
+  if (method == "POST") {
+    if (auto p = check_body_headers(req, r)) {
+      problem(res, *p, close);
+      return HandlerResponse::Handled;
+    }
+  }
+  return HandlerResponse::Unhandled;
+}
+
+int Server::Impl::expect_continue(const Request& req, Response& res) {
+  // The same header checks as pre-routing, before the client sends its body.
+  begin(req, true);
+  if (pre_route(req, res) == HandlerResponse::Handled) return res.status;
+  detail::context().expect_seen = true;
+  res.headers.erase("X-Request-Id");  // set again by pre-routing
+  return 100;
+}
+
+void Server::Impl::problem(Response& res, api::Problem p, bool close) const {
+  detail::RequestContext& ctx = detail::context();
+  if (p.status >= 500 && api::problem_slug(p) == "internal-error") {
+    log.error("internal_error", {{"request_id", ctx.id}, {"route", ctx.route.name}, {"detail", p.detail}});
+    p.detail = "graspd could not answer because of an internal error, logged under request id " + ctx.id +
+               "; retry, and report the id if it persists";
+    p.pointer.clear();
+    p.errors.clear();
+  }
+  if (const char* title = server_title(api::problem_slug(p))) p.title = title;
+  json body = api::to_json(p);
+  body["request_id"] = ctx.id;
+  res.status = p.status;
+  if (p.status == 503 || p.status == 429) res.set_header("Retry-After", "1");
+  res.set_header("Cache-Control", "no-store");
+  ctx.answered = true;
+  const std::string text = body.dump(-1, ' ', false, json::error_handler_t::replace);
+  if (close) {
+    set_body_and_close(res, text, "application/problem+json");
+  } else {
+    res.set_content(text, "application/problem+json");
+  }
+}
+
+void Server::Impl::json_answer(Response& res, int status, const json& body) const {
+  res.status = status;
+  detail::context().answered = true;
+  res.set_content(body.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
+}
+
+void Server::Impl::on_error(const Request& req, Response& res) {
+  detail::RequestContext& ctx = detail::context();
+  if (ctx.active && ctx.answered) return;  // a body of ours
+  if (!ctx.active) {
+    begin(req, false);
+    res.set_header("X-Request-Id", ctx.id);
+  }
+  // cpp-httplib's own answers: a request line or header it could not parse (400), a URI over
+  // its limit (414), a bad Range (416), a body over --max-body-bytes found while reading (413).
+  const int status = res.status;
+  std::string slug = "bad-request", detail;
+  switch (status) {
+    case 413:
+      slug = "payload-too-large";
+      detail = "the body may be at most " + std::to_string(config.max_body_bytes) + " bytes (--max-body-bytes)";
+      break;
+    case 414: detail = "the request target is too long: send large inputs in the body"; break;
+    case 416: detail = "graspd ignores Range requests: drop the Range header"; break;
+    case 404:
+      slug = "not-found";
+      detail = "no endpoint at " + req.path + "; GET / lists the endpoints";
+      break;
+    default:
+      if (status >= 500) {
+        slug = "internal-error";
+        detail = "HTTP layer error " + std::to_string(status);
+      } else {
+        detail = "the request could not be read as HTTP/1.1 (request line, headers or multipart body): fix its "
+                 "framing";
+      }
+  }
+  res.headers.erase("Content-Type");
+  const bool close = status == 400 || status == 413;
+  problem(res, api::make_problem(status, slug, detail), close);
+}
+
+void Server::Impl::on_exception(const Request& req, Response& res, std::exception_ptr ep) {
+  std::string what = "unknown exception";
+  try {
+    if (ep) std::rethrow_exception(ep);
+  } catch (const std::exception& e) {
+    what = e.what();
+  } catch (...) {
+  }
+  detail::RequestContext& ctx = detail::context();
+  if (!ctx.active) begin(req, false);
+  // Start the answer afresh: nothing a failed handler set may leak.
+  res.headers.clear();
+  res.body.clear();
+  res.content_provider_ = nullptr;
+  res.content_length_ = 0;
+  res.set_header("X-Request-Id", ctx.id);
+  problem(res, api::make_problem(500, "internal-error", "exception: " + what));
+}
+
+void Server::Impl::on_logged(const Request& req, const Response& res) {
+  detail::RequestContext& ctx = detail::context();
+  if (!ctx.active) begin(req, false);
+  const double seconds = std::chrono::duration<double>(Clock::now() - ctx.start).count();
+  metrics.observe_request(ctx.route.name, req.method, res.status, seconds);
+  const std::size_t bytes = res.body.empty() ? res.content_length_ : res.body.size();
+  nlohmann::ordered_json line = {{"request_id", ctx.id},
+                                 {"method", req.method},
+                                 {"route", ctx.route.name},
+                                 {"path", req.path},
+                                 {"status", res.status},
+                                 {"bytes", bytes},
+                                 {"ms", std::round(seconds * 1e5) / 100},
+                                 {"cache", ctx.cache.empty() ? "-" : ctx.cache},
+                                 {"remote", req.remote_addr}};
+  log.info("access", line);
+  ctx = {};
+}
+
+Gauges Server::Impl::gauges() const {
+  Gauges g;
+  g.cache = cache.stats();
+  g.cache_max_entries = config.cache_entries;
+  g.cache_max_bytes = config.cache_bytes;
+  const std::size_t admitted = admission.admitted();
+  g.sweeps_in_flight = std::min(admitted, pool.running_batches());
+  g.sweeps_queued = admitted - g.sweeps_in_flight;
+  g.queue_capacity = admission.capacity();
+  g.workers = pool.threads();
+  g.http_threads = config.http_threads;
+  g.http_connections_queued = http_queued.load();
+  g.ready = warmed.load() && !draining.load() && !overloaded();
+  g.uptime_seconds = std::chrono::duration<double>(Clock::now() - started).count();
+  return g;
+}
+
+bool Server::Impl::overloaded() const {
+  return admission.admitted() >= admission.capacity() || http_queued.load() >= config.http_queue;
+}
+
+// ------------------------------------------------------------------ Server
+
+Server::Server(Config config, Hooks hooks) : impl_(std::make_unique<Impl>(std::move(config), std::move(hooks))) {}
+
+Server::~Server() {
+  if (impl_->warm_up_thread.joinable()) impl_->warm_up_thread.join();
+}
+
+int Server::bind() {
+  const Config& c = impl_->config;
+  if (c.port == 0) return impl_->http.bind_to_any_port(c.host);
+  return impl_->http.bind_to_port(c.host, c.port) ? c.port : -1;
+}
+
+bool Server::listen() {
+  impl_->warm_up_thread = std::thread([this] { impl_->warm_up(); });
+  const bool ok = impl_->http.listen_after_bind();
+  impl_->warm_up_thread.join();
+  return ok;
+}
+
+void Server::begin_drain() { impl_->draining.store(true); }
+
+bool Server::wait_sweeps_idle(std::chrono::milliseconds timeout) { return impl_->admission.wait_idle(timeout); }
+
+void Server::cancel_sweeps() { impl_->cancel_all.store(true); }
+
+void Server::stop() { impl_->http.stop(); }
+
+bool Server::ready() const { return impl_->warmed.load() && !impl_->draining.load(); }
+
+const Config& Server::config() const { return impl_->config; }
+
+}  // namespace grasp::server

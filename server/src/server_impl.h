@@ -1,0 +1,134 @@
+#pragma once
+// Server internals shared by server.cpp (lifecycle, hardening, errors, logging) and routes.cpp
+// (the endpoints).
+
+#include <atomic>
+#include <chrono>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <thread>
+
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
+#include "event_log.h"
+#include "grasp/api/problem.h"
+#include "grasp/api/request.h"
+#include "grasp/api/service.h"
+#include "grasp/server/metrics.h"
+#include "grasp/server/result_cache.h"
+#include "grasp/server/server.h"
+#include "grasp/server/worker_pool.h"
+
+namespace grasp::server {
+
+using Clock = std::chrono::steady_clock;
+
+namespace detail {
+
+enum class RouteId { kRoot, kLivez, kReadyz, kMetrics, kOpenApi, kHand, kPlan, kEvaluate, kResult, kNone };
+
+struct RouteInfo {
+  RouteId id = RouteId::kNone;
+  const char* name = "unmatched";  ///< route template: the metrics label
+  const char* allow = "";          ///< the Allow header for 405
+  bool v1 = false;                 ///< under /v1 (bearer token when configured)
+};
+
+RouteInfo match_route(std::string_view path);
+
+/// One request, from its headers to its access-log line. Everything cpp-httplib calls for a
+/// request (pre-routing, handler, error handler, logger) runs on one thread, so it lives in a
+/// thread_local.
+struct RequestContext {
+  bool active = false;
+  bool expect_seen = false;  ///< began in the Expect: 100-continue handler
+  bool answered = false;     ///< the body is ours: the error handler must leave it alone
+  Clock::time_point start;
+  std::string id;
+  RouteInfo route;
+  std::string cache;         ///< "hit" / "miss" for plan answers, else ""
+};
+
+RequestContext& context();
+
+/// The openapi.json text embedded at build time.
+extern const char* const kOpenApiJson;
+
+}  // namespace detail
+
+struct Server::Impl {
+  Impl(Config config, Hooks hooks);
+
+  // ---- wiring (server.cpp)
+  void install();
+  httplib::Server::HandlerResponse pre_route(const httplib::Request& req, httplib::Response& res);
+  int expect_continue(const httplib::Request& req, httplib::Response& res);
+  void on_error(const httplib::Request& req, httplib::Response& res);
+  void on_exception(const httplib::Request& req, httplib::Response& res, std::exception_ptr ep);
+  void on_logged(const httplib::Request& req, const httplib::Response& res);
+  detail::RequestContext& begin(const httplib::Request& req, bool from_expect);
+  std::optional<api::Problem> check_auth(const httplib::Request& req) const;
+  std::optional<api::Problem> check_body_headers(const httplib::Request& req, const detail::RouteInfo& r) const;
+
+  /// Writes p as application/problem+json (500 details replaced by a generic text and logged);
+  /// close: end the connection after this answer (its body was not read).
+  void problem(httplib::Response& res, api::Problem p, bool close = false) const;
+  void json_answer(httplib::Response& res, int status, const nlohmann::json& body) const;
+  Gauges gauges() const;
+  bool overloaded() const;
+
+  // ---- endpoints (routes.cpp)
+  void handle_root(const httplib::Request& req, httplib::Response& res);
+  void handle_livez(const httplib::Request& req, httplib::Response& res);
+  void handle_readyz(const httplib::Request& req, httplib::Response& res);
+  void handle_metrics(const httplib::Request& req, httplib::Response& res);
+  void handle_openapi(const httplib::Request& req, httplib::Response& res);
+  void handle_hand(const httplib::Request& req, httplib::Response& res);
+  void handle_plan(const httplib::Request& req, httplib::Response& res);
+  void handle_evaluate(const httplib::Request& req, httplib::Response& res);
+  void handle_result(const httplib::Request& req, httplib::Response& res);
+  void warm_up();
+
+  struct PlanInput {
+    nlohmann::json request;  ///< a REQUEST of the api: object.polygon, no deadline_ms
+    long deadline_ms = 0;
+    nlohmann::json image;    ///< the image decoder's info, null for a polygon
+  };
+  api::ApiResult<PlanInput> read_plan_input(const httplib::Request& req) const;
+  std::optional<api::Problem> take_image_object(nlohmann::json& request, std::optional<ImageInput>& image) const;
+  std::optional<api::Problem> read_multipart(const httplib::Request& req, nlohmann::json& request,
+                                             std::optional<ImageInput>& image) const;
+  std::optional<api::Problem> read_query_options(const httplib::Request& req, nlohmann::json& request,
+                                                 std::optional<ImageInput>& image) const;
+  /// Decodes the image and puts its outline into request.object; *info: the decoder's info.
+  std::optional<api::Problem> decode_into(nlohmann::json& request, const ImageInput& image,
+                                          nlohmann::json* info) const;
+  api::ApiResult<long> take_deadline(nlohmann::json& request) const;
+  api::ApiResult<nlohmann::json> sweep_plan(const api::PreparedPlan& plan, const std::string& client,
+                                            Clock::time_point deadline);
+
+  /// A sweep's admission: 503 draining / queue full, 429 past the client's share; nullopt
+  /// with the ticket when admitted.
+  std::optional<api::Problem> admit(const std::string& client, Admission::Ticket& ticket);
+  StopPredicate stop_at(Clock::time_point deadline) const;
+
+  Config config;  ///< resolved
+  Hooks hooks;
+  api::RequestLimits limits;
+  detail::EventLog log;
+  WorkerPool pool;
+  Admission admission;
+  ResultCache cache;
+  Metrics metrics;
+  httplib::Server http;
+  std::atomic<std::size_t> http_queued{0};
+  std::atomic<bool> warmed{false};
+  std::atomic<bool> draining{false};
+  std::atomic<bool> cancel_all{false};
+  const Clock::time_point started = Clock::now();
+  std::thread warm_up_thread;
+};
+
+}  // namespace grasp::server
