@@ -16,7 +16,8 @@ ClearanceMap::ClearanceMap(const ObjectImage& object, double margin_mm)
   std::vector<int> d(W * H, kInf);
   for (size_t j = 0; j < H; ++j) {
     for (size_t i = 0; i < W; ++i) {
-      if (object.at(w_.i0 + static_cast<int>(i), w_.j0 + static_cast<int>(j)) != 0) d[j * W + i] = 0;
+      if (object.at(w_.i0 + static_cast<int>(i), w_.j0 + static_cast<int>(j)) != 0)
+        d[j * W + i] = 0;
     }
   }
   auto relax = [&](size_t at, long di, long dj, int cost, size_t i, size_t j) {

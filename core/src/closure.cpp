@@ -14,8 +14,8 @@ namespace grasp {
 namespace {
 
 struct Hull {
-  bool ok = false;          ///< qhull built a full-dimensional hull
-  double min_offset = 0;    ///< smallest distance from the origin to a facet plane (signed)
+  bool ok = false;        ///< qhull built a full-dimensional hull
+  double min_offset = 0;  ///< smallest distance from the origin to a facet plane (signed)
   double volume = 0;
 };
 
@@ -37,7 +37,9 @@ Hull hull3(std::vector<double> points) {
     out.ok = true;
     out.min_offset = std::numeric_limits<double>::infinity();
     facetT* facet;
-    FORALLfacets { out.min_offset = std::min(out.min_offset, -facet->offset); }
+    FORALLfacets {
+      out.min_offset = std::min(out.min_offset, -facet->offset);
+    }
     out.volume = qh->totvol;
   }
   qh_freeqhull(qh, !qh_ALL);

@@ -58,10 +58,12 @@ class LiteralCounter final : public OverlapCounter {
       const LatticeWindow& c = canvas_;
       if (by_columns) {
         if (line < c.i0 || line >= c.i0 + c.width) return;
-        for (int j = std::max(lo, c.j0); j <= std::min(hi, c.j0 + c.height - 1); ++j) m[index(line, j)] |= bit;
+        for (int j = std::max(lo, c.j0); j <= std::min(hi, c.j0 + c.height - 1); ++j)
+          m[index(line, j)] |= bit;
       } else {
         if (line < c.j0 || line >= c.j0 + c.height) return;
-        for (int i = std::max(lo, c.i0); i <= std::min(hi, c.i0 + c.width - 1); ++i) m[index(i, line)] |= bit;
+        for (int i = std::max(lo, c.i0); i <= std::min(hi, c.i0 + c.width - 1); ++i)
+          m[index(i, line)] |= bit;
       }
     });
   }

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <initializer_list>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -18,13 +18,17 @@ Problem GeneratorParams::validate() const {
     double value, lo, hi;
   };
   const Field fields[] = {
-      {"alpha", alpha, 0, 1e3},          {"beta", beta, 0, 1e4},
-      {"lambda", lambda, 0, 1e3},        {"mu", mu, 0, 1e4},
-      {"gamma", gamma, 0, 1e3},          {"max_step_fraction", max_step_fraction, 1e-3, 10},
+      {"alpha", alpha, 0, 1e3},
+      {"beta", beta, 0, 1e4},
+      {"lambda", lambda, 0, 1e3},
+      {"mu", mu, 0, 1e4},
+      {"gamma", gamma, 0, 1e3},
+      {"max_step_fraction", max_step_fraction, 1e-3, 10},
       {"contact_step_fraction", contact_step_fraction, 1e-3, 10},
       {"approach_fraction", approach_fraction, 0, 10},
       {"stop_threshold", stop_threshold, 1e-9, 10},
-      {"decay_rate", decay_rate, 0.5, 1}, {"gain_recovery", gain_recovery, 1, 2},
+      {"decay_rate", decay_rate, 0.5, 1},
+      {"gain_recovery", gain_recovery, 1, 2},
       {"start_clearance_mm", start_clearance_mm, 0, 1e3},
   };
   for (const Field& f : fields) {
@@ -70,7 +74,8 @@ Forces forces_from(const Histogram& h, const HandModel& hand, double res) {
     // area in pixels (L_n h / res^2) rather than its lattice count, which jitters with the
     // strip's angle by up to a perimeter of pixels (docs/method.md, deviations).
     const double strip_px = length_px * (hand.strip_mm / res);
-    const double on_object = static_cast<double>(h[static_cast<size_t>(label_inner(n) + 1)]) / kFull;
+    const double on_object =
+        static_cast<double>(h[static_cast<size_t>(label_inner(n) + 1)]) / kFull;
     f.inner[k] = std::max(0.0, strip_px - on_object) / length_px;
     const int64_t outer_hits = h[static_cast<size_t>(label_outer(n) + 1)];
     f.outer[k] = static_cast<double>(outer_hits) / kFull / length_px;
@@ -111,8 +116,8 @@ double finger_step(const std::array<int, 3>& chain, int count, const Forces& f,
     double own = alpha * f.inner[n] - beta * f.outer[n];
     if (f.outer[n] > 0 && own > -min_push) own = -min_push;
     const double desired = g.joint[n] * own + residual;
-    const double target = std::clamp(pose.joint_deg[n] + desired, hand.joint_min_deg[n],
-                                     hand.joint_max_deg[n]);
+    const double target =
+        std::clamp(pose.joint_deg[n] + desired, hand.joint_min_deg[n], hand.joint_max_deg[n]);
     step.joint[n] = target - pose.joint_deg[n];
     residual = desired - step.joint[n];
   }
@@ -130,7 +135,8 @@ double chain_clearance(const ClearanceMap& map, const std::array<LinkFrame, kLin
     const double spacing = f.length_mm / k;
     for (const double side : {h, -h}) {
       const Vec2 a = f.base + side * f.normal;
-      for (int s = 0; s <= k; ++s) c = std::min(c, map.at(a + (s * spacing) * f.dir) - 0.5 * spacing);
+      for (int s = 0; s <= k; ++s)
+        c = std::min(c, map.at(a + (s * spacing) * f.dir) - 0.5 * spacing);
     }
   }
   return std::max(0.0, c);
@@ -148,7 +154,8 @@ void limit_travel(const HandModel& hand, const GeneratorParams& p, const Forces&
   const double free_cap = p.max_step_fraction * h, touch_cap = p.contact_step_fraction * h;
   auto cap = [&](bool touching, std::initializer_list<int> chain) {
     if (touching) return touch_cap;
-    return std::clamp(p.approach_fraction * chain_clearance(map, links, chain, h), touch_cap, free_cap);
+    return std::clamp(p.approach_fraction * chain_clearance(map, links, chain, h), touch_cap,
+                      free_cap);
   };
   const double palm = norm(s.palm);
   const double palm_cap = cap(f.palm_touching, {kPalm});
@@ -156,7 +163,8 @@ void limit_travel(const HandModel& hand, const GeneratorParams& p, const Forces&
   s.palm = kp * s.palm;
   auto limit_finger = [&](std::initializer_list<int> chain, bool touching) {
     double travel = 0;
-    for (int n : chain) travel += std::abs(s.joint[static_cast<size_t>(n)]) * kDegToRad * joint_reach_mm(hand, n);
+    for (int n : chain)
+      travel += std::abs(s.joint[static_cast<size_t>(n)]) * kDegToRad * joint_reach_mm(hand, n);
     const double room = std::max(0.0, cap(touching, chain) - kp * palm);
     if (travel > room) {
       const double k = room / travel;
@@ -191,7 +199,10 @@ HandPose GraspGenerator::start_pose(double approach_deg) const {
   HandPose pose;
   pose.palm_angle_deg = approach_deg;
   pose.palm = -start_distance_mm() * unit_deg(approach_deg);
-  for (int n : kJoints) pose.joint_deg[static_cast<size_t>(n)] = std::clamp(0.0, hand_.joint_min_deg[static_cast<size_t>(n)], hand_.joint_max_deg[static_cast<size_t>(n)]);
+  for (int n : kJoints)
+    pose.joint_deg[static_cast<size_t>(n)] =
+        std::clamp(0.0, hand_.joint_min_deg[static_cast<size_t>(n)],
+                   hand_.joint_max_deg[static_cast<size_t>(n)]);
   return pose;
 }
 
@@ -283,12 +294,15 @@ struct Loop {
 
 }  // namespace
 
-Grasp GraspGenerator::run(double approach_deg) const { return run_from(start_pose(approach_deg)); }
+Grasp GraspGenerator::run(double approach_deg) const {
+  return run_from(start_pose(approach_deg));
+}
 
 Grasp GraspGenerator::run_from(const HandPose& start) const {
   HandPose pose = start;
   const double approach_deg = start.palm_angle_deg;
-  const Loop loop{hand_, params_, *counter_, *clearance_, object_.resolution_mm, start_distance_mm()};
+  const Loop loop{
+      hand_, params_, *counter_, *clearance_, object_.resolution_mm, start_distance_mm()};
   Grasp g;
   g.approach_deg = approach_deg;
   bool converged = false, feasible = false;

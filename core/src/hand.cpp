@@ -19,9 +19,9 @@ Problem HandModel::validate() const {
   for (int n = 0; n < kLinkCount; ++n) {
     const double len = length(n);
     if (!std::isfinite(len) || len < 1.0 || len > 1000.0) {
-      return Error{ErrorCode::kInvalidArgument,
-                   std::string("hand.") + link_name(n) + " length must be within [1, 1000] mm, got " +
-                       std::to_string(len)};
+      return Error{ErrorCode::kInvalidArgument, std::string("hand.") + link_name(n) +
+                                                    " length must be within [1, 1000] mm, got " +
+                                                    std::to_string(len)};
     }
   }
   if (!std::isfinite(strip_mm) || strip_mm < 0.1 || strip_mm > 50.0) {
@@ -29,7 +29,8 @@ Problem HandModel::validate() const {
                  "hand.strip_mm (h) must be within [0.1, 50] mm, got " + std::to_string(strip_mm)};
   }
   for (int n : kJoints) {
-    const double lo = joint_min_deg[static_cast<size_t>(n)], hi = joint_max_deg[static_cast<size_t>(n)];
+    const double lo = joint_min_deg[static_cast<size_t>(n)],
+                 hi = joint_max_deg[static_cast<size_t>(n)];
     if (!std::isfinite(lo) || !std::isfinite(hi) || lo < -90.0 || hi > 180.0 || lo > hi) {
       return Error{ErrorCode::kInvalidArgument,
                    "hand joint " + std::to_string(n) +

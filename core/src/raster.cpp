@@ -23,8 +23,12 @@ Problem RasterParams::validate() const {
 
 namespace {
 
-int first_at_or_above(double v, double step) { return grasp::first_at_or_above(v, step, 1.0 / step); }
-int last_at_or_below(double v, double step) { return grasp::last_at_or_below(v, step, 1.0 / step); }
+int first_at_or_above(double v, double step) {
+  return grasp::first_at_or_above(v, step, 1.0 / step);
+}
+int last_at_or_below(double v, double step) {
+  return grasp::last_at_or_below(v, step, 1.0 / step);
+}
 
 }  // namespace
 
@@ -83,7 +87,8 @@ void quad_spans(const std::array<Vec2, 4>& quad_in, double res, QuadSpans& out) 
   const size_t rows = static_cast<size_t>(std::max(0, j1 - j0 + 1));
   out.lo.resize(rows);
   out.hi.resize(rows);
-  for (size_t r = 0; r < rows; ++r) quad_row_span(quad, res, j0 + static_cast<int>(r), out.lo[r], out.hi[r]);
+  for (size_t r = 0; r < rows; ++r)
+    quad_row_span(quad, res, j0 + static_cast<int>(r), out.lo[r], out.hi[r]);
 }
 
 int64_t ObjectImage::box_sum(int i0, int i1, int j0, int j1) const {
@@ -93,15 +98,19 @@ int64_t ObjectImage::box_sum(int i0, int i1, int j0, int j1) const {
   j1 = std::min(j1, window.j0 + window.height - 1) - window.j0;
   if (i0 > i1 || j0 > j1) return 0;
   const size_t stride = static_cast<size_t>(window.width + 1);
-  auto at = [&](int i, int j) { return area_prefix[static_cast<size_t>(j) * stride + static_cast<size_t>(i)]; };
+  auto at = [&](int i, int j) {
+    return area_prefix[static_cast<size_t>(j) * stride + static_cast<size_t>(i)];
+  };
   return at(i1 + 1, j1 + 1) - at(i0, j1 + 1) - at(i1 + 1, j0) + at(i0, j0);
 }
 
 bool ObjectImage::box_empty(double x0, double x1, double y0, double y1) const {
   const double inv = 1.0 / resolution_mm;
   // One pixel of slack each way: a conservative test (false only means "maybe").
-  const int i0 = static_cast<int>(std::floor(x0 * inv)) - 1, i1 = static_cast<int>(std::floor(x1 * inv)) + 1;
-  const int j0 = static_cast<int>(std::floor(y0 * inv)) - 1, j1 = static_cast<int>(std::floor(y1 * inv)) + 1;
+  const int i0 = static_cast<int>(std::floor(x0 * inv)) - 1,
+            i1 = static_cast<int>(std::floor(x1 * inv)) + 1;
+  const int j0 = static_cast<int>(std::floor(y0 * inv)) - 1,
+            j1 = static_cast<int>(std::floor(y1 * inv)) + 1;
   return box_sum(i0, i1, j0, j1) == 0;
 }
 
@@ -120,8 +129,7 @@ double sub_center(int64_t g, int s, double res) {
 
 }  // namespace
 
-Result<ObjectImage> rasterize(const Polygon& poly, const RasterParams& params,
-                              int64_t max_pixels) {
+Result<ObjectImage> rasterize(const Polygon& poly, const RasterParams& params, int64_t max_pixels) {
   if (auto p = params.validate()) return *p;
   if (poly.size() < 3) return Error{ErrorCode::kDegenerateObject, "polygon needs 3 vertices"};
   const double res = params.resolution_mm;
@@ -221,7 +229,9 @@ Result<ObjectImage> rasterize(const Polygon& poly, const RasterParams& params,
   for (int i = 0; i < w.width; ++i) {
     int32_t* pre = &img.col_prefix[static_cast<size_t>(i) * cstride];
     for (int j = 0; j < w.height; ++j) {
-      pre[j + 1] = pre[j] + img.value[static_cast<size_t>(j) * static_cast<size_t>(w.width) + static_cast<size_t>(i)];
+      pre[j + 1] =
+          pre[j] +
+          img.value[static_cast<size_t>(j) * static_cast<size_t>(w.width) + static_cast<size_t>(i)];
     }
   }
   const size_t stride = static_cast<size_t>(w.width + 1);
@@ -229,8 +239,9 @@ Result<ObjectImage> rasterize(const Polygon& poly, const RasterParams& params,
   for (int j = 0; j < w.height; ++j) {
     for (int i = 0; i < w.width; ++i) {
       const size_t at = static_cast<size_t>(j + 1) * stride + static_cast<size_t>(i + 1);
-      img.area_prefix[at] = img.area_prefix[at - stride] +
-                            img.row_prefix[static_cast<size_t>(j) * stride + static_cast<size_t>(i + 1)];
+      img.area_prefix[at] =
+          img.area_prefix[at - stride] +
+          img.row_prefix[static_cast<size_t>(j) * stride + static_cast<size_t>(i + 1)];
     }
   }
   return img;

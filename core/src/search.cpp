@@ -22,11 +22,11 @@ int SearchParams::angle_count() const {
 
 Problem SearchParams::validate() const {
   if (!std::isfinite(from_deg) || !std::isfinite(to_deg) || !std::isfinite(step_deg)) {
-    return Error{ErrorCode::kInvalidArgument, "search.from_deg, to_deg and step_deg must be finite numbers"};
+    return Error{ErrorCode::kInvalidArgument,
+                 "search.from_deg, to_deg and step_deg must be finite numbers"};
   }
   if (!(step_deg > 0)) {
-    return Error{ErrorCode::kInvalidArgument,
-                 "search.step_deg must be > 0, got " + num(step_deg)};
+    return Error{ErrorCode::kInvalidArgument, "search.step_deg must be > 0, got " + num(step_deg)};
   }
   if (from_deg > to_deg) {
     return Error{ErrorCode::kInvalidArgument, "search.from_deg (" + num(from_deg) +
@@ -38,9 +38,10 @@ Problem SearchParams::validate() const {
                  "search range must span at most 360 degrees within [-3600, 3600]"};
   }
   if (angle_count() > max_angles) {
-    return Error{ErrorCode::kInvalidArgument,
-                 "search would try " + std::to_string(angle_count()) + " approach angles; the limit is " +
-                     std::to_string(max_angles) + ": raise step_deg or narrow the range"};
+    return Error{ErrorCode::kInvalidArgument, "search would try " + std::to_string(angle_count()) +
+                                                  " approach angles; the limit is " +
+                                                  std::to_string(max_angles) +
+                                                  ": raise step_deg or narrow the range"};
   }
   if (alternatives < 0 || alternatives > max_alternatives) {
     return Error{ErrorCode::kInvalidArgument, "alternatives must be within [0, " +
@@ -48,8 +49,8 @@ Problem SearchParams::validate() const {
                                                   std::to_string(alternatives)};
   }
   if (warm_chunk < 1 || warm_chunk > max_angles) {
-    return Error{ErrorCode::kInvalidArgument, "search.warm_chunk must be within [1, " +
-                                                  std::to_string(max_angles) + "]"};
+    return Error{ErrorCode::kInvalidArgument,
+                 "search.warm_chunk must be within [1, " + std::to_string(max_angles) + "]"};
   }
   if (!std::isfinite(alternative_separation_deg) || alternative_separation_deg < 0 ||
       alternative_separation_deg > 180) {
@@ -96,17 +97,18 @@ Result<Planner> Planner::create(const Polygon& contour, const PlanParams& params
   const double extent = std::max(b.max.x - b.min.x, b.max.y - b.min.y);
   const double largest = params.hand.max_object_extent_mm();
   if (2.0 * pl.info_.max_radius_mm > largest) {
-    return Error{ErrorCode::kObjectTooLarge,
-                 "object spans " + num(2.0 * pl.info_.max_radius_mm) +
-                     " mm across its centroid; this hand wraps objects up to " + num(largest) +
-                     " mm (palm plus both proximal links): scale the object down or enlarge the hand"};
+    return Error{
+        ErrorCode::kObjectTooLarge,
+        "object spans " + num(2.0 * pl.info_.max_radius_mm) +
+            " mm across its centroid; this hand wraps objects up to " + num(largest) +
+            " mm (palm plus both proximal links): scale the object down or enlarge the hand"};
   }
-  if (extent < params.hand.min_object_extent_mm() ||
-      extent < 4.0 * params.raster.resolution_mm) {
-    return Error{ErrorCode::kObjectTooSmall,
-                 "object is " + num(extent) + " mm across; the smallest this hand and resolution plan is " +
-                     num(std::max(params.hand.min_object_extent_mm(), 4.0 * params.raster.resolution_mm)) +
-                     " mm: check the units or use a finer resolution_mm"};
+  if (extent < params.hand.min_object_extent_mm() || extent < 4.0 * params.raster.resolution_mm) {
+    return Error{
+        ErrorCode::kObjectTooSmall,
+        "object is " + num(extent) + " mm across; the smallest this hand and resolution plan is " +
+            num(std::max(params.hand.min_object_extent_mm(), 4.0 * params.raster.resolution_mm)) +
+            " mm: check the units or use a finer resolution_mm"};
   }
   Polygon centred;
   centred.reserve(poly.size());
@@ -127,7 +129,9 @@ Grasp Planner::to_caller(Grasp g) const {
   return g;
 }
 
-Grasp Planner::generate(double approach_deg) const { return to_caller(generator_->run(approach_deg)); }
+Grasp Planner::generate(double approach_deg) const {
+  return to_caller(generator_->run(approach_deg));
+}
 
 Grasp Planner::evaluate(const HandPose& pose_caller) const {
   HandPose p = pose_caller;
@@ -149,7 +153,8 @@ double angular_distance(double a, double b) {
 /// Index of the best grasp: highest Q among feasible ones (any if none is feasible), lowest
 /// angle on ties.
 size_t pick_best(const std::vector<Grasp>& all) {
-  const bool any_feasible = std::any_of(all.begin(), all.end(), [](const Grasp& g) { return g.feasible; });
+  const bool any_feasible =
+      std::any_of(all.begin(), all.end(), [](const Grasp& g) { return g.feasible; });
   size_t best = 0;
   bool have = false;
   for (size_t k = 0; k < all.size(); ++k) {
@@ -201,9 +206,8 @@ Result<SearchResult> Planner::search(const Executor& exec, const StopPredicate& 
   out.best = to_caller(all[best]);
   std::vector<size_t> order(n);
   std::iota(order.begin(), order.end(), size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return all[a].quality.q > all[b].quality.q;
-  });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return all[a].quality.q > all[b].quality.q; });
   std::vector<double> taken = {all[best].approach_deg};
   for (size_t k : order) {
     if (static_cast<int>(out.alternatives.size()) >= sp.alternatives) break;

@@ -46,7 +46,8 @@ TEST(Closure, EpsilonIsInvariantUnderRigidMotionsOfObjectAndContacts) {
   for (double angle : {17.0, 90.0, 233.0}) {
     const Vec2 cs = unit_deg(angle), shift{12.5, -40};
     std::vector<WrenchContact> moved;
-    for (const auto& c : kFourContacts) moved.push_back({rotate(c.point, cs) + shift, rotate(c.normal, cs)});
+    for (const auto& c : kFourContacts)
+      moved.push_back({rotate(c.point, cs) + shift, rotate(c.normal, cs)});
     const ClosureMetrics m = metrics(moved, shift, 1.0, 0.3);
     EXPECT_NEAR(m.epsilon_frictionless, base.epsilon_frictionless, 1e-9) << angle;
     EXPECT_NEAR(m.epsilon, base.epsilon, 1e-9) << angle;
@@ -84,7 +85,8 @@ TEST(Closure, ContactsOfAPalmOnASquareFaceAreItsEnds) {
   pose.palm = {0, -10 + 1.0};
   const auto c = grasp_contacts(square, place_links(hand, pose));
   std::vector<WrenchContact> palm;
-  for (const auto& x : c) if (x.link == kPalm) palm.push_back(x);
+  for (const auto& x : c)
+    if (x.link == kPalm) palm.push_back(x);
   ASSERT_EQ(palm.size(), 2u);
   for (const auto& x : palm) {
     EXPECT_NEAR(std::abs(x.point.x), 10.0, 1e-9);  // where the face leaves the strip

@@ -20,7 +20,8 @@ HandPose random_pose(std::mt19937& rng, double radius, const HandModel& hand) {
   pose.palm = -(radius - 6 + 14 * u(rng)) * d + (20 * (u(rng) - 0.5)) * rot90(d);
   for (int n : kJoints) {
     const auto k = static_cast<size_t>(n);
-    pose.joint_deg[k] = hand.joint_min_deg[k] + u(rng) * (hand.joint_max_deg[k] - hand.joint_min_deg[k]);
+    pose.joint_deg[k] =
+        hand.joint_min_deg[k] + u(rng) * (hand.joint_max_deg[k] - hand.joint_min_deg[k]);
   }
   return pose;
 }
@@ -49,7 +50,8 @@ TEST(Generator, FastCountsEqualLiteralHistogramOn500RandomPoses) {
         fast->count(links, hf);
         literal->count(links, hl);
         for (int m = 2; m < kHistogramSize; ++m) {
-          ASSERT_EQ(hf[static_cast<size_t>(m)], hl[static_cast<size_t>(m)]) << "pose " << poses << " bin " << m;
+          ASSERT_EQ(hf[static_cast<size_t>(m)], hl[static_cast<size_t>(m)])
+              << "pose " << poses << " bin " << m;
         }
         for (int n = 0; n < kLinkCount; ++n) {
           if (hf[static_cast<size_t>(label_inner(n) + 1)] > 0) {
@@ -75,7 +77,9 @@ TEST(Generator, StripPixelCountsMatchStripArea) {
   Histogram h;
   fast->count(place_links(hand, pose), h);
   for (int n = 0; n < kLinkCount; ++n) {
-    const double px = static_cast<double>(h[static_cast<size_t>(label_inner(n))] + h[static_cast<size_t>(label_inner(n) + 1)]) / kFull;
+    const double px = static_cast<double>(h[static_cast<size_t>(label_inner(n))] +
+                                          h[static_cast<size_t>(label_inner(n) + 1)]) /
+                      kFull;
     const double expected = hand.length(n) * hand.strip_mm / 0.25;  // mm^2 / (0.5 mm)^2
     EXPECT_NEAR(px, expected, 2 * (hand.length(n) + hand.strip_mm) / 0.5) << n;
   }
@@ -112,7 +116,8 @@ TEST_P(GeneratorRuns, LimitsHoldNoNaNAndTheLoopStopsWithinItsCap) {
     Histogram h;
     gen.histogram(g.pose, h);
     bool clear = true;
-    for (int n = 0; n < kLinkCount; ++n) clear = clear && h[static_cast<size_t>(label_outer(n) + 1)] == 0;
+    for (int n = 0; n < kLinkCount; ++n)
+      clear = clear && h[static_cast<size_t>(label_outer(n) + 1)] == 0;
     EXPECT_EQ(g.feasible, clear);
   }
 }

@@ -19,7 +19,7 @@ Contact at(double l_mid, double length) {
 TEST(Quality, CentralityIsOneAtTheMiddleAndZeroWithoutContact) {
   HandModel hand;  // L0 = 20 mm: L_mid = 10
   EXPECT_DOUBLE_EQ(centrality(hand, 0, at(0, 5)), 1.0);
-  EXPECT_DOUBLE_EQ(centrality(hand, 0, at(5, 5)), 0.5);   // Eq. (2)
+  EXPECT_DOUBLE_EQ(centrality(hand, 0, at(5, 5)), 0.5);  // Eq. (2)
   EXPECT_DOUBLE_EQ(centrality(hand, 0, at(10, 5)), 0.0);
   EXPECT_DOUBLE_EQ(centrality(hand, 0, at(25, 5)), 0.0);  // clipped at the link end
   EXPECT_DOUBLE_EQ(centrality(hand, 0, std::nullopt), 0.0);
@@ -33,10 +33,10 @@ TEST(Quality, EquationsOneToEightByHand) {
   qp.s_ind = qp.s_th = 0.02;
   qp.s_p = 0.03;
   Contacts c;
-  c[0] = at(2.0, 10.0);   // 1 - 2/10    = 0.8
-  c[1] = at(6.25, 8.0);   // 1 - 6.25/12.5 = 0.5
-  c[4] = at(3.0, 12.0);   // 1 - 3/15   = 0.8
-  c[5] = at(0.0, 6.0);    // 1 - 0      = 1.0
+  c[0] = at(2.0, 10.0);  // 1 - 2/10    = 0.8
+  c[1] = at(6.25, 8.0);  // 1 - 6.25/12.5 = 0.5
+  c[4] = at(3.0, 12.0);  // 1 - 3/15   = 0.8
+  c[5] = at(0.0, 6.0);   // 1 - 0      = 1.0
   const std::array<double, kLinkCount> joints = {30, 60, 90, 0, 45, 80};
   const QualityTerms t = quality(hand, joints, c, qp);
   EXPECT_DOUBLE_EQ(t.w[0], 0.8);                    // Eq. (2)
@@ -48,7 +48,7 @@ TEST(Quality, EquationsOneToEightByHand) {
   EXPECT_NEAR(t.xi_index, std::tanh(0.02 * 102.0), 1e-12);  // Eq. (5)
   // thumb: 0.8*45 + 0.9*80 = 108; contact lengths 12 + 6 = 18 mm
   EXPECT_NEAR(t.xi_thumb, std::tanh(0.02 * 108.0 + 0.03 * 18.0), 1e-12);  // Eq. (6)
-  EXPECT_NEAR(t.q, t.xi_index * t.xi_thumb, 1e-15);                      // Eq. (1)
+  EXPECT_NEAR(t.q, t.xi_index * t.xi_thumb, 1e-15);                       // Eq. (1)
 }
 
 TEST(Quality, NoContactGivesZero) {
@@ -76,8 +76,8 @@ TEST(Quality, MeasuredContactSitsWhereTheObjectTouches) {
   ASSERT_TRUE(img.ok());
   HandModel hand;
   HandPose pose;
-  pose.palm_angle_deg = 90;        // faces +y
-  pose.palm = {-10, -10 + 1.0};    // inner surface 1 mm inside the square
+  pose.palm_angle_deg = 90;      // faces +y
+  pose.palm = {-10, -10 + 1.0};  // inner surface 1 mm inside the square
   const auto links = place_links(hand, pose);
   const Contacts c = measure_contacts(*img, links);
   ASSERT_TRUE(c[kPalm].has_value());

@@ -92,7 +92,8 @@ TEST(Raster, QuadSpansHoldExactlyThePixelCentresInside) {
         const Vec2 c{lattice_center(i, 0.5), lattice_center(j, 0.5)};
         const int r = j - spans.j_begin;
         const bool in_span = r >= 0 && r < static_cast<int>(spans.lo.size()) &&
-                             i >= spans.lo[static_cast<size_t>(r)] && i <= spans.hi[static_cast<size_t>(r)];
+                             i >= spans.lo[static_cast<size_t>(r)] &&
+                             i <= spans.hi[static_cast<size_t>(r)];
         ASSERT_EQ(in_span, inside_quad(q, c)) << trial << " " << i << "," << j;
       }
     }

@@ -50,11 +50,16 @@ class Shapes : public ::testing::TestWithParam<int> {};
 
 ShapeCase shape_case(int k) {
   switch (k) {
-    case 0: return {"half_disc_65", testing::half_disc(65), true};
-    case 1: return {"rectangle_80x70", testing::rectangle(80, 70), true};
-    case 2: return {"ellipse_70x60", testing::ellipse(70, 60), true};
-    case 3: return {"triangle_70", testing::triangle(70), false};
-    default: return {"rounded_square_50", testing::rounded_square(50, 15), false};
+    case 0:
+      return {"half_disc_65", testing::half_disc(65), true};
+    case 1:
+      return {"rectangle_80x70", testing::rectangle(80, 70), true};
+    case 2:
+      return {"ellipse_70x60", testing::ellipse(70, 60), true};
+    case 3:
+      return {"triangle_70", testing::triangle(70), false};
+    default:
+      return {"rounded_square_50", testing::rounded_square(50, 15), false};
   }
 }
 
@@ -71,8 +76,9 @@ TEST_P(Shapes, BestGraspIsFeasibleTouchesWithPalmIndexAndThumbAndScoresWell) {
   EXPECT_TRUE(b.contacts[4] || b.contacts[5]);
   EXPECT_GE(b.quality.q, 0.5);
   EXPECT_LE(b.quality.q, 0.9);
-  const auto worst = std::min_element(r.curve.begin(), r.curve.end(),
-                                      [](const CurvePoint& a, const CurvePoint& c) { return a.q < c.q; });
+  const auto worst =
+      std::min_element(r.curve.begin(), r.curve.end(),
+                       [](const CurvePoint& a, const CurvePoint& c) { return a.q < c.q; });
   if (sc.curve_varies) {
     EXPECT_LT(worst->q, b.quality.q - 0.25);
   }
@@ -151,7 +157,8 @@ TEST(Search, ResultsComeBackInTheCallersFrame) {
   EXPECT_NEAR(there.best.pose.palm.x - here.best.pose.palm.x, 250, 0.75);
   EXPECT_NEAR(there.best.pose.palm.y - here.best.pose.palm.y, -40, 0.75);
   ASSERT_TRUE(there.best.contacts[kPalm].has_value());
-  EXPECT_NEAR(there.best.contacts[kPalm]->center.x, here.best.contacts[kPalm]->center.x + 250, 0.75);
+  EXPECT_NEAR(there.best.contacts[kPalm]->center.x, here.best.contacts[kPalm]->center.x + 250,
+              0.75);
 }
 
 TEST(Search, StopPredicateCancels) {

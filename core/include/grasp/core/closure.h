@@ -24,13 +24,14 @@ struct WrenchContact {
 };
 
 struct ClosureMetrics {
-  bool form_closure = false;        ///< frictionless wrenches positively span R^3
-  double epsilon_frictionless = 0;  ///< ε of the frictionless wrench hull, 0 if the origin is outside
-  double epsilon = 0;               ///< ε of the friction-cone wrench hull (μ)
+  bool form_closure = false;  ///< frictionless wrenches positively span R^3
+  double epsilon_frictionless =
+      0;               ///< ε of the frictionless wrench hull, 0 if the origin is outside
+  double epsilon = 0;  ///< ε of the friction-cone wrench hull (μ)
   double mu = 0;
-  double volume = 0;                ///< volume of the friction-cone wrench hull
-  double torque_scale = 0;          ///< λ, 1/mm
-  Vec2 reference;                   ///< torque reference point, mm
+  double volume = 0;                    ///< volume of the friction-cone wrench hull
+  double torque_scale = 0;              ///< λ, 1/mm
+  Vec2 reference;                       ///< torque reference point, mm
   std::vector<WrenchContact> contacts;  ///< normals as used (unit length)
 };
 

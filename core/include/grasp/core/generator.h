@@ -21,8 +21,12 @@ const char* implementation_name(Implementation impl);
 /// Histogram labels of Fig. 6: L(A_n) = 2 + 4n, L(B_n) = 4 + 4n; background 0, object alone 1.
 /// A label m counts pixels outside the object, m + 1 pixels inside it.
 inline constexpr int kHistogramSize = 26;
-inline constexpr int label_inner(int link) { return 2 + 4 * link; }
-inline constexpr int label_outer(int link) { return 4 + 4 * link; }
+inline constexpr int label_inner(int link) {
+  return 2 + 4 * link;
+}
+inline constexpr int label_outer(int link) {
+  return 4 + 4 * link;
+}
 
 /// H of section 3.1 in units of kFull per pixel (exact integers for area-coverage images):
 /// H[L] = Σ (kFull - O) and H[L + 1] = Σ O over the pixels of the region labelled L.
@@ -50,22 +54,22 @@ std::unique_ptr<OverlapCounter> make_counter(Implementation impl, const ObjectIm
 /// Constants and rules of the generator. Defaults in docs/method.md, with reasons.
 struct GeneratorParams {
   Implementation implementation = Implementation::kFast;
-  double alpha = 0.25;  ///< α, degrees per force unit (eqs 10-11)
-  double beta = 10.0;   ///< β, degrees per force unit (eqs 10-11), α << β
-  double lambda = 0.25; ///< λ, mm per force unit (eq. 12)
-  double mu = 10.0;     ///< μ, mm per force unit (eq. 12), λ << μ
-  double gamma = 0.4;   ///< γ, mm of palm travel per degree of residual (eq. 12)
-  double max_step_fraction = 0.5;  ///< cap on any hand point's travel per iteration, in h
+  double alpha = 0.25;                 ///< α, degrees per force unit (eqs 10-11)
+  double beta = 10.0;                  ///< β, degrees per force unit (eqs 10-11), α << β
+  double lambda = 0.25;                ///< λ, mm per force unit (eq. 12)
+  double mu = 10.0;                    ///< μ, mm per force unit (eq. 12), λ << μ
+  double gamma = 0.4;                  ///< γ, mm of palm travel per degree of residual (eq. 12)
+  double max_step_fraction = 0.5;      ///< cap on any hand point's travel per iteration, in h
   double contact_step_fraction = 0.2;  ///< the cap of a part (palm, finger) touching the object
-  double approach_fraction = 0.2;  ///< a free part moves at most this share of its clearance
-  double stop_threshold = 0.02;    ///< stop when Σ|Δθ| (deg) + |Δx| + |Δy| (mm) falls below
+  double approach_fraction = 0.2;      ///< a free part moves at most this share of its clearance
+  double stop_threshold = 0.02;  ///< stop when Σ|Δθ| (deg) + |Δx| + |Δy| (mm) falls below
   int min_iterations = 10;
-  int max_iterations = 1000;       ///< cap of the main loop
-  int decay_after = 300;           ///< iteration after which all gains decay
-  double decay_rate = 0.99;        ///< gain factor per iteration after decay_after
-  double gain_recovery = 1.0;      ///< gain factor per iteration without reversal (<= 1 gain)
-  double start_clearance_mm = 5.0; ///< start gap between object and palm's inner surface
-  int feasibility_iterations = 200;///< cap of the final outward-only pass
+  int max_iterations = 1000;         ///< cap of the main loop
+  int decay_after = 300;             ///< iteration after which all gains decay
+  double decay_rate = 0.99;          ///< gain factor per iteration after decay_after
+  double gain_recovery = 1.0;        ///< gain factor per iteration without reversal (<= 1 gain)
+  double start_clearance_mm = 5.0;   ///< start gap between object and palm's inner surface
+  int feasibility_iterations = 200;  ///< cap of the final outward-only pass
   Problem validate() const;
 };
 

@@ -19,15 +19,25 @@ struct Vec2 {
   friend bool operator==(Vec2 a, Vec2 b) = default;
 };
 
-inline double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
-inline double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
-inline double norm(Vec2 a) { return std::sqrt(a.x * a.x + a.y * a.y); }
+inline double dot(Vec2 a, Vec2 b) {
+  return a.x * b.x + a.y * b.y;
+}
+inline double cross(Vec2 a, Vec2 b) {
+  return a.x * b.y - a.y * b.x;
+}
+inline double norm(Vec2 a) {
+  return std::sqrt(a.x * a.x + a.y * a.y);
+}
 
 /// Rotates v by the angle whose (cos, sin) is cs: complex multiplication. Exactly
 /// equivariant: rotate(-v, cs) == -rotate(v, cs) and rotate(rot90(v), cs) == rot90(rotate(v, cs)).
-inline Vec2 rotate(Vec2 v, Vec2 cs) { return {v.x * cs.x - v.y * cs.y, v.x * cs.y + v.y * cs.x}; }
+inline Vec2 rotate(Vec2 v, Vec2 cs) {
+  return {v.x * cs.x - v.y * cs.y, v.x * cs.y + v.y * cs.x};
+}
 /// +90 degrees (from +x toward +y).
-inline Vec2 rot90(Vec2 v) { return {-v.y, v.x}; }
+inline Vec2 rot90(Vec2 v) {
+  return {-v.y, v.x};
+}
 
 /// Unit vector (cos a, sin a) for an angle in degrees. Exact under quarter turns:
 /// unit_deg(a + 90) == rot90(unit_deg(a)) and unit_deg(a + 180) == -unit_deg(a) for any a

@@ -1,6 +1,7 @@
 #pragma once
 /// The two-fingered, 8-DOF hand of the paper (Fig. 2, Fig. 5), paper numbering:
-///   link 0 index distal, 1 index middle, 2 index proximal, 3 palm, 4 thumb distal, 5 thumb proximal.
+///   link 0 index distal, 1 index middle, 2 index proximal, 3 palm, 4 thumb distal, 5 thumb
+///   proximal.
 /// Joint n sits at the proximal end of link n (joint 2 and joint 5 on the palm). Joint angle 0 is a
 /// link in line with the previous one (flat open hand); positive angles flex inward, toward the
 /// object. Every link is a rectangle of length L_n made of an inner strip A_n (facing the object)
@@ -23,7 +24,8 @@ const char* link_name(int link);
 
 /// Hand dimensions. Defaults: an adult human hand seen from above (docs/method.md).
 struct HandModel {
-  /// L_n, mm, by link id: index 20/25/45 (distal..proximal), palm 80, thumb 30/35 (distal, proximal).
+  /// L_n, mm, by link id: index 20/25/45 (distal..proximal), palm 80, thumb 30/35 (distal,
+  /// proximal).
   std::array<double, kLinkCount> link_length_mm = {20.0, 25.0, 45.0, 80.0, 30.0, 35.0};
   /// h: depth of each sensitivity strip A_n and B_n, mm (a link is 2h thick).
   double strip_mm = 3.0;
@@ -32,7 +34,9 @@ struct HandModel {
   std::array<double, kLinkCount> joint_max_deg = {90, 90, 90, 0, 90, 90};
 
   double length(int link) const { return link_length_mm[static_cast<size_t>(link)]; }
-  double index_length_mm() const { return link_length_mm[0] + link_length_mm[1] + link_length_mm[2]; }
+  double index_length_mm() const {
+    return link_length_mm[0] + link_length_mm[1] + link_length_mm[2];
+  }
   double thumb_length_mm() const { return link_length_mm[4] + link_length_mm[5]; }
   /// Largest object extent (mm) the hand will try to wrap: palm plus both proximal links, the
   /// opening of a hand whose proximal joints stand at their limits.

@@ -19,10 +19,10 @@ struct QualityParams {
 
 /// Where the object touches a link: measured from the overlap of O and A_n.
 struct Contact {
-  Vec2 center;             ///< coverage-weighted centroid of the overlap, mm (object frame)
-  double l_mid_mm = 0;     ///< ℓ_mid: distance along the link from contact centre to link centre
-  double length_mm = 0;    ///< ℓ_c: extent of the overlap along the link, clipped to L_n
-  double area_mm2 = 0;     ///< overlap area
+  Vec2 center;           ///< coverage-weighted centroid of the overlap, mm (object frame)
+  double l_mid_mm = 0;   ///< ℓ_mid: distance along the link from contact centre to link centre
+  double length_mm = 0;  ///< ℓ_c: extent of the overlap along the link, clipped to L_n
+  double area_mm2 = 0;   ///< overlap area
 };
 using Contacts = std::array<std::optional<Contact>, kLinkCount>;
 
@@ -42,6 +42,7 @@ QualityTerms quality(const HandModel& hand, const std::array<double, kLinkCount>
                      const Contacts& contacts, const QualityParams& params);
 
 /// Measures the contact of every link: overlap of O with each inner strip A_n.
-Contacts measure_contacts(const ObjectImage& object, const std::array<LinkFrame, kLinkCount>& links);
+Contacts measure_contacts(const ObjectImage& object,
+                          const std::array<LinkFrame, kLinkCount>& links);
 
 }  // namespace grasp

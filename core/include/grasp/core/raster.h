@@ -44,7 +44,9 @@ struct LatticeWindow {
 };
 
 /// Lattice coordinate of pixel centre i (mm): (i + 0.5) * res.
-inline double lattice_center(int i, double res) { return (i + 0.5) * res; }
+inline double lattice_center(int i, double res) {
+  return (i + 0.5) * res;
+}
 
 /// Smallest i with lattice_center(i) >= v, and largest i with lattice_center(i) <= v: a cheap
 /// estimate (no division, no libm call) fixed up by exact comparisons with the lattice value
@@ -70,8 +72,8 @@ inline int last_at_or_below(double v, double res, double inv_res) {
 /// This one function decides pixel membership for every implementation (literal and fast), so
 /// their counts agree exactly by construction.
 struct QuadSpans {
-  int j_begin = 0;            ///< first row
-  std::vector<int> lo, hi;    ///< per row j_begin + k: columns [lo[k], hi[k]], empty if lo > hi
+  int j_begin = 0;          ///< first row
+  std::vector<int> lo, hi;  ///< per row j_begin + k: columns [lo[k], hi[k]], empty if lo > hi
 };
 void quad_spans(const std::array<Vec2, 4>& quad, double res, QuadSpans& out);
 
@@ -80,7 +82,7 @@ struct PreparedQuad {
   std::array<Vec2, 4> p;        ///< edge start points
   std::array<double, 4> slope;  ///< dx/dy of edge e, 0 for a horizontal edge
   std::array<double, 4> ylo, yhi;
-  std::array<bool, 4> flat;     ///< horizontal edge
+  std::array<bool, 4> flat;  ///< horizontal edge
   double ymin = 0, ymax = 0;
   explicit PreparedQuad(const std::array<Vec2, 4>& quad);
 };
@@ -167,11 +169,12 @@ template <typename F>
 void for_each_run(const std::array<Vec2, 4>& quad, double res, F&& f, int row_min = -(1 << 30),
                   int row_max = (1 << 30), int col_min = -(1 << 30), int col_max = (1 << 30)) {
   if (walk_by_columns(quad)) {
-    for_each_span(transposed(quad), res, [&](int i, int lo, int hi) { f(i, lo, hi, true); },
-                  col_min, col_max);
+    for_each_span(
+        transposed(quad), res, [&](int i, int lo, int hi) { f(i, lo, hi, true); }, col_min,
+        col_max);
   } else {
-    for_each_span(quad, res, [&](int j, int lo, int hi) { f(j, lo, hi, false); }, row_min,
-                  row_max);
+    for_each_span(
+        quad, res, [&](int j, int lo, int hi) { f(j, lo, hi, false); }, row_min, row_max);
   }
 }
 
@@ -180,10 +183,10 @@ struct ObjectImage {
   double resolution_mm = 0.5;
   Coverage coverage = Coverage::kArea;
   LatticeWindow window;
-  std::vector<uint16_t> value;     ///< row-major, 0..kFull
-  std::vector<int32_t> row_prefix; ///< per row, width + 1 running sums of value
-  std::vector<int64_t> area_prefix; ///< (height + 1) x (width + 1) summed-area table of value
-  std::vector<int32_t> col_prefix;  ///< per column, height + 1 running sums of value
+  std::vector<uint16_t> value;       ///< row-major, 0..kFull
+  std::vector<int32_t> row_prefix;   ///< per row, width + 1 running sums of value
+  std::vector<int64_t> area_prefix;  ///< (height + 1) x (width + 1) summed-area table of value
+  std::vector<int32_t> col_prefix;   ///< per column, height + 1 running sums of value
   int64_t total() const;
   int at(int i, int j) const {  ///< 0 outside the window
     if (!window.contains(i, j)) return 0;
@@ -196,7 +199,8 @@ struct ObjectImage {
     const int last = window.i0 + window.width - 1;
     const int b = (hi < last ? hi : last) - window.i0;
     if (a > b) return 0;
-    const int32_t* row = &row_prefix[static_cast<size_t>(j - window.j0) * static_cast<size_t>(window.width + 1)];
+    const int32_t* row =
+        &row_prefix[static_cast<size_t>(j - window.j0) * static_cast<size_t>(window.width + 1)];
     return row[b + 1] - row[a];
   }
   /// Sum of value over rows [lo, hi] of column i, clipped to the window.
@@ -206,12 +210,14 @@ struct ObjectImage {
     const int last = window.j0 + window.height - 1;
     const int b = (hi < last ? hi : last) - window.j0;
     if (a > b) return 0;
-    const int32_t* col = &col_prefix[static_cast<size_t>(i - window.i0) * static_cast<size_t>(window.height + 1)];
+    const int32_t* col =
+        &col_prefix[static_cast<size_t>(i - window.i0) * static_cast<size_t>(window.height + 1)];
     return col[b + 1] - col[a];
   }
   /// Sum of value over the lattice box [i0, i1] x [j0, j1], clipped to the window.
   int64_t box_sum(int i0, int i1, int j0, int j1) const;
-  /// True when no object lies among the pixel centres of the axis-aligned box (mm) [x0, x1] x [y0, y1].
+  /// True when no object lies among the pixel centres of the axis-aligned box (mm) [x0, x1] x [y0,
+  /// y1].
   bool box_empty(double x0, double x1, double y0, double y1) const;
 };
 

@@ -14,7 +14,7 @@ struct SearchParams {
   double from_deg = 0;
   double to_deg = 359;
   double step_deg = 1;
-  int alternatives = 3;               ///< top-k other grasps at distinct approach angles
+  int alternatives = 3;                    ///< top-k other grasps at distinct approach angles
   double alternative_separation_deg = 15;  ///< alternatives lie at least this far apart
   /// Start each angle from the previous angle's grasp, turned by the step (within a chunk of
   /// warm_chunk consecutive angles; chunks start cold). Fixed chunks keep results independent of
@@ -49,8 +49,8 @@ struct PlanParams {
 struct ObjectInfo {
   int vertices = 0;
   double area_mm2 = 0;
-  Vec2 centroid;        ///< caller frame, mm
-  Box bbox;             ///< caller frame, mm
+  Vec2 centroid;             ///< caller frame, mm
+  Box bbox;                  ///< caller frame, mm
   double max_radius_mm = 0;  ///< largest centroid-to-contour distance
 };
 
