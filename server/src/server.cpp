@@ -140,6 +140,12 @@ void Server::Impl::install() {
   http.set_keep_alive_max_count(kKeepAliveMaxCount);
   http.set_payload_max_length(config.max_body_bytes);
   http.set_tcp_nodelay(true);  // headers and body go out in two writes
+  // SO_REUSEADDR only: cpp-httplib's default adds SO_REUSEPORT, with which a second graspd on the
+  // same port would bind too and silently share its connections.
+  http.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   http.set_pre_routing_handler([this](const Request& req, Response& res) { return pre_route(req, res); });
   http.set_expect_100_continue_handler([this](const Request& req, Response& res) { return expect_continue(req, res); });
   http.set_error_handler([this](const Request& req, Response& res) { on_error(req, res); });

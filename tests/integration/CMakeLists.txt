@@ -1,0 +1,19 @@
+# Integration tests: the real graspd on an ephemeral loopback port, spoken to over HTTP by a
+# Python 3 suite (stdlib + Debian's python3-jsonschema, which validates every answer against the
+# served OpenAPI document). One ctest entry per group; each group starts its own graspd.
+add_executable(graspd_testhooks graspd_testhooks.cpp)
+target_link_libraries(graspd_testhooks PRIVATE grasp::server)
+grasp_warnings(graspd_testhooks)
+
+# The Debian interpreter first: install-deps puts python3-jsonschema beside it.
+find_program(GRASP_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(GRASP_PYTHON3 NAMES python3 REQUIRED)
+
+foreach(group api images cache load overload lifecycle)
+  add_test(NAME graspd_integration_${group}
+    COMMAND ${GRASP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/graspd_test.py
+      --graspd $<TARGET_FILE:graspd> --testhooks $<TARGET_FILE:graspd_testhooks>
+      --openapi ${PROJECT_SOURCE_DIR}/server/openapi.json --group ${group})
+  # Timing assertions (20x hit/miss, 503 in < 100 ms): not beside other CPU-bound tests.
+  set_tests_properties(graspd_integration_${group} PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+endforeach()
