@@ -4,7 +4,7 @@
 JOBS ?= $(shell nproc)
 PRESET ?= release
 
-.PHONY: run test deps build bench asan clean
+.PHONY: run test deps build bench load asan clean
 
 deps:
 	@scripts/install-deps
@@ -22,6 +22,10 @@ test: build
 # Benchmarks with the measured table in bench/README.md.
 bench: build
 	build/$(PRESET)/bench/grasp_bench --benchmark_counters_tabular=true
+
+# HTTP load on loopback with wrk (cache hits at 16 and 64 connections, cold plans).
+load: build
+	bench/load.sh
 
 asan: deps
 	$(MAKE) test PRESET=asan

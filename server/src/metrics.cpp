@@ -29,6 +29,14 @@ std::string num(double v) {
   return std::string(buf, r.ptr);
 }
 
+/// A bucket bound as Prometheus clients print it: 0.0005, not 5e-04.
+std::string bound_text(double v) {
+  if (std::isinf(v)) return "+Inf";
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed);
+  return std::string(buf, r.ptr);
+}
+
 void head(std::string& out, const char* name, const char* type, const char* help) {
   out += "# HELP ";
   out += name;
@@ -95,7 +103,7 @@ void Histogram::render(std::string& out, const std::string& name, const std::str
   for (std::size_t k = 0; k <= bounds_.size(); ++k) {
     cumulative += counts_[k];
     const double le = k < bounds_.size() ? bounds_[k] : INFINITY;
-    sample(out, name + "_bucket", sep + "le=\"" + num(le) + "\"", static_cast<double>(cumulative));
+    sample(out, name + "_bucket", sep + "le=\"" + bound_text(le) + "\"", static_cast<double>(cumulative));
   }
   sample(out, name + "_sum", labels, sum_);
   sample(out, name + "_count", labels, static_cast<double>(count_));
@@ -173,7 +181,7 @@ std::string Metrics::render(const Gauges& g) const {
   gauge(out, "graspd_http_connections_queued", "Accepted connections waiting for an HTTP thread.",
         static_cast<double>(g.http_connections_queued));
   counter(out, "graspd_cache_hits_total", "Plan requests answered from the cache.", static_cast<double>(g.cache.hits));
-  counter(out, "graspd_cache_misses_total", "Plan requests that ran a sweep (led the single flight).",
+  counter(out, "graspd_cache_misses_total", "Plan requests not in the cache that led the computation (single flight).",
           static_cast<double>(g.cache.misses));
   counter(out, "graspd_cache_shared_total",
           "Plan requests that waited for an identical concurrent request's sweep (single flight).",

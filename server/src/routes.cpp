@@ -34,10 +34,10 @@ const char* outcome_label(const api::ApiResult<json>& r) {
 
 /// An If-None-Match that matches: 304 with the tag, no body.
 bool not_modified(const Request& req, Response& res, const std::string& etag) {
-  res.set_header("ETag", etag);
   if (!req.has_header("If-None-Match") || !detail::if_none_match(req.get_header_value("If-None-Match"), etag)) {
     return false;
   }
+  res.set_header("ETag", etag);
   res.status = 304;
   detail::context().answered = true;
   return true;
@@ -270,7 +270,8 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
   auto plan = api::prepare_plan(input->request, limits);
   if (!plan) return problem(res, plan.problem());
   const Vec2 offset = plan->canonical.offset;
-  if (not_modified(req, res, detail::make_etag(plan->contour_hash, offset))) return;
+  const std::string etag = detail::make_etag(plan->contour_hash, offset);
+  if (not_modified(req, res, etag)) return;
   const auto deadline = ctx.start + std::chrono::milliseconds(input->deadline_ms);
   const std::string client = req.remote_addr;  // never a client-sent header
   auto outcome = cache.get_or_compute(
@@ -285,6 +286,7 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
   out["cache"] = ctx.cache;
   out["request_id"] = ctx.id;
   if (!input->image.is_null()) out["image"] = input->image;
+  res.set_header("ETag", etag);
   json_answer(res, 200, out);
 }
 
@@ -331,7 +333,9 @@ void Server::Impl::handle_result(const Request& req, Response& res) {
                                               "\" (hashes look like sha256:<64 hex>; graspd keeps the most recent "
                                               "--cache-entries results): POST /v1/grasps plans it"));
   }
-  if (not_modified(req, res, detail::make_etag(hash, Vec2{0, 0}))) return;
+  const std::string etag = detail::make_etag(hash, Vec2{0, 0});
+  if (not_modified(req, res, etag)) return;
+  res.set_header("ETag", etag);
   json out = value->result;  // the canonical frame: the contour's area centroid at the origin
   out["timing_ms"] = {{"total", ms_since(ctx.start)}, {"sweep", 0.0}};
   out["cache"] = "hit";

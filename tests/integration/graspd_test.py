@@ -510,6 +510,7 @@ class Endpoints(ServerCase):
         self.assertEqual(r.status, 503, r)
         self.assertEqual(problem_slug(r), "cancelled")
         self.assertIn("deadline_ms", r.json()["detail"])
+        self.assertIsNone(r.header("etag"))  # the tag is the result's, and there is none
         self.assertLess(time.monotonic() - t0, 5)
 
     def test_unknown_path_is_404_and_wrong_method_405(self):

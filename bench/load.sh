@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# HTTP load on loopback: starts graspd on a free 127.0.0.1 port, measures cold-plan latency (every
+# request a new contour: a full sweep) with curl, then drives cache hits with wrk at 16 and 64
+# connections, and stops graspd with SIGTERM. Bounded: a few fixed-length runs, loopback only.
+#
+#   bench/load.sh                    defaults: 10 s per wrk run, 20 cold plans
+#   DURATION=30s COLD=50 bench/load.sh
+#   GRASPD_WORKERS=4 bench/load.sh   any GRASPD_* variable reaches graspd
+set -euo pipefail
+cd "$(dirname "$0")/.."
+preset=${PRESET:-release}
+graspd=build/$preset/server/graspd
+duration=${DURATION:-10s}
+cold=${COLD:-20}
+for tool in wrk curl python3; do
+  command -v "$tool" >/dev/null || { echo "load: $tool is missing (scripts/install-deps installs it)" >&2; exit 1; }
+done
+[ -x "$graspd" ] || { echo "load: $graspd is missing; build first (make load does)" >&2; exit 1; }
+
+work=$(mktemp -d)
+trap 'kill -TERM "$pid" 2>/dev/null || true; wait "$pid" 2>/dev/null || true; rm -rf "$work"' EXIT
+"$graspd" --host 127.0.0.1 --port 0 --http-threads 80 --http-queue 1024 >"$work/out" 2>"$work/log" &
+pid=$!
+for _ in $(seq 200); do grep -q listening "$work/out" 2>/dev/null && break; sleep 0.05; done
+port=$(sed -n 's/^graspd listening on 127\.0\.0\.1:\([0-9]*\)$/\1/p' "$work/out")
+[ -n "$port" ] || { echo "load: graspd did not start:" >&2; cat "$work/log" >&2; exit 1; }
+url=http://127.0.0.1:$port
+for _ in $(seq 200); do [ "$(curl -s -o /dev/null -w '%{http_code}' "$url/readyz")" = 200 ] && break; sleep 0.05; done
+
+# The request the hit runs repeat: a 70 x 50 mm rectangle, the default full search (360 angles).
+cat >"$work/hit.json" <<'JSON'
+{"object": {"polygon": [[0, 0], [70, 0], [70, 50], [0, 50]]}}
+JSON
+cat >"$work/post.lua" <<LUA
+wrk.method = "POST"
+wrk.headers["Content-Type"] = "application/json"
+local f = io.open("$work/hit.json"); wrk.body = f:read("*a"); f:close()
+LUA
+
+# Cold plans: a new contour each time (widths 60.0, 60.5, ... mm), full search, one at a time.
+: >"$work/cold.txt"
+for k in $(seq 0 $((cold - 1))); do
+  w=$(python3 -c "print(60 + 0.5 * $k)")
+  body="{\"object\": {\"polygon\": [[0, 0], [$w, 0], [$w, 45], [0, 45]]}}"
+  curl -s -o "$work/cold.out" -w '%{http_code} %{time_total}\n' -H 'Content-Type: application/json' \
+    -d "$body" "$url/v1/grasps" >>"$work/cold.txt"
+done
+size=$(curl -s -o "$work/hit.out" -w '%{size_download}' -H 'Content-Type: application/json' \
+  --data-binary @"$work/hit.json" "$url/v1/grasps")
+first=$(python3 -c "import json; print(json.load(open('$work/hit.out'))['cache'])")
+
+run_wrk() {
+  wrk -t2 -c"$1" -d"$duration" --latency -s "$work/post.lua" "$url/v1/grasps" >"$work/wrk$1.txt"
+}
+run_wrk 16
+run_wrk 64
+
+python3 - "$work" "$size" "$first" "$duration" <<'PY'
+import re, statistics, sys
+work, size, first, duration = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
+cold = [line.split() for line in open(f"{work}/cold.txt")]
+bad = [c for c in cold if c[0] != "200"]
+ms = sorted(float(t) * 1000 for _, t in cold)
+def pct(xs, p):
+    return xs[min(len(xs) - 1, int(round(p / 100 * (len(xs) - 1))))]
+def wrk(c):
+    text = open(f"{work}/wrk{c}.txt").read()
+    lat = dict(re.findall(r"^\s+(50|99)%\s+(\S+)$", text, re.M))
+    rps = re.search(r"Requests/sec:\s+(\S+)", text).group(1)
+    errors = re.search(r"Non-2xx or 3xx responses: (\d+)", text)
+    sockerr = re.search(r"Socket errors: (.*)", text)
+    return lat["50"], lat["99"], rps, errors.group(1) if errors else "0", sockerr.group(1) if sockerr else "none"
+print(f"\ncold plans (new contour, 360 angles, one at a time, curl): n={len(ms)}, "
+      f"p50 {pct(ms, 50):.1f} ms, p99 {pct(ms, 99):.1f} ms, mean {statistics.mean(ms):.1f} ms, non-200: {len(bad)}")
+print(f"cache-hit answer: {size} bytes; the first repeat was a {first}\n")
+print(f"| connections | p50 | p99 | requests/s | non-2xx | socket errors |  (wrk -t2, {duration})")
+print("|---|---|---|---|---|---|")
+for c in (16, 64):
+    p50, p99, rps, non2xx, sock = wrk(c)
+    print(f"| {c} | {p50} | {p99} | {rps} | {non2xx} | {sock} |")
+PY
+echo
+grep -c '"cache":"hit"\|cache=hit' "$work/log" | sed 's/^/access-log lines with cache=hit: /'
