@@ -13,6 +13,20 @@ add_custom_command(
   COMMENT "Embedding server/openapi.json"
   VERBATIM)
 
+# The web viewer (server/ui/), embedded at build time (GET /ui, GET /ui/<file>; docs/ui.md).
+set(GRASP_UI_FILES index.html app.js style.css)
+set(GRASP_UI_CPP ${CMAKE_CURRENT_BINARY_DIR}/ui_embed.cpp)
+list(TRANSFORM GRASP_UI_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ui/ OUTPUT_VARIABLE GRASP_UI_PATHS)
+add_custom_command(
+  OUTPUT ${GRASP_UI_CPP}
+  COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_CURRENT_SOURCE_DIR}/ui "-DFILES=${GRASP_UI_FILES}" -DOUT=${GRASP_UI_CPP}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_ui.cmake
+  DEPENDS ${GRASP_UI_PATHS} ${CMAKE_CURRENT_SOURCE_DIR}/embed_ui.cmake
+  COMMENT "Embedding server/ui/"
+  VERBATIM)
+# A file may pass the 64 KiB that -Wpedantic allows a string literal.
+set_source_files_properties(${GRASP_UI_CPP} PROPERTIES COMPILE_OPTIONS -Wno-overlength-strings)
+
 grasp_add_library(grasp_server ALIAS grasp::server
   SOURCES
     src/app.cpp
@@ -23,8 +37,10 @@ grasp_add_library(grasp_server ALIAS grasp::server
     src/result_cache.cpp
     src/routes.cpp
     src/server.cpp
+    src/ui_assets.cpp
     src/worker_pool.cpp
     ${GRASP_OPENAPI_CPP}
+    ${GRASP_UI_CPP}
   PUBLIC_DEPS grasp::api
   PRIVATE_DEPS PkgConfig::HTTPLIB spdlog::spdlog Threads::Threads)
 target_include_directories(grasp_server PRIVATE src)
