@@ -6,6 +6,7 @@
 #   bench/load.sh                    defaults: 10 s per wrk run, 20 cold plans
 #   DURATION=30s COLD=50 bench/load.sh
 #   GRASPD_WORKERS=4 bench/load.sh   any GRASPD_* variable reaches graspd
+#   HTTP_THREADS=16 bench/load.sh    graspd --http-threads (default: max(64, 2 x queue depth + 8))
 set -euo pipefail
 cd "$(dirname "$0")/.."
 preset=${PRESET:-release}
@@ -18,8 +19,8 @@ done
 [ -x "$graspd" ] || { echo "load: $graspd is missing; build first (make load does)" >&2; exit 1; }
 
 work=$(mktemp -d)
-trap 'kill -TERM "$pid" 2>/dev/null || true; wait "$pid" 2>/dev/null || true; rm -rf "$work"' EXIT
-"$graspd" --host 127.0.0.1 --port 0 --http-threads 80 --http-queue 1024 >"$work/out" 2>"$work/log" &
+trap 'kill -TERM "$pid" 2>/dev/null || true; wait "$pid" 2>/dev/null || true; [ -n "${KEEP:-}" ] && echo "load: kept $work" >&2 || rm -rf "$work"' EXIT
+"$graspd" --host 127.0.0.1 --port 0 ${HTTP_THREADS:+--http-threads $HTTP_THREADS} --http-queue 1024 >"$work/out" 2>"$work/log" &
 pid=$!
 for _ in $(seq 200); do grep -q listening "$work/out" 2>/dev/null && break; sleep 0.05; done
 port=$(sed -n 's/^graspd listening on 127\.0\.0\.1:\([0-9]*\)$/\1/p' "$work/out")
@@ -65,10 +66,10 @@ def pct(xs, p):
     return xs[min(len(xs) - 1, int(round(p / 100 * (len(xs) - 1))))]
 def wrk(c):
     text = open(f"{work}/wrk{c}.txt").read()
-    lat = dict(re.findall(r"^\s+(50|99)%\s+(\S+)$", text, re.M))
+    lat = dict(re.findall(r"^\s+(50|99)%\s+(\S+)\s*$", text, re.M))
     rps = re.search(r"Requests/sec:\s+(\S+)", text).group(1)
     errors = re.search(r"Non-2xx or 3xx responses: (\d+)", text)
-    sockerr = re.search(r"Socket errors: (.*)", text)
+    sockerr = re.search(r"Socket errors: (.*)", text)  # "connect 0, read 0, write 0, timeout N"
     return lat["50"], lat["99"], rps, errors.group(1) if errors else "0", sockerr.group(1) if sockerr else "none"
 print(f"\ncold plans (new contour, 360 angles, one at a time, curl): n={len(ms)}, "
       f"p50 {pct(ms, 50):.1f} ms, p99 {pct(ms, 99):.1f} ms, mean {statistics.mean(ms):.1f} ms, non-200: {len(bad)}")

@@ -89,7 +89,7 @@ const std::vector<Option>& options() {
       {"client-sweeps", "sweeps one client address may hold queued + running, past it 429; 0: no limit",
        "0",
        [](Config& c, const std::string& v) { return parse_uint(v, 0u, 100000u, c.client_sweeps); }},
-      {"http-threads", "HTTP connection threads", "max(16, 2 x queue-depth + 8)",
+      {"http-threads", "HTTP connection threads (a keep-alive connection holds one)", "max(64, 2 x queue-depth + 8)",
        [](Config& c, const std::string& v) { return parse_uint(v, 2u, 4096u, c.http_threads); }},
       {"http-queue", "accepted connections waiting for an HTTP thread (then accepting pauses)", "256",
        [](Config& c, const std::string& v) { return parse_uint(v, 1u, 1000000u, c.http_queue); }},
@@ -157,7 +157,7 @@ Config Config::resolved() const {
   Config c = *this;
   if (c.workers == 0) c.workers = std::max(1u, std::thread::hardware_concurrency());
   if (c.queue_depth == 0) c.queue_depth = 2 * c.workers;
-  if (c.http_threads == 0) c.http_threads = std::max(16u, 2 * c.queue_depth + 8);
+  if (c.http_threads == 0) c.http_threads = std::max(64u, 2 * c.queue_depth + 8);
   return c;
 }
 

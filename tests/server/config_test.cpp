@@ -27,7 +27,7 @@ TEST(Config, DefaultsMatchTheHelpText) {
   const Config r = c.resolved();
   EXPECT_EQ(r.workers, std::max(1u, std::thread::hardware_concurrency()));
   EXPECT_EQ(r.queue_depth, 2 * r.workers);
-  EXPECT_EQ(r.http_threads, std::max(16u, 2 * r.queue_depth + 8));
+  EXPECT_EQ(r.http_threads, std::max(64u, 2 * r.queue_depth + 8));
 }
 
 TEST(Config, HelpListsEveryFlagWithItsVariableAndDefault) {

@@ -18,7 +18,7 @@ struct Config {
   unsigned workers = 0;            ///< sweep threads; 0: hardware concurrency
   unsigned queue_depth = 0;        ///< sweeps queued + running; 0: 2 x workers
   unsigned client_sweeps = 0;      ///< sweeps one client address may hold; 0: no limit (429 past it)
-  unsigned http_threads = 0;       ///< connection threads; 0: max(16, 2 x queue_depth + 8)
+  unsigned http_threads = 0;       ///< connection threads; 0: max(64, 2 x queue_depth + 8)
   unsigned http_queue = 256;       ///< accepted connections waiting for a thread
   std::size_t cache_entries = 1024;
   std::size_t cache_bytes = 128u << 20;
