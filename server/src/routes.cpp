@@ -7,6 +7,7 @@
 #include "grasp/api/service.h"
 #include "http_util.h"
 #include "server_impl.h"
+#include "ui_assets.h"
 
 namespace grasp::server {
 namespace {
@@ -359,6 +360,7 @@ void Server::Impl::handle_root(const Request&, Response& res) {
       "  GET  /v1/hand                    the default hand, every constant and limit\n"
       "  GET  /livez  /readyz  /metrics   health and Prometheus metrics\n"
       "  GET  /openapi.json               the OpenAPI 3.1 description of all of this\n"
+      "  GET  /ui                         the web viewer: plan and look at grasps in a browser\n"
       "\n"
       "Docs: docs/api.md in the graspd repository.\n",
       "text/plain; charset=utf-8");
@@ -393,6 +395,24 @@ void Server::Impl::handle_metrics(const Request&, Response& res) {
 void Server::Impl::handle_openapi(const Request&, Response& res) {
   res.status = 200;
   res.set_content(detail::kOpenApiJson, "application/json");
+}
+
+void Server::Impl::handle_ui(const Request& req, Response& res) {
+  const auto asset = detail::ui_asset(req.path);
+  if (!asset) {
+    return problem(res, api::make_problem(404, "not-found", "the web viewer has no file " + req.path + "; open /ui"));
+  }
+  const std::string etag(asset->etag);
+  if (not_modified(req, res, etag)) return;
+  res.set_header("ETag", etag);
+  res.set_header("Cache-Control", "no-cache");
+  res.set_header("X-Content-Type-Options", "nosniff");
+  // Everything the page loads or calls is graspd itself; images are the user's own (blob:).
+  res.set_header("Content-Security-Policy",
+                 "default-src 'self'; img-src 'self' data: blob:; object-src 'none'; base-uri 'none'; "
+                 "frame-ancestors 'none'");
+  res.status = 200;
+  res.set_content(asset->body.data(), asset->body.size(), std::string(asset->content_type).c_str());
 }
 
 void Server::Impl::warm_up() {

@@ -100,6 +100,10 @@ RouteInfo match_route(std::string_view path) {
   if (path == "/readyz") return {RouteId::kReadyz, "/readyz", "GET, HEAD", false};
   if (path == "/metrics") return {RouteId::kMetrics, "/metrics", "GET, HEAD", false};
   if (path == "/openapi.json") return {RouteId::kOpenApi, "/openapi.json", "GET, HEAD", false};
+  if (path == "/ui" || path == "/ui/") return {RouteId::kUi, "/ui", "GET, HEAD", false};
+  if (path.starts_with("/ui/") && path.find('/', 4) == std::string_view::npos) {
+    return {RouteId::kUi, "/ui/{asset}", "GET, HEAD", false};
+  }
   if (path == "/v1/hand") return {RouteId::kHand, "/v1/hand", "GET, HEAD", true};
   if (path == "/v1/grasps") return {RouteId::kPlan, "/v1/grasps", "POST", true};
   if (path == "/v1/grasps/evaluate") return {RouteId::kEvaluate, "/v1/grasps/evaluate", "POST", true};
@@ -161,6 +165,7 @@ void Server::Impl::install() {
   http.Get("/readyz", route(&Impl::handle_readyz));
   http.Get("/metrics", route(&Impl::handle_metrics));
   http.Get("/openapi.json", route(&Impl::handle_openapi));
+  http.Get(R"(/ui(/[^/]*)?)", route(&Impl::handle_ui));
   http.Get("/v1/hand", route(&Impl::handle_hand));
   http.Post("/v1/grasps", route(&Impl::handle_plan));
   http.Post("/v1/grasps/evaluate", route(&Impl::handle_evaluate));

@@ -27,7 +27,7 @@ using Clock = std::chrono::steady_clock;
 
 namespace detail {
 
-enum class RouteId { kRoot, kLivez, kReadyz, kMetrics, kOpenApi, kHand, kPlan, kEvaluate, kResult, kNone };
+enum class RouteId { kRoot, kLivez, kReadyz, kMetrics, kOpenApi, kUi, kHand, kPlan, kEvaluate, kResult, kNone };
 
 struct RouteInfo {
   RouteId id = RouteId::kNone;
@@ -85,6 +85,7 @@ struct Server::Impl {
   void handle_readyz(const httplib::Request& req, httplib::Response& res);
   void handle_metrics(const httplib::Request& req, httplib::Response& res);
   void handle_openapi(const httplib::Request& req, httplib::Response& res);
+  void handle_ui(const httplib::Request& req, httplib::Response& res);  ///< the web viewer (docs/ui.md)
   void handle_hand(const httplib::Request& req, httplib::Response& res);
   void handle_plan(const httplib::Request& req, httplib::Response& res);
   void handle_evaluate(const httplib::Request& req, httplib::Response& res);
