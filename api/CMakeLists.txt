@@ -8,3 +8,14 @@ grasp_add_library(grasp_api ALIAS grasp::api
     src/service.cpp
     src/sha256.cpp
   PUBLIC_DEPS grasp::core nlohmann_json::nlohmann_json)
+
+# Images in (decode, extract the object's outline) and pictures out (SVG, PNG): OpenCV's core,
+# imgproc and imgcodecs, kept private to grasp::api.
+find_package(OpenCVParts REQUIRED)
+target_sources(grasp_api PRIVATE
+  src/image.cpp
+  src/image_header.cpp
+  src/render_png.cpp
+  src/render_scene.cpp
+  src/render_svg.cpp)
+target_link_libraries(grasp_api PRIVATE opencv::core opencv::imgproc opencv::imgcodecs)

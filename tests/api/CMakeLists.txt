@@ -4,3 +4,10 @@ grasp_add_test(grasp_api_test
     response_test.cpp
     sha256_test.cpp
   DEPS grasp::api Threads::Threads)
+
+# Images and pictures (issue 4): the tests draw their images with OpenCV.
+grasp_add_test(grasp_image_test
+  SOURCES
+    image_test.cpp
+    render_test.cpp
+  DEPS grasp::api opencv::core opencv::imgproc opencv::imgcodecs)

@@ -1,0 +1,148 @@
+#pragma once
+/// Images in: the object's outline extracted from a picture (OpenCV imgcodecs + imgproc), and a
+/// plan from image bytes. "The contour is extracted from the image that contains the object; any
+/// holes inside the object are ignored" (paper, section 4).
+///
+/// Image frame: origin at the top-left corner of the top-left pixel, x right, y down; pixel
+/// (column c, row r) covers [c, c + 1] x [r, r + 1] in pixel units. Lengths in mm are pixel
+/// units / pixels_per_mm in the same frame. Angles (approach, palm) run from +x toward +y as
+/// everywhere in graspd, which in this frame is clockwise on the screen.
+///
+/// Statuses (RFC 9457 problems, see problem.h for the shared ones):
+///
+///   status  type slug                when
+///   415     unsupported-media-type   the bytes are not PNG, JPEG, BMP, TIFF or PNM (PBM/PGM/PPM):
+///                                    GIF, WebP, random bytes, ...; or the declared Content-Type is
+///                                    not one of those, or names a different format than the bytes
+///   413     image-too-large          width x height (read from the header, before decoding) is
+///   over
+///                                    ImageOptions::max_pixels
+///   422     invalid-image            zero bytes, a truncated or corrupt file, a header that
+///                                    contradicts itself or the decoded image, a zero dimension
+///   422     no-object                nothing but background once specks are removed (a blank or
+///                                    1 x 1 image, a threshold that keeps nothing)
+///   400/422 invalid-request /        image options of the wrong type / out of range
+///           invalid-argument         (pointer under "/image")
+///
+/// Extraction: grayscale (an alpha channel that is not fully opaque is the object mask); the
+/// threshold is Otsu's unless given (light means gray > threshold); the polarity is the one whose
+/// background covers most of the image border unless given; connected object components
+/// (8-connected) below min_speck_px pixels are removed; the largest external contour is the object
+/// (holes ignored, so a closed outline drawing gives its filled region). Warnings (not errors):
+/// other objects (their areas named), the object touching the border.
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "grasp/api/problem.h"
+#include "grasp/api/request.h"
+#include "grasp/core/geometry.h"
+#include "grasp/core/search.h"
+
+namespace grasp::api {
+
+enum class ImageFormat { kPng, kJpeg, kBmp, kTiff, kPnm };
+/// "png", "jpeg", "bmp", "tiff", "pnm".
+const char* image_format_name(ImageFormat f);
+/// Content types accepted, for messages and the server's Accept lists:
+/// "image/png, image/jpeg, image/bmp, image/tiff, image/x-portable-anymap (pbm, pgm, ppm)".
+std::string supported_image_types();
+
+/// Which pixels are the object.
+enum class Polarity {
+  kAuto,         ///< the background is the class that covers most of the image border
+  kDarkOnLight,  ///< the object is dark (gray <= threshold)
+  kLightOnDark,  ///< the object is light (gray > threshold)
+};
+/// "auto", "dark_on_light", "light_on_dark".
+const char* polarity_name(Polarity p);
+
+/// How an image becomes an object polygon. Give exactly one of pixels_per_mm and fit_mm.
+struct ImageOptions {
+  std::optional<double> pixels_per_mm;  ///< image scale, px per mm, (0, 1000]
+  std::optional<double> fit_mm;         ///< or: scale so the object's longer side is this long, mm,
+                                 ///< [1, 1000]; the side of its minimum-area bounding rectangle
+                                 ///< (so a rotated copy gets the same scale)
+  Polarity polarity = Polarity::kAuto;
+  std::optional<int> threshold;  ///< gray level 0..254, light means gray > threshold; Otsu if unset
+  int min_speck_px = 64;         ///< object components with fewer pixels are noise, [0, 1e9]
+  std::int64_t max_pixels = 16'000'000;  ///< width x height limit (413 above), [1, 2^31 - 1]
+  /// 422 invalid-argument with a pointer under "/image" when a value is out of range.
+  std::optional<Problem> validate() const;
+};
+
+/// Reads image options from JSON: {"pixels_per_mm" | "fit_mm", "polarity", "threshold",
+/// "min_speck_px", "max_pixels"}. Strict like every request: unknown fields and wrong types are
+/// 400, out-of-range values 422, pointers below `pointer`. Fields absent keep the values of
+/// `defaults`; max_pixels may only lower defaults.max_pixels (the server's limit).
+ApiResult<ImageOptions> image_options_from_json(const nlohmann::json& j,
+                                                const ImageOptions& defaults = {},
+                                                const std::string& pointer = "/image");
+
+/// What the header says, read without decoding.
+struct ImageHeader {
+  ImageFormat format = ImageFormat::kPng;
+  int width_px = 0;
+  int height_px = 0;
+};
+
+/// Sniffs the magic bytes and reads the dimensions from the header (PNG IHDR, JPEG SOF, BMP
+/// info header, TIFF IFD tags 256/257, PNM header); also checks what can be checked without
+/// decoding (PNG chunk structure up to IEND, JPEG EOI after the scan, BMP and binary PNM pixel
+/// data present). declared_type: the Content-Type sent with the bytes, "" or
+/// "application/octet-stream" when unknown (parameters after ';' are ignored).
+/// Statuses as above (415, 413 for max_pixels, 422).
+ApiResult<ImageHeader> read_image_header(std::string_view bytes,
+                                         std::string_view declared_type = {},
+                                         std::int64_t max_pixels = 16'000'000);
+
+/// The object found in an image.
+struct ImageObject {
+  Polygon polygon_mm;  ///< outer contour, mm, image frame (pixel edges, not pixel centres)
+  Polygon polygon_px;  ///< the same in pixel units
+  ImageHeader header;
+  double pixels_per_mm = 0;
+  Polarity polarity = Polarity::kAuto;  ///< the one used (never kAuto)
+  int threshold = 0;                    ///< the one used
+  double area_px = 0;                   ///< area of the polygon, px^2
+  int specks_removed = 0;               ///< components below min_speck_px
+  std::vector<std::string> warnings;    ///< other objects, border contact
+};
+
+/// Decodes the bytes and extracts the object (statuses above).
+ApiResult<ImageObject> extract_object(std::string_view bytes, std::string_view declared_type,
+                                      const ImageOptions& options);
+
+/// The "image" member of an image plan's RESULT: {"format", "width_px", "height_px",
+/// "pixels_per_mm", "polarity", "threshold", "area_px", "specks_removed", "warnings",
+/// "polygon": [[x, y], ...] (mm, image frame, the contour planned)}.
+nlohmann::json image_info_json(const ImageObject& object);
+
+/// Adds "palm_px": [x, y] (pixel units, image frame) to "best" and every alternative of a RESULT
+/// in the image frame (mm): palm_px = palm * pixels_per_mm.
+void add_palm_px(nlohmann::json& result, double pixels_per_mm);
+
+/// A plan REQUEST for run_plan: `request_fields` (a REQUEST without "object" and "units"; null
+/// for none) plus {"object": {"polygon": object.polygon_mm}}.
+nlohmann::json image_plan_request(const ImageObject& object, const nlohmann::json& request_fields);
+
+/// Image bytes -> RESULT. options: a REQUEST without "object" and "units" plus "image":
+/// {ImageOptions fields} (required: it carries the scale), e.g.
+///   {"image": {"fit_mm": 60}, "search": {"step_deg": 5}}.
+/// The RESULT of run_plan (image frame, mm) plus
+///   "image": image_info_json(object),
+///   "warnings": [text, ...] (the same as image.warnings, at the top for a quick look),
+///   "palm_px": [x, y] in best and every alternative (pixel units, image frame),
+///   "timing_ms": {"image": decode + extraction, "total" including it, "sweep"}.
+/// defaults: the image options' defaults and limits (the server's max_pixels).
+ApiResult<nlohmann::json> plan_image(std::string_view bytes, std::string_view declared_type,
+                                     const nlohmann::json& options, const Executor& exec,
+                                     const StopPredicate& stop = {},
+                                     const ImageOptions& defaults = {},
+                                     const RequestLimits& limits = {});
+
+}  // namespace grasp::api

@@ -1,0 +1,67 @@
+#pragma once
+/// Pictures out: a grasp, its Q curve and a sheet of grasps, drawn from a RESULT (the JSON of
+/// run_plan or plan_image), so a service can draw cached results.
+///
+/// A RESULT does not carry the object's outline (plan_image's does: "image.polygon"); pass the
+/// polygon the request sent, in mm. It is translated so its area centroid lands on the RESULT's
+/// object.centroid, so a polygon in the request's frame and a RESULT in any translated frame
+/// (a centroid frame, say) still line up. No rotation, no scaling.
+///
+/// Pictures:
+///   render_grasp_svg    the object, each link's inner strip A_n (light) and outer strip B_n
+///                       (dark) as <g id="link-N"> (N = 0..5, paper numbering), contacts as dots,
+///                       the palm frame (d toward the object, t toward the index finger) and the
+///                       approach arrow, with Q, xi_ind, xi_th and the approach angle
+///   render_grasp_png    the same picture, drawn with OpenCV
+///   render_curve_svg    Q against the approach angle with labelled axes, best and worst angles
+///                       marked, infeasible angles flagged (the paper's Figs 9d, 10d)
+///   render_sheet_svg    the best grasp and two alternatives side by side with their Q (Table 1)
+///   render_contact_sheet_png  a grid of grasps of many objects, one caption each
+/// Every SVG is standalone, well-formed XML (text escaped), UTF-8.
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "grasp/api/problem.h"
+#include "grasp/core/geometry.h"
+
+namespace grasp::api {
+
+struct RenderOptions {
+  int width_px = 640;  ///< picture width (a sheet: the whole sheet), [64, 8192]; height follows
+  bool y_down = true;  ///< +y drawn downward, as in the image frame; false draws +y up
+  int grasp = 0;       ///< grasp to draw: 0 the best, k >= 1 the k-th alternative
+  std::string title;   ///< heading above the picture; "" for none
+};
+
+/// [[x, y], ...] as a polygon; nullopt if j is not an array of number pairs.
+std::optional<Polygon> polygon_from_json(const nlohmann::json& j);
+/// The polygon a RESULT of plan_image carries ("image.polygon"); nullopt for other RESULTs.
+std::optional<Polygon> result_polygon(const nlohmann::json& result);
+
+/// Problems: 422 invalid-argument for a grasp index the RESULT lacks or options out of range;
+/// 422 invalid-argument for JSON that is not a RESULT (a key missing or of the wrong type).
+ApiResult<std::string> render_grasp_svg(const nlohmann::json& result, const Polygon& polygon_mm,
+                                        const RenderOptions& options = {});
+/// PNG bytes.
+ApiResult<std::string> render_grasp_png(const nlohmann::json& result, const Polygon& polygon_mm,
+                                        const RenderOptions& options = {});
+ApiResult<std::string> render_curve_svg(const nlohmann::json& result,
+                                        const RenderOptions& options = {});
+/// options.grasp is ignored: best, then up to two alternatives.
+ApiResult<std::string> render_sheet_svg(const nlohmann::json& result, const Polygon& polygon_mm,
+                                        const RenderOptions& options = {});
+
+/// One picture of a contact sheet: the best grasp of `result`.
+struct ContactSheetTile {
+  const nlohmann::json* result = nullptr;  ///< not owned; must outlive the call
+  Polygon polygon_mm;
+  std::string caption;  ///< ASCII, one short line (e.g. the file name)
+};
+/// PNG bytes: tiles in rows of `columns`, each tile_px square plus a caption line, Q under it.
+ApiResult<std::string> render_contact_sheet_png(const std::vector<ContactSheetTile>& tiles,
+                                                int columns = 6, int tile_px = 240);
+
+}  // namespace grasp::api

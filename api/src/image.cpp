@@ -1,0 +1,521 @@
+#include "grasp/api/image.h"
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <limits>
+#include <opencv2/core.hpp>
+#include <opencv2/core/utils/logger.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "grasp/api/response.h"
+#include "grasp/api/service.h"
+#include "image_problems.h"
+#include "json_reader.h"
+
+namespace grasp::api {
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+using detail::invalid_image;
+using detail::kMaxPixelsCeiling;
+using detail::no_object;
+
+std::string num(double v) {
+  return json(v).dump();
+}
+
+std::string fixed1(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", v);
+  return buf;
+}
+
+// ---------------------------------------------------------------- decoding
+
+/// 8-bit samples of any depth OpenCV decodes to.
+cv::Mat to_8bit(const cv::Mat& m) {
+  if (m.depth() == CV_8U) return m;
+  cv::Mat out;
+  if (m.depth() == CV_16U) {
+    m.convertTo(out, CV_8U, 1.0 / 257.0);
+  } else {
+    cv::normalize(m, out, 0, 255, cv::NORM_MINMAX, CV_8U);
+  }
+  return out;
+}
+
+/// The picture to threshold: gray levels, or the alpha channel when it is not fully opaque
+/// (then the opaque part is the object: `alpha_mask` is set).
+cv::Mat to_gray(const cv::Mat& decoded, bool& alpha_mask) {
+  const cv::Mat m = to_8bit(decoded);
+  alpha_mask = false;
+  if (m.channels() == 1) return m;
+  if (m.channels() == 2 || m.channels() == 4) {
+    cv::Mat alpha;
+    cv::extractChannel(m, alpha, m.channels() - 1);
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(alpha, &lo, &hi);
+    if (lo < 255) {
+      alpha_mask = true;
+      return alpha;
+    }
+  }
+  cv::Mat gray;
+  if (m.channels() == 2) {
+    cv::extractChannel(m, gray, 0);
+  } else {
+    cv::cvtColor(m, gray, m.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+  }
+  return gray;
+}
+
+ApiResult<cv::Mat> decode(std::string_view bytes, const ImageHeader& header) {
+  static const bool quiet = [] {  // decoder failures are reported as problems, not on stderr
+    cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+    return true;
+  }();
+  (void)quiet;
+  cv::Mat decoded;
+  try {
+    const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8U,
+                         const_cast<char*>(bytes.data()));  // read only
+    decoded = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    return invalid_image(std::string(image_format_name(header.format)) +
+                         " could not be decoded (corrupt or truncated): " + e.err);
+  }
+  if (decoded.empty()) {
+    return invalid_image(std::string(image_format_name(header.format)) +
+                         " could not be decoded: the data is corrupt or truncated");
+  }
+  if (decoded.cols != header.width_px || decoded.rows != header.height_px) {
+    return invalid_image("the header says " + std::to_string(header.width_px) + " x " +
+                         std::to_string(header.height_px) + " px but the image decodes to " +
+                         std::to_string(decoded.cols) + " x " + std::to_string(decoded.rows));
+  }
+  return decoded;
+}
+
+// ---------------------------------------------------------------- extraction
+
+/// Light pixels (gray > threshold) as 255.
+cv::Mat light_pixels(const cv::Mat& gray, const std::optional<int>& given, int& used) {
+  cv::Mat light;
+  if (given) {
+    cv::threshold(gray, light, *given, 255, cv::THRESH_BINARY);
+    used = *given;
+  } else {
+    used =
+        static_cast<int>(cv::threshold(gray, light, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU));
+  }
+  return light;
+}
+
+/// Light pixels on the image border, and all border pixels.
+std::pair<std::int64_t, std::int64_t> border_light(const cv::Mat& light) {
+  std::int64_t lit = 0, all = 0;
+  const int w = light.cols, h = light.rows;
+  auto visit = [&](int r, int c) {
+    ++all;
+    if (light.at<std::uint8_t>(r, c) != 0) ++lit;
+  };
+  for (int c = 0; c < w; ++c) {
+    visit(0, c);
+    if (h > 1) visit(h - 1, c);
+  }
+  for (int r = 1; r + 1 < h; ++r) {
+    visit(r, 0);
+    if (w > 1) visit(r, w - 1);
+  }
+  return {lit, all};
+}
+
+/// Removes 8-connected components below min_px; returns how many were removed.
+int remove_specks(cv::Mat& mask, int min_px) {
+  if (min_px <= 1) return 0;
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  std::vector<std::uint8_t> keep(static_cast<std::size_t>(n), 255);
+  keep[0] = 0;
+  int removed = 0;
+  for (int k = 1; k < n; ++k) {
+    if (stats.at<int>(k, cv::CC_STAT_AREA) < min_px) {
+      keep[static_cast<std::size_t>(k)] = 0;
+      ++removed;
+    }
+  }
+  if (removed == 0) return 0;
+  for (int r = 0; r < mask.rows; ++r) {
+    const int* lab = labels.ptr<int>(r);
+    std::uint8_t* out = mask.ptr<std::uint8_t>(r);
+    for (int c = 0; c < mask.cols; ++c) out[c] = keep[static_cast<std::size_t>(lab[c])];
+  }
+  return removed;
+}
+
+double shoelace(const Polygon& p) {
+  double a = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) a += cross(p[k], p[(k + 1) % p.size()]);
+  return 0.5 * a;
+}
+
+Vec2 unit(Vec2 v) {
+  const double n = norm(v);
+  return n > 0 ? (1.0 / n) * v : Vec2{};
+}
+
+/// A contour through pixel centres (pixel indices), simplified and moved half a pixel outward
+/// onto the pixel edges: a filled w x h px rectangle becomes exactly w x h. Pixel units.
+Polygon region_outline(const std::vector<cv::Point>& contour) {
+  std::vector<cv::Point> simple;
+  cv::approxPolyDP(contour, simple, 0.5, true);
+  Polygon centres;
+  for (const cv::Point& p : simple) centres.push_back({p.x + 0.5, p.y + 0.5});
+  const double area = shoelace(centres);
+  if (centres.size() < 3 || std::abs(area) < 1.0) {  // a dot or a line: its pixels' bounding box
+    const cv::Rect r = cv::boundingRect(contour);
+    const double x0 = r.x, y0 = r.y, x1 = r.x + r.width, y1 = r.y + r.height;
+    return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+  }
+  const double side = area > 0 ? 1.0 : -1.0;  // outward normal = side * (e.y, -e.x)
+  const std::size_t n = centres.size();
+  Polygon out(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec2 prev = centres[(k + n - 1) % n], cur = centres[k], next = centres[(k + 1) % n];
+    const Vec2 e1 = unit(cur - prev), e2 = unit(next - cur);
+    const Vec2 n1 = side * Vec2{e1.y, -e1.x}, n2 = side * Vec2{e2.y, -e2.x};
+    const Vec2 sum = n1 + n2;
+    const double denom = 1.0 + dot(n1, n2);
+    Vec2 miter = denom > 1e-9 ? (1.0 / denom) * sum : e1;
+    if (norm(miter) > 2.0) miter = 2.0 * (norm(sum) > 1e-9 ? unit(sum) : e1);  // miter limit
+    out[k] = cur + 0.5 * miter;
+  }
+  return out;
+}
+
+struct Region {
+  Polygon outline;  ///< pixel units
+  double area = 0;  ///< px^2
+  cv::Rect box;     ///< of the contour's pixels
+};
+
+std::vector<Region> regions_of(const cv::Mat& mask) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  std::vector<Region> out;
+  for (const auto& c : contours) {
+    Region r;
+    r.outline = region_outline(c);
+    r.area = std::abs(shoelace(r.outline));
+    r.box = cv::boundingRect(c);
+    out.push_back(std::move(r));
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const Region& a, const Region& b) { return a.area > b.area; });
+  return out;
+}
+
+/// The longer side of the minimum-area rectangle around an outline (pixel units).
+double longer_side(const Polygon& outline) {
+  std::vector<cv::Point2f> pts;
+  for (const Vec2& v : outline) pts.emplace_back(static_cast<float>(v.x), static_cast<float>(v.y));
+  const cv::RotatedRect r = cv::minAreaRect(pts);
+  return std::max(r.size.width, r.size.height);
+}
+
+std::string others_warning(const std::vector<Region>& regions, double ppm) {
+  const double mm2 = 1.0 / (ppm * ppm);
+  std::string w = std::to_string(regions.size()) + " objects found; planned the largest (" +
+                  fixed1(regions[0].area * mm2) + " mm^2) and ignored " +
+                  std::to_string(regions.size() - 1) + ": ";
+  constexpr std::size_t kListed = 10;
+  for (std::size_t k = 1; k < regions.size() && k <= kListed; ++k) {
+    const cv::Rect& b = regions[k].box;
+    w += (k > 1 ? ", " : "") + fixed1(regions[k].area * mm2) + " mm^2 at (" +
+         fixed1((b.x + 0.5 * b.width) / ppm) + ", " + fixed1((b.y + 0.5 * b.height) / ppm) + ") mm";
+  }
+  if (regions.size() - 1 > kListed) w += ", ...";
+  return w;
+}
+
+std::optional<std::string> border_warning(const cv::Rect& box, int w, int h) {
+  std::string sides;
+  auto add = [&](bool touch, const char* name) {
+    if (touch) sides += (sides.empty() ? "" : ", ") + std::string(name);
+  };
+  add(box.x == 0, "left");
+  add(box.y == 0, "top");
+  add(box.x + box.width == w, "right");
+  add(box.y + box.height == h, "bottom");
+  if (sides.empty()) return std::nullopt;
+  return "the object touches the image border (" + sides + "): it may be cut off";
+}
+
+/// Which pixels are the object, by the options or the border's majority.
+cv::Mat object_mask(const cv::Mat& light, bool alpha_mask, Polarity wanted, Polarity& used) {
+  used = wanted;
+  if (used == Polarity::kAuto) {
+    const auto [lit, all] = border_light(light);
+    used = alpha_mask || 2 * lit <= all ? Polarity::kLightOnDark : Polarity::kDarkOnLight;
+  }
+  if (used == Polarity::kLightOnDark) return light.clone();
+  cv::Mat mask;
+  cv::bitwise_not(light, mask);
+  return mask;
+}
+
+// ---------------------------------------------------------------- plan_image helpers
+
+json xy(Vec2 p) {
+  return json::array({p.x, p.y});
+}
+
+json polygon_json(const Polygon& p) {
+  json out = json::array();
+  for (const Vec2& v : p) out.push_back(xy(v));
+  return out;
+}
+
+/// Puts a RESULT into the frame where the object's area centroid is `centroid`: a no-op when
+/// it is already there (run_plan answers in the request's frame, which is the image frame).
+void move_result_to(json& result, Vec2 centroid) {
+  const json& c = result.at("object").at("centroid");
+  const Vec2 d = centroid - Vec2{c.at(0).get<double>(), c.at(1).get<double>()};
+  if (std::abs(d.x) < 1e-9 && std::abs(d.y) < 1e-9) return;
+  result = translate_result(result, d);
+}
+
+void add_grasp_palm_px(json& g, double ppm) {
+  const json& palm = g.at("palm");
+  g["palm_px"] = json::array({palm.at("x").get<double>() * ppm, palm.at("y").get<double>() * ppm});
+}
+
+constexpr const char* kPolygonPointer = "/object/polygon";
+
+/// The REQUEST fields of an image plan (everything but "image"), checked before any decoding.
+ApiResult<json> request_fields_of(const json& options, const ImageOptions& defaults,
+                                  const RequestLimits& limits, ImageOptions& image) {
+  if (!options.is_object()) {
+    return make_problem(400, "invalid-request",
+                        "image plan options must be a JSON object with \"image\": {\"fit_mm\" | "
+                        "\"pixels_per_mm\", ...}, got " +
+                            detail::type_name(options));
+  }
+  for (const char* taken : {"object", "units"}) {
+    if (options.contains(taken)) {
+      return make_problem(400, "invalid-request",
+                          std::string("an image plan takes the object from the image: remove /") +
+                              taken + " (the scale goes in /image: pixels_per_mm or fit_mm)",
+                          std::string("/") + taken);
+    }
+  }
+  const auto it = options.find("image");
+  if (it == options.end()) {
+    return make_problem(
+        400, "invalid-request",
+        "missing required field /image: give the scale, e.g. {\"image\": {\"fit_mm\": 60}}",
+        "/image");
+  }
+  auto parsed = image_options_from_json(*it, defaults, "/image");
+  if (!parsed) return parsed.problem();
+  image = *parsed;
+  json fields = options;
+  fields.erase("image");
+  // The other fields as run_plan will read them, with a stand-in object.
+  json probe = fields;
+  probe["object"] = {{"polygon", json::array({{0, 0}, {1, 0}, {0, 1}})}};
+  auto req = parse_plan_request(probe, limits);
+  if (!req) return req.problem();
+  return fields;
+}
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- public
+
+std::optional<Problem> ImageOptions::validate() const {
+  std::vector<FieldError> errors;
+  auto bad = [&](const char* field, std::string detail) {
+    errors.push_back({std::string("/image/") + field, std::move(detail), 422});
+  };
+  if (pixels_per_mm.has_value() == fit_mm.has_value()) {
+    bad(pixels_per_mm ? "fit_mm" : "pixels_per_mm",
+        pixels_per_mm ? "give pixels_per_mm or fit_mm, not both"
+                      : "give the image scale: pixels_per_mm (px per mm) or fit_mm (the object's "
+                        "longer side, mm)");
+  }
+  if (pixels_per_mm && !(*pixels_per_mm > 0 && *pixels_per_mm <= 1000)) {
+    bad("pixels_per_mm", "/image/pixels_per_mm must be in (0, 1000], got " + num(*pixels_per_mm));
+  }
+  if (fit_mm && !(*fit_mm >= 1 && *fit_mm <= 1000)) {
+    bad("fit_mm", "/image/fit_mm must be in [1, 1000] mm, got " + num(*fit_mm));
+  }
+  if (threshold && (*threshold < 0 || *threshold > 254)) {
+    bad("threshold",
+        "/image/threshold must be a gray level 0 to 254 (light means gray > threshold), got " +
+            std::to_string(*threshold));
+  }
+  if (min_speck_px < 0 || min_speck_px > 1'000'000'000) {
+    bad("min_speck_px",
+        "/image/min_speck_px must be 0 to 1e9 pixels, got " + std::to_string(min_speck_px));
+  }
+  if (max_pixels < 1 || max_pixels > kMaxPixelsCeiling) {
+    bad("max_pixels", "/image/max_pixels must be 1 to 2^31 - 1, got " + std::to_string(max_pixels));
+  }
+  if (errors.empty()) return std::nullopt;
+  return problem_from_field_errors(std::move(errors));
+}
+
+ApiResult<ImageOptions> image_options_from_json(const json& j, const ImageOptions& defaults,
+                                                const std::string& pointer) {
+  detail::Errors errors;
+  const detail::ObjectReader r(
+      &j, pointer, errors,
+      {"pixels_per_mm", "fit_mm", "polarity", "threshold", "min_speck_px", "max_pixels"});
+  ImageOptions out = defaults;
+  double v = 0;
+  if (r.number("pixels_per_mm", v)) out.pixels_per_mm = v;
+  if (r.number("fit_mm", v)) out.fit_mm = v;
+  std::string polarity;
+  if (r.choice("polarity", {"auto", "dark_on_light", "light_on_dark"}, polarity)) {
+    out.polarity = polarity == "dark_on_light"   ? Polarity::kDarkOnLight
+                   : polarity == "light_on_dark" ? Polarity::kLightOnDark
+                                                 : Polarity::kAuto;
+  }
+  int t = 0;
+  if (r.integer("threshold", t)) out.threshold = t;
+  r.integer("min_speck_px", out.min_speck_px);
+  int max_pixels = 0;
+  if (r.integer("max_pixels", max_pixels)) {
+    if (max_pixels > defaults.max_pixels) {
+      errors.value(r.pointer("max_pixels"), r.pointer("max_pixels") +
+                                                " may only lower the limit of " +
+                                                std::to_string(defaults.max_pixels) +
+                                                " pixels, got " + std::to_string(max_pixels));
+    }
+    out.max_pixels = max_pixels;
+  }
+  if (!errors.empty()) return errors.problem();
+  if (auto p = out.validate()) {
+    for (FieldError& e : p->errors) e.pointer = pointer + e.pointer.substr(std::strlen("/image"));
+    if (p->pointer.rfind("/image", 0) == 0) p->pointer = pointer + p->pointer.substr(6);
+    return *p;
+  }
+  return out;
+}
+
+ApiResult<ImageObject> extract_object(std::string_view bytes, std::string_view declared_type,
+                                      const ImageOptions& options) {
+  if (auto p = options.validate()) return *p;
+  auto header = read_image_header(bytes, declared_type, options.max_pixels);
+  if (!header) return header.problem();
+  auto decoded = decode(bytes, *header);
+  if (!decoded) return decoded.problem();
+
+  ImageObject out;
+  out.header = *header;
+  bool alpha_mask = false;
+  const cv::Mat gray = to_gray(*decoded, alpha_mask);
+  const cv::Mat light = light_pixels(gray, options.threshold, out.threshold);
+  cv::Mat mask = object_mask(light, alpha_mask, options.polarity, out.polarity);
+  out.specks_removed = remove_specks(mask, options.min_speck_px);
+  const std::vector<Region> regions = regions_of(mask);
+  if (regions.empty()) {
+    return no_object("no object in the " + std::to_string(header->width_px) + " x " +
+                     std::to_string(header->height_px) + " px image (threshold " +
+                     std::to_string(out.threshold) + ", polarity " + polarity_name(out.polarity) +
+                     (out.specks_removed ? ", " + std::to_string(out.specks_removed) +
+                                               " specks below min_speck_px removed"
+                                         : std::string()) +
+                     "): check the polarity and threshold");
+  }
+  const Region& object = regions.front();
+  out.polygon_px = object.outline;
+  out.area_px = object.area;
+  out.pixels_per_mm = options.pixels_per_mm ? *options.pixels_per_mm
+                                            : longer_side(object.outline) / *options.fit_mm;
+  out.polygon_mm.reserve(out.polygon_px.size());
+  for (const Vec2& v : out.polygon_px) out.polygon_mm.push_back((1.0 / out.pixels_per_mm) * v);
+  if (regions.size() > 1) out.warnings.push_back(others_warning(regions, out.pixels_per_mm));
+  if (auto w = border_warning(object.box, header->width_px, header->height_px))
+    out.warnings.push_back(*w);
+  return out;
+}
+
+json image_info_json(const ImageObject& o) {
+  return {{"format", image_format_name(o.header.format)},
+          {"width_px", o.header.width_px},
+          {"height_px", o.header.height_px},
+          {"pixels_per_mm", o.pixels_per_mm},
+          {"polarity", polarity_name(o.polarity)},
+          {"threshold", o.threshold},
+          {"area_px", o.area_px},
+          {"specks_removed", o.specks_removed},
+          {"warnings", o.warnings},
+          {"polygon", polygon_json(o.polygon_mm)}};
+}
+
+void add_palm_px(json& result, double pixels_per_mm) {
+  add_grasp_palm_px(result.at("best"), pixels_per_mm);
+  for (json& g : result.at("alternatives")) add_grasp_palm_px(g, pixels_per_mm);
+}
+
+json image_plan_request(const ImageObject& object, const json& request_fields) {
+  json request = request_fields.is_object() ? request_fields : json::object();
+  request["object"] = {{"polygon", polygon_json(object.polygon_mm)}};
+  return request;
+}
+
+ApiResult<json> plan_image(std::string_view bytes, std::string_view declared_type,
+                           const json& options, const Executor& exec, const StopPredicate& stop,
+                           const ImageOptions& defaults, const RequestLimits& limits) {
+  const auto t0 = Clock::now();
+  try {
+    ImageOptions image;
+    auto fields = request_fields_of(options, defaults, limits, image);
+    if (!fields) return fields.problem();
+    auto object = extract_object(bytes, declared_type, image);
+    if (!object) return object.problem();
+    const double image_ms = ms_since(t0);
+    auto result = run_plan(image_plan_request(*object, *fields), exec, stop, limits);
+    if (!result) {
+      Problem p = result.problem();
+      if (p.pointer == kPolygonPointer) {
+        const Box box = bounding_box(object->polygon_mm);
+        p.pointer = "/image";
+        p.detail += " (the object found in the image is " + fixed1(box.max.x - box.min.x) + " x " +
+                    fixed1(box.max.y - box.min.y) + " mm at " + num(object->pixels_per_mm) +
+                    " px/mm: check /image/pixels_per_mm or /image/fit_mm)";
+        for (FieldError& e : p.errors) {
+          if (e.pointer == kPolygonPointer) e.pointer = "/image";
+        }
+      }
+      return p;
+    }
+    json out = std::move(result).value();
+    move_result_to(out, area_centroid(object->polygon_mm));
+    add_palm_px(out, object->pixels_per_mm);
+    out["image"] = image_info_json(*object);
+    out["warnings"] = object->warnings;
+    json& timing = out["timing_ms"];
+    timing["image"] = image_ms;
+    timing["total"] = ms_since(t0);
+    return out;
+  } catch (const std::exception& e) {
+    return make_problem(500, "internal-error", std::string("internal error: ") + e.what());
+  }
+}
+
+}  // namespace grasp::api

@@ -1,0 +1,425 @@
+// SVG pictures: a grasp, the Q curve, the sheet of best grasp and alternatives.
+
+#include <algorithm>
+#include <cmath>
+#include <string_view>
+
+#include "grasp/api/render.h"
+#include "render_scene.h"
+
+namespace grasp::api {
+namespace {
+
+using detail::Caption;
+using detail::fixed;
+using detail::GraspScene;
+using detail::Rgb;
+using nlohmann::json;
+
+constexpr std::string_view kFontFamily = "DejaVu Sans, Helvetica, Arial, sans-serif";
+
+// ---------------------------------------------------------------- XML text
+
+/// Text and attribute values with &, <, >, " and ' escaped; control characters dropped.
+std::string escape(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        if (static_cast<unsigned char>(c) >= 0x20 || c == '\t' || c == '\n') out += c;
+    }
+  }
+  return out;
+}
+
+std::string n2(double v) {
+  return fixed(v, 2);
+}
+
+template <typename Points>
+std::string points_attr(const Points& pts) {
+  std::string out;
+  for (const Vec2& p : pts) {
+    if (!out.empty()) out += ' ';
+    out += n2(p.x) + "," + n2(p.y);
+  }
+  return out;
+}
+
+/// Opens a standalone SVG document w x h px.
+std::string svg_open(double w, double h) {
+  return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+         "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" +
+         n2(w) + "\" height=\"" + n2(h) + "\" viewBox=\"0 0 " + n2(w) + " " + n2(h) +
+         "\" font-family=\"" + std::string(kFontFamily) +
+         "\">\n<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
+}
+
+std::string text(Vec2 at, double size, const std::string& s, const Rgb& colour,
+                 std::string_view extra = {}) {
+  return "<text x=\"" + n2(at.x) + "\" y=\"" + n2(at.y) + "\" font-size=\"" + n2(size) +
+         "\" fill=\"" + colour.hex() + "\"" + (extra.empty() ? "" : " " + std::string(extra)) +
+         ">" + escape(s) + "</text>\n";
+}
+
+/// A line from a to b with a filled arrowhead at b.
+std::string arrow(Vec2 a, Vec2 b, double width, const Rgb& colour, std::string_view extra = {}) {
+  const Vec2 d = b - a;
+  const double len = norm(d);
+  if (len <= 0) return {};
+  const Vec2 u = (1.0 / len) * d, n = rot90(u);
+  const double head = std::min(std::max(4.0 * width, 7.0), 0.6 * len);
+  const Vec2 base = b - head * u;
+  const std::array<Vec2, 3> tip = {b, base + 0.45 * head * n, base - 0.45 * head * n};
+  return "<line x1=\"" + n2(a.x) + "\" y1=\"" + n2(a.y) + "\" x2=\"" + n2(base.x) + "\" y2=\"" +
+         n2(base.y) + "\" stroke=\"" + colour.hex() + "\" stroke-width=\"" + n2(width) + "\"" +
+         (extra.empty() ? "" : " " + std::string(extra)) + "/>\n<polygon points=\"" +
+         points_attr(tip) + "\" fill=\"" + colour.hex() + "\"/>\n";
+}
+
+// ---------------------------------------------------------------- one grasp
+
+std::string object_svg(const GraspScene& s, const std::string& prefix) {
+  return "<polygon id=\"" + prefix + "object\" points=\"" + points_attr(s.object) + "\" fill=\"" +
+         detail::kObjectFill.hex() + "\" stroke=\"" + detail::kObjectStroke.hex() +
+         "\" stroke-width=\"1.2\" stroke-linejoin=\"round\"/>\n";
+}
+
+std::string links_svg(const GraspScene& s, const std::string& prefix) {
+  std::string out;
+  for (const detail::SceneLink& l : s.links) {
+    const auto c = detail::link_colours(l.id);
+    out += "<g id=\"" + prefix + "link-" + std::to_string(l.id) + "\" class=\"link " +
+           escape(l.name) + "\">\n<title>link " + std::to_string(l.id) + " " + escape(l.name) +
+           "</title>\n";
+    out += "<polygon class=\"inner\" points=\"" + points_attr(l.inner) + "\" fill=\"" +
+           c.inner.hex() + "\" stroke=\"" + c.outer.hex() + "\" stroke-width=\"0.6\"/>\n";
+    out += "<polygon class=\"outer\" points=\"" + points_attr(l.outer) + "\" fill=\"" +
+           c.outer.hex() + "\" stroke=\"" + c.outer.hex() + "\" stroke-width=\"0.6\"/>\n</g>\n";
+  }
+  return out;
+}
+
+std::string contacts_svg(const GraspScene& s, const std::string& prefix) {
+  std::string out = "<g id=\"" + prefix + "contacts\">\n";
+  for (const detail::SceneLink& l : s.links) {
+    if (!l.contact) continue;
+    out += "<circle cx=\"" + n2(l.contact->x) + "\" cy=\"" + n2(l.contact->y) + "\" r=\"" +
+           n2(s.contact_radius) + "\" fill=\"" + detail::kContact.hex() +
+           "\" stroke=\"#ffffff\" stroke-width=\"1\"><title>contact on link " +
+           std::to_string(l.id) + "</title></circle>\n";
+  }
+  return out + "</g>\n";
+}
+
+std::string palm_frame_svg(const GraspScene& s, const std::string& prefix) {
+  const double w = std::max(1.2, s.font / 9.0);
+  const Vec2 d_end = s.palm + s.axis_px * s.d, t_end = s.palm + s.axis_px * s.t;
+  std::string out = "<g id=\"" + prefix + "palm-frame\">\n";
+  out += arrow(s.palm, d_end, w, detail::kAxisD) + arrow(s.palm, t_end, w, detail::kAxisT);
+  out += text(d_end + (0.5 * s.font) * s.d + Vec2{-0.3 * s.font, 0.35 * s.font}, 0.9 * s.font, "d",
+              detail::kAxisD, "font-weight=\"bold\"");
+  out += text(t_end + (0.5 * s.font) * s.t + Vec2{-0.3 * s.font, 0.35 * s.font}, 0.9 * s.font, "t",
+              detail::kAxisT, "font-weight=\"bold\"");
+  return out + "</g>\n";
+}
+
+std::string approach_svg(const GraspScene& s, const std::string& prefix) {
+  return "<g id=\"" + prefix + "approach\">\n" +
+         arrow(s.arrow_from, s.arrow_to, std::max(1.5, s.font / 6.0), detail::kArrow,
+               "stroke-dasharray=\"6 4\"") +
+         "</g>\n";
+}
+
+std::string legend_svg(const GraspScene& s, double y) {
+  const double f = std::min(0.85 * s.font, 0.92 * s.width / 46.0);  // the line fits the width
+  double x = 0.04 * s.width;
+  std::string out = "<g id=\"legend\">\n";
+  auto swatch = [&](const Rgb& light, const Rgb& dark, const std::string& label) {
+    out += "<rect x=\"" + n2(x) + "\" y=\"" + n2(y - 0.8 * f) + "\" width=\"" + n2(0.9 * f) +
+           "\" height=\"" + n2(0.9 * f) + "\" fill=\"" + light.hex() + "\"/>\n";
+    out += "<rect x=\"" + n2(x + 0.9 * f) + "\" y=\"" + n2(y - 0.8 * f) + "\" width=\"" +
+           n2(0.9 * f) + "\" height=\"" + n2(0.9 * f) + "\" fill=\"" + dark.hex() + "\"/>\n";
+    out += text({x + 2.2 * f, y}, f, label, detail::kMuted);
+    x += (3.4 + 0.62 * static_cast<double>(label.size())) * f;
+  };
+  const auto index = detail::link_colours(0), palm = detail::link_colours(kPalm),
+             thumb = detail::link_colours(4);
+  swatch(index.inner, index.outer, "index");
+  swatch(palm.inner, palm.outer, "palm");
+  swatch(thumb.inner, thumb.outer, "thumb");
+  const std::string strips = "light: inner strip A\u2099 \u00B7 dark: outer strip B\u2099";
+  out += text({x, y}, f, strips, detail::kMuted);
+  x += (1.0 + 0.6 * 34.0) * f;
+  out += "<circle cx=\"" + n2(x) + "\" cy=\"" + n2(y - 0.35 * f) + "\" r=\"" + n2(0.35 * f) +
+         "\" fill=\"" + detail::kContact.hex() + "\"/>\n";
+  out += text({x + 0.7 * f, y}, f, "contact", detail::kMuted);
+  return out + "</g>\n";
+}
+
+std::string caption_svg(const GraspScene& s, const std::string& prefix) {
+  const auto lines = detail::caption_lines(s, false);
+  std::string out = "<g id=\"" + prefix + "caption\">\n";
+  const double x = 0.04 * s.width;
+  double y = s.caption_top + s.font;
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    const bool bad = !s.feasible && k + 1 == lines.size();
+    const bool strong = k <= 1 && lines.size() > 1;
+    if (k == 2 && lines.size() > 1) {  // xi with subscripts
+      const std::string sub = "<tspan baseline-shift=\"sub\" font-size=\"75%\">";
+      out += "<text x=\"" + n2(x) + "\" y=\"" + n2(y) + "\" font-size=\"" + n2(s.font) +
+             "\" fill=\"" + detail::kText.hex() + "\">\u03BE" + sub +
+             "ind</tspan> = " + fixed(s.xi_index, 3) + " \u00B7 \u03BE" + sub +
+             "th</tspan> = " + fixed(s.xi_thumb, 3) + "</text>\n";
+    } else {
+      out += text({x, y}, k == 1 ? 1.15 * s.font : s.font, lines[k],
+                  bad ? detail::kBad : detail::kText, strong ? "font-weight=\"bold\"" : "");
+    }
+    y += detail::kLineHeight * s.font;
+  }
+  out += "</g>\n";
+  if (s.legend) out += legend_svg(s, y + 0.2 * s.font);
+  return out;
+}
+
+/// The grasp picture's elements; ids prefixed (a sheet holds several grasps).
+std::string grasp_body(const GraspScene& s, const std::string& prefix) {
+  return object_svg(s, prefix) + approach_svg(s, prefix) + links_svg(s, prefix) +
+         contacts_svg(s, prefix) + palm_frame_svg(s, prefix) + caption_svg(s, prefix);
+}
+
+std::optional<Problem> check_options(const RenderOptions& o) {
+  if (o.width_px < 64 || o.width_px > 8192) {
+    return make_problem(422, "invalid-argument",
+                        "width_px must be 64 to 8192, got " + std::to_string(o.width_px),
+                        "/width_px");
+  }
+  return std::nullopt;
+}
+
+double title_height(const RenderOptions& o, double font) {
+  return o.title.empty() ? 0.0 : 2.0 * font;
+}
+
+// ---------------------------------------------------------------- the curve
+
+struct Axis {
+  double lo = 0, hi = 1, step = 0.1;
+  double px0 = 0, px1 = 1;  ///< pixels of lo and hi
+  double operator()(double v) const { return px0 + (v - lo) / (hi - lo) * (px1 - px0); }
+};
+
+double nice_step(double span, int max_ticks, std::initializer_list<double> steps) {
+  for (double s : steps) {
+    if (span / s <= max_ticks) return s;
+  }
+  return span / max_ticks;
+}
+
+std::string curve_axes(const Axis& x, const Axis& y, double font) {
+  std::string out = "<g id=\"axes\" stroke=\"#444444\" stroke-width=\"1\">\n";
+  out += "<line x1=\"" + n2(x.px0) + "\" y1=\"" + n2(y.px0) + "\" x2=\"" + n2(x.px1) + "\" y2=\"" +
+         n2(y.px0) + "\"/>\n<line x1=\"" + n2(x.px0) + "\" y1=\"" + n2(y.px0) + "\" x2=\"" +
+         n2(x.px0) + "\" y2=\"" + n2(y.px1) + "\"/>\n</g>\n<g id=\"ticks\">\n";
+  for (double v = x.lo; v <= x.hi + 1e-9; v += x.step) {
+    const double px = x(v);
+    out += "<line x1=\"" + n2(px) + "\" y1=\"" + n2(y.px0) + "\" x2=\"" + n2(px) + "\" y2=\"" +
+           n2(y.px0 + 5) + "\" stroke=\"#444444\"/>\n";
+    out += "<line x1=\"" + n2(px) + "\" y1=\"" + n2(y.px0) + "\" x2=\"" + n2(px) + "\" y2=\"" +
+           n2(y.px1) + "\" stroke=\"#e6e6e6\"/>\n";
+    out += text({px, y.px0 + 5 + 1.1 * font}, font, fixed(v, 0), detail::kText,
+                "text-anchor=\"middle\"");
+  }
+  for (double v = y.lo; v <= y.hi + 1e-9; v += y.step) {
+    const double py = y(v);
+    out += "<line x1=\"" + n2(x.px0 - 5) + "\" y1=\"" + n2(py) + "\" x2=\"" + n2(x.px0) +
+           "\" y2=\"" + n2(py) + "\" stroke=\"#444444\"/>\n";
+    if (v > y.lo) {
+      out += "<line x1=\"" + n2(x.px0) + "\" y1=\"" + n2(py) + "\" x2=\"" + n2(x.px1) + "\" y2=\"" +
+             n2(py) + "\" stroke=\"#e6e6e6\"/>\n";
+    }
+    out += text({x.px0 - 8, py + 0.35 * font}, font, fixed(v, 1), detail::kText,
+                "text-anchor=\"end\"");
+  }
+  out += "</g>\n";
+  out += text({0.5 * (x.px0 + x.px1), y.px0 + 5 + 2.6 * font}, 1.05 * font,
+              "approach angle \u03B8p (\u00B0)", detail::kText,
+              "id=\"x-label\" text-anchor=\"middle\"");
+  const Vec2 yl{x.px0 - 3.2 * font, 0.5 * (y.px0 + y.px1)};
+  out +=
+      text(yl, 1.05 * font, "Q", detail::kText,
+           "id=\"y-label\" text-anchor=\"middle\" font-style=\"italic\" transform=\"rotate(-90 " +
+               n2(yl.x) + " " + n2(yl.y) + ")\"");
+  return out;
+}
+
+/// A marked angle: a dashed vertical, a dot, a label "best 40° Q 0.653".
+std::string mark(const Axis& x, const Axis& y, double angle, double q, const std::string& what,
+                 const Rgb& colour, double font, bool label_below) {
+  const double px = x(angle), py = y(q);
+  const bool right_half = px > 0.5 * (x.px0 + x.px1);
+  const std::string anchor = right_half ? "end" : "start";
+  const double dx = right_half ? -6.0 : 6.0;
+  const double ty = label_below ? py + 1.5 * font : py - 0.8 * font;
+  return "<g id=\"" + what + "\">\n<line x1=\"" + n2(px) + "\" y1=\"" + n2(y.px0) + "\" x2=\"" +
+         n2(px) + "\" y2=\"" + n2(py) + "\" stroke=\"" + colour.hex() +
+         "\" stroke-dasharray=\"4 3\"/>\n<circle cx=\"" + n2(px) + "\" cy=\"" + n2(py) +
+         "\" r=\"4.5\" fill=\"" + colour.hex() + "\"/>\n" +
+         text({px + dx, ty}, font, what + " " + fixed(angle, 0) + "\u00B0, Q " + fixed(q, 3),
+              colour, "font-weight=\"bold\" text-anchor=\"" + anchor + "\"") +
+         "</g>\n";
+}
+
+}  // namespace
+
+ApiResult<std::string> render_grasp_svg(const json& result, const Polygon& polygon_mm,
+                                        const RenderOptions& options) {
+  if (auto p = check_options(options)) return *p;
+  return detail::guard_result([&]() -> ApiResult<std::string> {
+    auto grasp = detail::pick_grasp(result, options.grasp);
+    if (!grasp) return grasp.problem();
+    const double w = options.width_px;
+    GraspScene s = detail::grasp_scene(result, **grasp, polygon_mm, w, 1.25 * w, options.y_down,
+                                       Caption::kFullLegend);
+    s.label = detail::grasp_label(options.grasp);
+    const double th = title_height(options, s.font);
+    std::string out = svg_open(w, s.height + th);
+    if (th > 0)
+      out += text({0.04 * w, 1.4 * s.font}, 1.2 * s.font, options.title, detail::kText,
+                  "font-weight=\"bold\"");
+    out += "<g transform=\"translate(0 " + n2(th) + ")\">\n" + grasp_body(s, "") + "</g>\n</svg>\n";
+    return out;
+  });
+}
+
+ApiResult<std::string> render_sheet_svg(const json& result, const Polygon& polygon_mm,
+                                        const RenderOptions& options) {
+  if (auto p = check_options(options)) return *p;
+  return detail::guard_result([&]() -> ApiResult<std::string> {
+    const std::size_t count = 1 + std::min<std::size_t>(2, result.at("alternatives").size());
+    const double w = options.width_px, panel_w = w / 3.0;
+    std::vector<GraspScene> panels;
+    for (std::size_t k = 0; k < count; ++k) {
+      auto grasp = detail::pick_grasp(result, static_cast<int>(k));
+      if (!grasp) return grasp.problem();
+      panels.push_back(detail::grasp_scene(result, **grasp, polygon_mm, panel_w, 1.3 * panel_w,
+                                           options.y_down, Caption::kFull));
+      panels.back().label = detail::grasp_label(static_cast<int>(k));
+    }
+    double caption_top = 0;
+    for (const GraspScene& s : panels) caption_top = std::max(caption_top, s.caption_top);
+    double h = 0;
+    for (GraspScene& s : panels) {  // captions side by side, on one line
+      s.height += caption_top - s.caption_top;
+      s.caption_top = caption_top;
+      h = std::max(h, s.height);
+    }
+    const double font = panels.front().font;
+    const std::string title = "Best grasp and alternatives" +
+                              (options.title.empty() ? std::string() : ": " + options.title);
+    const double th = 2.2 * font;
+    const double legend_h = 2.0 * font;
+    std::string out = svg_open(w, th + h + legend_h);
+    out += text({0.02 * w, 1.5 * font}, 1.2 * font, title, detail::kText, "font-weight=\"bold\"");
+    for (std::size_t k = 0; k < panels.size(); ++k) {
+      const std::string id = k == 0 ? "best" : "alternative-" + std::to_string(k);
+      out += "<g id=\"" + id + "\" transform=\"translate(" + n2(panel_w * static_cast<double>(k)) +
+             " " + n2(th) + ")\">\n";
+      out += grasp_body(panels[k], id + "-") + "</g>\n";
+    }
+    GraspScene legend = panels.front();
+    legend.width = w;
+    legend.font = font;
+    out += legend_svg(legend, th + h + 1.3 * font) + "</svg>\n";
+    return out;
+  });
+}
+
+ApiResult<std::string> render_curve_svg(const json& result, const RenderOptions& options) {
+  if (auto p = check_options(options)) return *p;
+  return detail::guard_result([&]() -> ApiResult<std::string> {
+    const json& curve = result.at("curve");
+    if (!curve.is_array() || curve.empty()) {
+      return make_problem(422, "invalid-argument", "the RESULT has an empty curve: nothing to plot",
+                          "/curve");
+    }
+    const double w = options.width_px, h = 0.6 * w;
+    const double font = std::clamp(w / 50.0, 10.0, 18.0);
+    std::vector<Vec2> pts;  // (angle, q)
+    std::vector<bool> feasible;
+    double qmax = 0;
+    for (const json& c : curve) {
+      pts.push_back({c.at("approach_deg").get<double>(), c.at("q").get<double>()});
+      feasible.push_back(c.at("feasible").get<bool>());
+      qmax = std::max(qmax, pts.back().y);
+    }
+    Axis x, y;
+    x.lo = std::floor(pts.front().x);
+    x.hi = std::max(std::ceil(pts.back().x), x.lo + 1);
+    if (pts.size() > 1 && x.lo == 0 && x.hi > 300 && x.hi < 360) x.hi = 360;
+    x.step = nice_step(x.hi - x.lo, 12, {1, 2, 5, 10, 15, 30, 45, 60, 90});
+    y.lo = 0;
+    y.hi = std::clamp(std::ceil((qmax + 0.05) * 10.0) / 10.0, 0.2, 1.0);
+    y.step = y.hi > 0.5 ? 0.2 : 0.1;
+    const double top = (options.title.empty() ? 2.2 : 3.4) * font;
+    x.px0 = 4.8 * font;
+    x.px1 = w - 1.5 * font;
+    y.px0 = h - 4.2 * font;
+    y.px1 = top + 1.0 * font;
+
+    std::string out = svg_open(w, h);
+    out += text({x.px0, 1.5 * font}, 1.2 * font, "Q against the approach angle", detail::kText,
+                "font-weight=\"bold\"");
+    if (!options.title.empty())
+      out += text({x.px0, 2.8 * font}, font, options.title, detail::kMuted);
+    out += curve_axes(x, y, font);
+    std::vector<Vec2> line;
+    for (const Vec2& p : pts) line.push_back({x(p.x), y(p.y)});
+    out += "<polyline id=\"curve\" points=\"" + points_attr(line) +
+           "\" fill=\"none\" stroke=\"#2171b5\" stroke-width=\"1.8\" stroke-linejoin=\"round\"/>\n";
+    std::string bad;
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      if (feasible[k]) continue;
+      bad += "<circle cx=\"" + n2(line[k].x) + "\" cy=\"" + n2(line[k].y) +
+             "\" r=\"2.6\" fill=\"none\" stroke=\"" + detail::kBad.hex() +
+             "\" stroke-width=\"1.2\"/>\n";
+    }
+    if (!bad.empty()) out += "<g id=\"infeasible\">\n" + bad + "</g>\n";
+    const json& best = result.at("best");
+    const double best_deg = best.at("approach_deg").get<double>(),
+                 best_q = best.at("q").get<double>();
+    const auto worst =
+        std::min_element(pts.begin(), pts.end(), [](Vec2 a, Vec2 b) { return a.y < b.y; });
+    out += mark(x, y, worst->x, worst->y, "worst", detail::kBad, font, worst->y > 0.5 * y.hi);
+    out += mark(x, y, best_deg, best_q, "best", detail::kGood, font, false);
+    // Legend, top right.
+    const double lx = x.px1 - 15.0 * font, ly = top - 0.2 * font;
+    out += "<g id=\"curve-legend\">\n<line x1=\"" + n2(lx) + "\" y1=\"" + n2(ly - 0.35 * font) +
+           "\" x2=\"" + n2(lx + 1.8 * font) + "\" y2=\"" + n2(ly - 0.35 * font) +
+           "\" stroke=\"#2171b5\" stroke-width=\"1.8\"/>\n" +
+           text({lx + 2.2 * font, ly}, 0.9 * font, "Q(\u03B8p)", detail::kText) + "<circle cx=\"" +
+           n2(lx + 7.4 * font) + "\" cy=\"" + n2(ly - 0.35 * font) +
+           "\" r=\"2.6\" fill=\"none\" stroke=\"" + detail::kBad.hex() +
+           "\" stroke-width=\"1.2\"/>\n" +
+           text({lx + 8.0 * font, ly}, 0.9 * font, "infeasible", detail::kText) + "</g>\n";
+    return out + "</svg>\n";
+  });
+}
+
+}  // namespace grasp::api

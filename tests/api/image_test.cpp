@@ -1,0 +1,649 @@
+#include "grasp/api/image.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "grasp/api/response.h"
+#include "grasp/api/service.h"
+
+namespace grasp::api {
+namespace {
+
+using nlohmann::json;
+
+constexpr double kPi = std::numbers::pi;
+
+// ---------------------------------------------------------------- images drawn here
+
+cv::Mat canvas(int w, int h, int background = 255) {
+  return cv::Mat(h, w, CV_8UC1, cv::Scalar(background));
+}
+
+std::string encode(const cv::Mat& img, const std::string& ext = ".png") {
+  std::vector<std::uint8_t> buf;
+  EXPECT_TRUE(cv::imencode(ext, img, buf)) << ext;
+  return {buf.begin(), buf.end()};
+}
+
+constexpr int kSuper = 8;  // drawing supersampling per side
+constexpr int kShift = 4;  // sub-pixel bits of drawing coordinates
+
+/// mm -> drawing coordinates on the supersampled canvas (<< kShift). Supersampled pixel (c, r)
+/// is filled when its centre, (c + 0.5, r + 0.5) in graspd's frame, lies inside.
+std::vector<cv::Point> drawn(const Polygon& mm, double ppm, Vec2 offset_mm) {
+  std::vector<cv::Point> out;
+  for (const Vec2& v : mm) {
+    out.emplace_back(cvRound(((v.x + offset_mm.x) * ppm * kSuper - 0.5) * (1 << kShift)),
+                     cvRound(((v.y + offset_mm.y) * ppm * kSuper - 0.5) * (1 << kShift)));
+  }
+  return out;
+}
+
+/// Paints a polygon (mm) with gray `value`, edges anti-aliased by area coverage: drawn with
+/// cv::fillPoly 8x larger and reduced with INTER_AREA, so the edge lies where the polygon's is
+/// (fillPoly's inclusive rasterisation then costs 1/8 px, not a whole pixel).
+void fill(cv::Mat& img, const Polygon& mm, double ppm, int value, Vec2 offset_mm = {}) {
+  cv::Mat big(img.rows * kSuper, img.cols * kSuper, CV_8UC1, cv::Scalar(0));
+  const std::vector<std::vector<cv::Point>> polys = {drawn(mm, ppm, offset_mm)};
+  cv::fillPoly(big, polys, cv::Scalar(255), cv::LINE_8, kShift);
+  cv::Mat coverage;
+  cv::resize(big, coverage, img.size(), 0, 0, cv::INTER_AREA);
+  for (int r = 0; r < img.rows; ++r) {
+    for (int c = 0; c < img.cols; ++c) {
+      const double a = coverage.at<std::uint8_t>(r, c) / 255.0;
+      auto& px = img.at<std::uint8_t>(r, c);
+      px = cv::saturate_cast<std::uint8_t>((1 - a) * px + a * value);
+    }
+  }
+}
+
+Polygon ellipse_mm(Vec2 c, double a, double b, double rot_deg = 0, int n = 180) {
+  Polygon p;
+  const Vec2 cs = unit_deg(rot_deg);
+  for (int k = 0; k < n; ++k) {
+    const Vec2 u = unit_deg(360.0 * k / n);
+    p.push_back(c + rotate({a / 2 * u.x, b / 2 * u.y}, cs));
+  }
+  return p;
+}
+
+Polygon rect_mm(Vec2 c, double w, double h, double rot_deg = 0) {
+  const Vec2 cs = unit_deg(rot_deg);
+  Polygon p;
+  for (Vec2 v :
+       {Vec2{-w / 2, -h / 2}, Vec2{w / 2, -h / 2}, Vec2{w / 2, h / 2}, Vec2{-w / 2, h / 2}}) {
+    p.push_back(c + rotate(v, cs));
+  }
+  return p;
+}
+
+/// An irregular convex pentagon (no symmetry), mm.
+Polygon pentagon_mm(Vec2 at) {
+  Polygon p = {{0, 0}, {70, 0}, {62, 40}, {20, 55}, {-5, 30}};
+  for (Vec2& v : p) v = v + at;
+  return p;
+}
+
+double area(const Polygon& p) {
+  return std::abs(signed_area(p));
+}
+
+ImageObject extract_ok(const std::string& bytes, const ImageOptions& o,
+                       std::string_view type = {}) {
+  auto r = extract_object(bytes, type, o);
+  EXPECT_TRUE(r.ok()) << (r.ok() ? "" : to_json(r.problem()).dump(2));
+  return r.ok() ? *r : ImageObject{};
+}
+
+Problem extract_problem(const std::string& bytes, const ImageOptions& o,
+                        std::string_view type = {}) {
+  auto r = extract_object(bytes, type, o);
+  EXPECT_FALSE(r.ok());
+  return r.ok() ? Problem{} : r.problem();
+}
+
+std::string slug(const Problem& p) {
+  return std::string(problem_slug(p));
+}
+
+ImageOptions at_ppm(double ppm) {
+  ImageOptions o;
+  o.pixels_per_mm = ppm;
+  return o;
+}
+
+json coarse_fields(json image) {
+  return {{"image", std::move(image)},
+          {"search", {{"from_deg", 0}, {"to_deg", 350}, {"step_deg", 10}}}};
+}
+
+json plan_image_ok(const std::string& bytes, const json& options) {
+  auto r = plan_image(bytes, "", options, serial_executor());
+  EXPECT_TRUE(r.ok()) << (r.ok() ? "" : to_json(r.problem()).dump(2));
+  return r.ok() ? *r : json::object();
+}
+
+bool mentions(const std::vector<std::string>& warnings, const std::string& text) {
+  for (const std::string& w : warnings) {
+    if (w.find(text) != std::string::npos) return true;
+  }
+  return false;
+}
+
+/// A 60 mm disc, dark on light, 4 px/mm, centred at (40, 35) mm in a 320 x 280 px image.
+cv::Mat disc_image(int object = 0, int background = 255) {
+  cv::Mat img = canvas(320, 280, background);
+  fill(img, ellipse_mm({40, 35}, 60, 60), 4, object);
+  return img;
+}
+const double kDiscArea = kPi * 30 * 30;
+
+// ---------------------------------------------------------------- extraction
+
+TEST(ImageExtract, FilledDiscGivesItsOutlineInMmInTheImageFrame) {
+  const ImageObject o = extract_ok(encode(disc_image()), at_ppm(4));
+  EXPECT_EQ(o.header.format, ImageFormat::kPng);
+  EXPECT_EQ(o.header.width_px, 320);
+  EXPECT_EQ(o.header.height_px, 280);
+  EXPECT_EQ(o.polarity, Polarity::kDarkOnLight);
+  EXPECT_NEAR(area(o.polygon_mm), kDiscArea, 0.01 * kDiscArea);
+  const Vec2 c = area_centroid(o.polygon_mm);
+  EXPECT_NEAR(c.x, 40, 0.05);
+  EXPECT_NEAR(c.y, 35, 0.05);
+  const Box b = bounding_box(o.polygon_mm);
+  EXPECT_NEAR(b.max.x - b.min.x, 60, 0.3);
+  EXPECT_TRUE(o.warnings.empty()) << o.warnings.front();
+  EXPECT_DOUBLE_EQ(o.area_px, area(o.polygon_px));
+}
+
+TEST(ImageExtract, FilledRectangleIsExactOnPixelEdges) {
+  cv::Mat img = canvas(200, 150);
+  cv::rectangle(img, cv::Rect(20, 30, 120, 80), cv::Scalar(0), cv::FILLED);  // 120 x 80 px
+  const ImageObject o = extract_ok(encode(img), at_ppm(2));
+  const Box b = bounding_box(o.polygon_px);
+  EXPECT_DOUBLE_EQ(b.min.x, 20);
+  EXPECT_DOUBLE_EQ(b.min.y, 30);
+  EXPECT_DOUBLE_EQ(b.max.x, 140);
+  EXPECT_DOUBLE_EQ(b.max.y, 110);
+  EXPECT_DOUBLE_EQ(area(o.polygon_mm), 60.0 * 40.0);
+  EXPECT_EQ(o.polygon_mm.size(), 4u);
+}
+
+TEST(ImageExtract, OutlineDrawingGivesItsFilledRegion) {
+  cv::Mat img = canvas(320, 280);
+  // A closed line 2 px wide around a 60 mm disc (radius 120 px): outer edge at 121 px.
+  cv::circle(img, cv::Point(160, 140), 120, cv::Scalar(0), 2, cv::LINE_AA);
+  const ImageObject o = extract_ok(encode(img), at_ppm(4));
+  const double expected = kPi * std::pow(121.0 / 4, 2);
+  EXPECT_NEAR(area(o.polygon_mm), expected, 0.02 * expected);
+  // Only the outline's pixels are dark, yet the object is the whole region.
+  EXPECT_GT(area(o.polygon_mm), 0.9 * kDiscArea);
+}
+
+TEST(ImageExtract, InvertedPolarityIsDetectedFromTheBorder) {
+  const ImageObject dark = extract_ok(encode(disc_image(0, 255)), at_ppm(4));
+  const ImageObject light = extract_ok(encode(disc_image(255, 0)), at_ppm(4));
+  EXPECT_EQ(dark.polarity, Polarity::kDarkOnLight);
+  EXPECT_EQ(light.polarity, Polarity::kLightOnDark);
+  EXPECT_NEAR(area(light.polygon_mm), area(dark.polygon_mm), 1e-9);
+}
+
+TEST(ImageExtract, GivenPolarityAndThresholdAreUsed) {
+  // Gray 100 object on gray 160: a threshold of 130 splits them, either polarity can be forced.
+  const std::string bytes = encode(disc_image(100, 160));
+  ImageOptions o = at_ppm(4);
+  o.threshold = 130;
+  o.polarity = Polarity::kDarkOnLight;
+  const ImageObject a = extract_ok(bytes, o);
+  EXPECT_EQ(a.threshold, 130);
+  EXPECT_NEAR(area(a.polygon_mm), kDiscArea, 0.01 * kDiscArea);
+  o.polarity = Polarity::kLightOnDark;  // the background is the object now: the whole image
+  const ImageObject b = extract_ok(bytes, o);
+  EXPECT_NEAR(area(b.polygon_mm), 80 * 70, 1e-6);
+  EXPECT_TRUE(mentions(b.warnings, "touches the image border"));
+  o.threshold = 200;  // everything is dark: with light_on_dark nothing is the object
+  const Problem p = extract_problem(bytes, o);
+  EXPECT_EQ(p.status, 422);
+  EXPECT_EQ(slug(p), "no-object");
+}
+
+TEST(ImageExtract, OtsuSeparatesGrayLevels) {
+  const ImageObject o = extract_ok(encode(disc_image(90, 170)), at_ppm(4));
+  EXPECT_GE(o.threshold, 90);
+  EXPECT_LT(o.threshold, 170);
+  EXPECT_NEAR(area(o.polygon_mm), kDiscArea, 0.01 * kDiscArea);
+}
+
+TEST(ImageExtract, NoiseSpecksAreRemoved) {
+  cv::Mat img = disc_image();
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> x(0, 319), y(0, 279);
+  int drawn_specks = 0;
+  for (int k = 0; k < 300; ++k) {
+    const cv::Point p(x(rng), y(rng));
+    const double r = std::hypot(p.x + 0.5 - 160, p.y + 0.5 - 140);
+    if (r < 126) continue;  // keep the disc's own outline clean
+    cv::rectangle(img, cv::Rect(p.x, p.y, 1 + k % 3, 1 + k % 3), cv::Scalar(0), cv::FILLED);
+    ++drawn_specks;
+  }
+  // Light specks inside the object are holes: ignored as holes are.
+  for (int k = 0; k < 40; ++k) img.at<std::uint8_t>(140 + k % 7, 100 + 3 * k) = 255;
+  const ImageObject o = extract_ok(encode(img), at_ppm(4));
+  EXPECT_GT(o.specks_removed, 100);
+  EXPECT_LE(o.specks_removed, drawn_specks);
+  EXPECT_NEAR(area(o.polygon_mm), kDiscArea, 0.01 * kDiscArea);
+  EXPECT_TRUE(o.warnings.empty()) << o.warnings.front();
+}
+
+TEST(ImageExtract, HolesAreIgnored) {
+  cv::Mat img = disc_image();
+  cv::circle(img, cv::Point(160, 140), 40, cv::Scalar(255), cv::FILLED);
+  cv::circle(img, cv::Point(110, 120), 12, cv::Scalar(255), cv::FILLED);
+  cv::rectangle(img, cv::Rect(180, 180, 30, 15), cv::Scalar(255), cv::FILLED);
+  const ImageObject o = extract_ok(encode(img), at_ppm(4));
+  EXPECT_NEAR(area(o.polygon_mm), kDiscArea, 0.01 * kDiscArea);
+  EXPECT_TRUE(o.warnings.empty()) << o.warnings.front();
+}
+
+TEST(ImageExtract, TwoObjectsPlanTheLargestAndWarnNamingTheOther) {
+  cv::Mat img = canvas(400, 240);
+  fill(img, rect_mm({30, 30}, 40, 30), 4, 0);     // 1200 mm^2
+  fill(img, ellipse_mm({80, 30}, 20, 20), 4, 0);  // 314 mm^2, centred at (80, 30)
+  const ImageObject o = extract_ok(encode(img), at_ppm(4));
+  EXPECT_NEAR(area(o.polygon_mm), 1200, 3);
+  ASSERT_EQ(o.warnings.size(), 1u);
+  EXPECT_TRUE(mentions(o.warnings, "2 objects found")) << o.warnings[0];
+  const std::smatch m = [&] {
+    std::smatch out;
+    std::regex_search(o.warnings[0], out, std::regex("ignored 1: ([0-9.]+) mm\\^2"));
+    return out;
+  }();
+  ASSERT_EQ(m.size(), 2u) << o.warnings[0];
+  EXPECT_NEAR(std::stod(m[1].str()), kPi * 10 * 10, 0.01 * kPi * 10 * 10) << o.warnings[0];
+  EXPECT_TRUE(mentions(o.warnings, "at (80.0, 30.0) mm")) << o.warnings[0];
+}
+
+TEST(ImageExtract, ObjectTouchingTheBorderIsWarned) {
+  cv::Mat img = canvas(300, 200);
+  cv::rectangle(img, cv::Rect(0, 40, 200, 100), cv::Scalar(0), cv::FILLED);
+  const ImageObject o = extract_ok(encode(img), at_ppm(4));
+  ASSERT_EQ(o.warnings.size(), 1u);
+  EXPECT_TRUE(mentions(o.warnings, "touches the image border (left)")) << o.warnings[0];
+}
+
+TEST(ImageExtract, AlphaChannelIsTheMask) {
+  cv::Mat img(200, 200, CV_8UC4, cv::Scalar(0, 0, 0, 0));  // transparent black
+  cv::circle(img, cv::Point(100, 100), 60, cv::Scalar(0, 0, 0, 255), cv::FILLED);  // opaque black
+  const ImageObject o = extract_ok(encode(img), at_ppm(2));
+  EXPECT_NEAR(area(o.polygon_mm), kPi * 30 * 30, 0.02 * kPi * 30 * 30);
+}
+
+TEST(ImageExtract, FitMmScalesTheLongerSideOfTheMinimumRectangle) {
+  for (double rot : {0.0, 30.0}) {
+    cv::Mat img = canvas(400, 400);
+    fill(img, rect_mm({50, 50}, 60, 30, rot), 4, 0);  // 240 x 120 px
+    ImageOptions o;
+    o.fit_mm = 90;
+    const ImageObject obj = extract_ok(encode(img), o);
+    EXPECT_NEAR(obj.pixels_per_mm, 240.0 / 90.0, 0.01 * 240.0 / 90.0) << rot;
+    EXPECT_NEAR(area(obj.polygon_mm), 90 * 45, 0.02 * 90 * 45) << rot;
+  }
+}
+
+TEST(ImageExtract, EverySupportedFormatRoundTrips) {
+  const cv::Mat gray = disc_image();
+  cv::Mat colour;
+  cv::cvtColor(gray, colour, cv::COLOR_GRAY2BGR);
+  struct Case {
+    std::string ext;
+    const cv::Mat* img;
+    ImageFormat format;
+    std::string type;
+  };
+  const std::vector<Case> cases = {
+      {".png", &gray, ImageFormat::kPng, "image/png"},
+      {".png", &colour, ImageFormat::kPng, "image/png"},
+      {".jpg", &gray, ImageFormat::kJpeg, "image/jpeg"},
+      {".jpg", &colour, ImageFormat::kJpeg, "image/jpeg"},
+      {".bmp", &gray, ImageFormat::kBmp, "image/bmp"},
+      {".bmp", &colour, ImageFormat::kBmp, "image/bmp"},
+      {".tiff", &gray, ImageFormat::kTiff, "image/tiff"},
+      {".tiff", &colour, ImageFormat::kTiff, "image/tiff"},
+      {".pgm", &gray, ImageFormat::kPnm, "image/x-portable-graymap"},
+      {".ppm", &colour, ImageFormat::kPnm, "image/x-portable-pixmap"},
+      {".pbm", &gray, ImageFormat::kPnm, "image/x-portable-bitmap"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.ext + " " + std::to_string(c.img->channels()) + " channels");
+    const std::string bytes = encode(*c.img, c.ext);
+    auto header = read_image_header(bytes, c.type);
+    ASSERT_TRUE(header.ok()) << to_json(header.problem()).dump();
+    EXPECT_EQ(header->format, c.format);
+    EXPECT_EQ(header->width_px, 320);
+    EXPECT_EQ(header->height_px, 280);
+    const ImageObject o = extract_ok(bytes, at_ppm(4), c.type);
+    EXPECT_NEAR(area(o.polygon_mm), kDiscArea, 0.01 * kDiscArea);
+    const Vec2 centroid = area_centroid(o.polygon_mm);
+    EXPECT_NEAR(centroid.x, 40, 0.1);
+    EXPECT_NEAR(centroid.y, 35, 0.1);
+  }
+}
+
+TEST(ImageExtract, SixteenBitPngIsRead) {
+  cv::Mat img(200, 200, CV_16UC1, cv::Scalar(60000));
+  cv::circle(img, cv::Point(100, 100), 60, cv::Scalar(1000), cv::FILLED);
+  const ImageObject o = extract_ok(encode(img), at_ppm(2));
+  EXPECT_NEAR(area(o.polygon_mm), kPi * 30 * 30, 0.02 * kPi * 30 * 30);
+}
+
+// ---------------------------------------------------------------- bad images
+
+/// A PNG signature and an IHDR chunk (CRC not checked before decoding), nothing else.
+std::string png_header_only(std::uint32_t w, std::uint32_t h) {
+  std::string s = "\x89PNG\r\n\x1a\n";
+  auto be32 = [&](std::uint32_t v) {
+    for (int k = 3; k >= 0; --k) s += static_cast<char>((v >> (8 * k)) & 0xFF);
+  };
+  be32(13);
+  s += "IHDR";
+  be32(w);
+  be32(h);
+  s += std::string("\x08\x00\x00\x00\x00", 5);  // 8-bit gray
+  be32(0);                                      // CRC
+  return s;
+}
+
+TEST(ImageBad, TruncatedPngIs422) {
+  const std::string png = encode(disc_image());
+  for (std::size_t keep : {png.size() / 2, png.size() - 13, std::size_t{40}, std::size_t{20}}) {
+    const Problem p = extract_problem(png.substr(0, keep), at_ppm(4));
+    EXPECT_EQ(p.status, 422) << keep;
+    EXPECT_EQ(slug(p), "invalid-image") << keep;
+  }
+}
+
+TEST(ImageBad, CorruptPixelDataIs422) {
+  std::string png = encode(disc_image());
+  const auto idat = png.find("IDAT");
+  ASSERT_NE(idat, std::string::npos);
+  for (std::size_t k = idat + 6; k < idat + 60; ++k) png[k] = static_cast<char>(0x5A ^ png[k]);
+  const Problem p = extract_problem(png, at_ppm(4));
+  EXPECT_EQ(p.status, 422);
+  EXPECT_EQ(slug(p), "invalid-image");
+}
+
+TEST(ImageBad, TruncatedFilesOfEveryFormatAre422) {
+  const cv::Mat img = disc_image();
+  for (const char* ext : {".jpg", ".bmp", ".tiff", ".pgm"}) {
+    const std::string bytes = encode(img, ext);
+    const Problem p = extract_problem(bytes.substr(0, bytes.size() * 2 / 3), at_ppm(4));
+    EXPECT_EQ(p.status, 422) << ext;
+    EXPECT_EQ(slug(p), "invalid-image") << ext << ": " << p.detail;
+  }
+}
+
+TEST(ImageBad, ZeroBytesIs422) {
+  const Problem p = extract_problem("", at_ppm(4));
+  EXPECT_EQ(p.status, 422);
+  EXPECT_EQ(slug(p), "invalid-image");
+  EXPECT_NE(p.detail.find("empty"), std::string::npos);
+}
+
+TEST(ImageBad, OneByOneImageHasNoObject) {
+  for (int value : {0, 255}) {
+    const Problem p = extract_problem(encode(canvas(1, 1, value)), at_ppm(4));
+    EXPECT_EQ(p.status, 422);
+    EXPECT_EQ(slug(p), "no-object");
+  }
+  const Problem blank = extract_problem(encode(canvas(300, 200)), at_ppm(4));
+  EXPECT_EQ(slug(blank), "no-object");
+  EXPECT_NE(blank.detail.find("no object"), std::string::npos);
+}
+
+TEST(ImageBad, HugePngHeaderIs413BeforeDecoding) {
+  // The bytes hold no pixel data at all: 413 (not 422) shows the header alone was read.
+  const std::string bytes = png_header_only(100000, 100000);
+  const Problem p = extract_problem(bytes, at_ppm(4));
+  EXPECT_EQ(p.status, 413);
+  EXPECT_EQ(slug(p), "image-too-large");
+  EXPECT_NE(p.detail.find("100000 x 100000"), std::string::npos) << p.detail;
+  // The limit is configurable.
+  ImageOptions small = at_ppm(4);
+  small.max_pixels = 1000;
+  EXPECT_EQ(extract_problem(encode(disc_image()), small).status, 413);
+  // Under the limit the same header-only file is truncated: 422.
+  EXPECT_EQ(extract_problem(png_header_only(100, 100), at_ppm(4)).status, 422);
+}
+
+TEST(ImageBad, RandomBytesAre415) {
+  std::mt19937 rng(11);
+  std::string bytes(4096, '\0');
+  for (char& c : bytes) c = static_cast<char>(rng() & 0xFF);
+  bytes[0] = 'Z';  // no magic starts with Z
+  const Problem p = extract_problem(bytes, at_ppm(4));
+  EXPECT_EQ(p.status, 415);
+  EXPECT_EQ(slug(p), "unsupported-media-type");
+  EXPECT_NE(p.detail.find("image/png"), std::string::npos)
+      << "names the supported types: " << p.detail;
+}
+
+TEST(ImageBad, GifIs415) {
+  const std::string gif = std::string("GIF89a") + std::string(64, '\0');
+  const Problem p = extract_problem(gif, at_ppm(4));
+  EXPECT_EQ(p.status, 415);
+  EXPECT_NE(p.detail.find("GIF"), std::string::npos);
+  EXPECT_EQ(extract_problem(encode(disc_image()), at_ppm(4), "image/gif").status, 415);
+}
+
+TEST(ImageBad, ContentTypeThatDoesNotMatchTheBytesIs415) {
+  const std::string png = encode(disc_image());
+  const Problem p = extract_problem(png, at_ppm(4), "image/jpeg");
+  EXPECT_EQ(p.status, 415);
+  EXPECT_NE(p.detail.find("does not match"), std::string::npos);
+  // Parameters and case do not matter; octet-stream means unknown.
+  EXPECT_TRUE(extract_object(png, "Image/PNG; charset=binary", at_ppm(4)).ok());
+  EXPECT_TRUE(extract_object(png, "application/octet-stream", at_ppm(4)).ok());
+}
+
+// ---------------------------------------------------------------- options
+
+TEST(ImageOptionsJson, StrictAndValidated) {
+  auto ok = image_options_from_json({{"fit_mm", 60},
+                                     {"polarity", "light_on_dark"},
+                                     {"threshold", 100},
+                                     {"min_speck_px", 10},
+                                     {"max_pixels", 1000000}});
+  ASSERT_TRUE(ok.ok()) << to_json(ok.problem()).dump();
+  EXPECT_EQ(*ok->fit_mm, 60);
+  EXPECT_EQ(ok->polarity, Polarity::kLightOnDark);
+  EXPECT_EQ(*ok->threshold, 100);
+  EXPECT_EQ(ok->min_speck_px, 10);
+  EXPECT_EQ(ok->max_pixels, 1000000);
+
+  auto unknown = image_options_from_json({{"fitmm", 60}});
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_EQ(unknown.problem().status, 400);
+  EXPECT_EQ(unknown.problem().pointer, "/image/fitmm");
+  EXPECT_NE(unknown.problem().detail.find("did you mean \"fit_mm\""), std::string::npos);
+
+  auto both = image_options_from_json({{"fit_mm", 60}, {"pixels_per_mm", 4}});
+  ASSERT_FALSE(both.ok());
+  EXPECT_EQ(both.problem().status, 422);
+  auto neither = image_options_from_json(json::object());
+  ASSERT_FALSE(neither.ok());
+  EXPECT_EQ(neither.problem().status, 422);
+  EXPECT_EQ(neither.problem().pointer, "/image/pixels_per_mm");
+
+  EXPECT_EQ(image_options_from_json({{"fit_mm", 60}, {"threshold", 300}}).problem().pointer,
+            "/image/threshold");
+  EXPECT_EQ(image_options_from_json({{"fit_mm", 60}, {"polarity", "dark"}}).problem().status, 400);
+  EXPECT_EQ(image_options_from_json({{"pixels_per_mm", -1}}).problem().status, 422);
+  EXPECT_EQ(image_options_from_json({{"pixels_per_mm", "4"}}).problem().status, 400);
+  auto raise = image_options_from_json({{"fit_mm", 60}, {"max_pixels", 20'000'000}});
+  ASSERT_FALSE(raise.ok());
+  EXPECT_EQ(raise.problem().pointer, "/image/max_pixels");
+  EXPECT_EQ(
+      image_options_from_json({{"fit_mm", 60}, {"threshold", -1}}, {}, "/opts").problem().pointer,
+      "/opts/threshold");
+}
+
+TEST(PlanImage, RequestShapeIsChecked) {
+  const std::string png = encode(disc_image());
+  auto missing = plan_image(png, "", json{{"search", {{"step_deg", 10}}}}, serial_executor());
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.problem().status, 400);
+  EXPECT_EQ(missing.problem().pointer, "/image");
+  json with_object = coarse_fields({{"fit_mm", 60}});
+  with_object["object"] = json::object();
+  auto object = plan_image(png, "", with_object, serial_executor());
+  ASSERT_FALSE(object.ok());
+  EXPECT_EQ(object.problem().pointer, "/object");
+  // Other request fields are read as run_plan reads them, before the image is decoded.
+  auto typo = plan_image("not an image", "", json{{"image", {{"fit_mm", 60}}}, {"serch", 1}},
+                         serial_executor());
+  ASSERT_FALSE(typo.ok());
+  EXPECT_EQ(typo.problem().status, 400);
+  EXPECT_EQ(typo.problem().pointer, "/serch");
+  // An object the hand cannot wrap points at the image scale.
+  auto big = plan_image(png, "", coarse_fields({{"pixels_per_mm", 0.5}}), serial_executor());
+  ASSERT_FALSE(big.ok());
+  EXPECT_EQ(slug(big.problem()), "object-too-large");
+  EXPECT_EQ(big.problem().pointer, "/image");
+}
+
+// ---------------------------------------------------------------- planning
+
+TEST(PlanImage, ResultCarriesImageFieldsWarningsAndPalmInPixels) {
+  const json r = plan_image_ok(encode(disc_image()), coarse_fields({{"pixels_per_mm", 4}}));
+  ASSERT_TRUE(r.contains("image"));
+  EXPECT_EQ(r["image"]["width_px"], 320);
+  EXPECT_EQ(r["image"]["height_px"], 280);
+  EXPECT_EQ(r["image"]["pixels_per_mm"], 4.0);
+  EXPECT_EQ(r["image"]["format"], "png");
+  EXPECT_TRUE(r["image"]["polygon"].is_array());
+  EXPECT_TRUE(r["warnings"].is_array());
+  EXPECT_TRUE(r["warnings"].empty());
+  EXPECT_TRUE(r["timing_ms"].contains("image"));
+  // Image frame: the centroid is where the disc was drawn.
+  EXPECT_NEAR(r["object"]["centroid"][0].get<double>(), 40, 0.05);
+  EXPECT_NEAR(r["object"]["centroid"][1].get<double>(), 35, 0.05);
+  for (const json* g : {&r["best"], &r["alternatives"][0]}) {
+    ASSERT_TRUE(g->contains("palm_px"));
+    EXPECT_DOUBLE_EQ((*g)["palm_px"][0].get<double>(), 4 * (*g)["palm"]["x"].get<double>());
+    EXPECT_DOUBLE_EQ((*g)["palm_px"][1].get<double>(), 4 * (*g)["palm"]["y"].get<double>());
+  }
+  EXPECT_TRUE(r["best"]["feasible"].get<bool>());
+  EXPECT_GT(r["best"]["q"].get<double>(), 0.5);
+}
+
+TEST(PlanImage, TwoObjectsWarnInTheResult) {
+  cv::Mat img = canvas(480, 320);
+  fill(img, ellipse_mm({40, 40}, 60, 50), 4, 0);
+  fill(img, rect_mm({100, 60}, 12, 12), 4, 0);
+  const json r = plan_image_ok(encode(img), coarse_fields({{"pixels_per_mm", 4}}));
+  ASSERT_EQ(r["warnings"].size(), 1u);
+  EXPECT_NE(r["warnings"][0].get<std::string>().find("144.0 mm^2"), std::string::npos)
+      << r["warnings"][0];
+  EXPECT_NEAR(r["object"]["area_mm2"].get<double>(), kPi * 30 * 25, 0.01 * kPi * 30 * 25);
+}
+
+TEST(PlanImage, TranslatedCopyHasTheSameContourHash) {
+  const Polygon shape = pentagon_mm({0, 0});
+  const json fields = coarse_fields({{"pixels_per_mm", 4}});
+  std::vector<json> results;
+  for (Vec2 at : {Vec2{10, 10}, Vec2{31.25, 22.5}}) {  // a whole number of pixels apart
+    cv::Mat img = canvas(480, 400);
+    fill(img, shape, 4, 0, at);
+    results.push_back(plan_image_ok(encode(img), fields));
+  }
+  const json& a = results[0];
+  const json& b = results[1];
+  // The dependency: contour_hash must itself be translation-invariant (service owner's change).
+  const Polygon square = {{0, 0}, {40, 0}, {40, 40}, {0, 40}};
+  Polygon moved = square;
+  for (Vec2& v : moved) v = v + Vec2{12.5, -7.25};
+  if (contour_hash(square, PlanParams{}) != contour_hash(moved, PlanParams{})) {
+    GTEST_SKIP() << "api::contour_hash is not translation-invariant yet (the service owner's "
+                    "centred canonical contour); the image side is checked below once it is";
+  }
+  EXPECT_EQ(a["contour_hash"], b["contour_hash"]);
+  EXPECT_EQ(a["best"]["q"], b["best"]["q"]);
+  EXPECT_EQ(a["best"]["approach_deg"], b["best"]["approach_deg"]);
+  EXPECT_NEAR(b["best"]["palm"]["x"].get<double>() - a["best"]["palm"]["x"].get<double>(), 21.25,
+              1e-6);
+  EXPECT_NEAR(b["best"]["palm"]["y"].get<double>() - a["best"]["palm"]["y"].get<double>(), 12.5,
+              1e-6);
+}
+
+TEST(PlanImage, RotatedCopyPlansSimilarly) {
+  // The pentagon turned by 30 degrees about its centre: Q(theta) of the copy follows Q(theta - 30).
+  const Polygon shape = pentagon_mm({-30, -25});
+  Polygon turned;
+  for (const Vec2& v : shape) turned.push_back(rotate(v, unit_deg(30)));
+  std::vector<json> results;
+  for (const Polygon* p : {&shape, static_cast<const Polygon*>(&turned)}) {
+    cv::Mat img = canvas(480, 480);
+    fill(img, *p, 4, 0, {60, 60});
+    results.push_back(plan_image_ok(encode(img), coarse_fields({{"fit_mm", 70}})));
+  }
+  const json& a = results[0]["curve"];
+  const json& b = results[1]["curve"];
+  ASSERT_EQ(a.size(), 36u);
+  double diff = 0;
+  for (std::size_t k = 0; k < 36; ++k)
+    diff += std::abs(a[k]["q"].get<double>() - b[(k + 3) % 36]["q"].get<double>());
+  EXPECT_LT(diff / 36, 0.03);
+  EXPECT_NEAR(results[0]["best"]["q"].get<double>(), results[1]["best"]["q"].get<double>(), 0.03);
+  EXPECT_NEAR(results[0]["image"]["pixels_per_mm"].get<double>(),
+              results[1]["image"]["pixels_per_mm"].get<double>(), 0.01);
+}
+
+double angle_gap(double a, double b) {
+  const double d = std::fmod(std::abs(a - b), 360.0);
+  return std::min(d, 360 - d);
+}
+
+TEST(PlanImage, ImageAndTracedPolygonGiveTheSameBestGrasp) {
+  cv::Mat img = canvas(400, 360);
+  fill(img, pentagon_mm({10, 10}), 5, 0);
+  const json fields = {{"image", {{"pixels_per_mm", 5}}}, {"search", {{"step_deg", 1}}}};
+  auto exec = serial_executor();
+  auto from_image = plan_image(encode(img), "image/png", fields, exec);
+  ASSERT_TRUE(from_image.ok()) << to_json(from_image.problem()).dump(2);
+  const json& ri = *from_image;
+  // The polygon traced from the image, sent as a polygon request.
+  json request = {{"object", {{"polygon", ri["image"]["polygon"]}}}, {"search", {{"step_deg", 1}}}};
+  auto from_polygon = run_plan(request, exec);
+  ASSERT_TRUE(from_polygon.ok()) << to_json(from_polygon.problem()).dump(2);
+  const json& rp = *from_polygon;
+  EXPECT_LE(
+      angle_gap(ri["best"]["approach_deg"].get<double>(), rp["best"]["approach_deg"].get<double>()),
+      1.0);
+  EXPECT_NEAR(ri["best"]["q"].get<double>(), rp["best"]["q"].get<double>(), 0.02);
+  EXPECT_EQ(ri["contour_hash"], rp["contour_hash"]);
+
+  // And against the polygon the image was drawn from: the same grasp quality.
+  json truth = {{"object", {{"polygon", json::array()}}}, {"search", {{"step_deg", 1}}}};
+  for (const Vec2& v : pentagon_mm({10, 10})) truth["object"]["polygon"].push_back({v.x, v.y});
+  auto from_truth = run_plan(truth, exec);
+  ASSERT_TRUE(from_truth.ok());
+  EXPECT_NEAR(ri["best"]["q"].get<double>(), (*from_truth)["best"]["q"].get<double>(), 0.02);
+  const json& ci = ri["curve"];
+  const json& ct = (*from_truth)["curve"];
+  double diff = 0;
+  for (std::size_t k = 0; k < ci.size(); ++k)
+    diff += std::abs(ci[k]["q"].get<double>() - ct[k]["q"].get<double>());
+  EXPECT_LT(diff / static_cast<double>(ci.size()), 0.02);
+}
+
+}  // namespace
+}  // namespace grasp::api

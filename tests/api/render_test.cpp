@@ -1,0 +1,377 @@
+#include "grasp/api/render.h"
+
+#include <gtest/gtest.h>
+
+#include <cctype>
+#include <numbers>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "grasp/api/image.h"
+#include "grasp/api/service.h"
+
+namespace grasp::api {
+namespace {
+
+using nlohmann::json;
+
+// ---------------------------------------------------------------- XML well-formedness
+
+/// A small XML 1.0 well-formedness check: one root element, properly nested and matching tags,
+/// quoted attributes without '<' and without repeats, only the five predefined entities and
+/// character references, comments and processing instructions closed. Sets `why` on failure.
+class XmlChecker {
+ public:
+  explicit XmlChecker(std::string_view s) : s_(s) {}
+
+  bool check(std::string& why) {
+    int roots = 0;
+    while (pos_ < s_.size()) {
+      const std::size_t lt = s_.find('<', pos_);
+      if (!text(s_.substr(pos_, lt == std::string_view::npos ? std::string_view::npos : lt - pos_),
+                stack_.empty())) {
+        return fail(why, "bad character data");
+      }
+      if (lt == std::string_view::npos) break;
+      pos_ = lt;
+      if (starts("<?")) {
+        if (!skip_past("?>")) return fail(why, "unclosed processing instruction");
+      } else if (starts("<!--")) {
+        if (!skip_past("-->")) return fail(why, "unclosed comment");
+      } else if (starts("</")) {
+        pos_ += 2;
+        const std::string name = read_name();
+        skip_space();
+        if (name.empty() || !starts(">")) return fail(why, "bad end tag");
+        ++pos_;
+        if (stack_.empty() || stack_.back() != name)
+          return fail(why, "end tag </" + name + "> does not match");
+        stack_.pop_back();
+      } else {
+        ++pos_;
+        const std::string name = read_name();
+        if (name.empty()) return fail(why, "bad start tag");
+        if (stack_.empty() && ++roots > 1) return fail(why, "more than one root element");
+        if (!attributes(why)) return false;
+        if (starts("/>")) {
+          pos_ += 2;
+        } else if (starts(">")) {
+          ++pos_;
+          stack_.push_back(name);
+        } else {
+          return fail(why, "start tag <" + name + "> not closed");
+        }
+      }
+    }
+    if (!stack_.empty()) return fail(why, "unclosed element <" + stack_.back() + ">");
+    if (roots != 1) return fail(why, "no root element");
+    return true;
+  }
+
+ private:
+  bool fail(std::string& why, const std::string& what) {
+    why = what + " at byte " + std::to_string(pos_);
+    return false;
+  }
+  bool starts(std::string_view p) const { return s_.substr(pos_, p.size()) == p; }
+  bool skip_past(std::string_view end) {
+    const std::size_t at = s_.find(end, pos_);
+    if (at == std::string_view::npos) return false;
+    pos_ = at + end.size();
+    return true;
+  }
+  void skip_space() {
+    while (pos_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[pos_]))) ++pos_;
+  }
+  static bool name_char(char c, bool first) {
+    const auto u = static_cast<unsigned char>(c);
+    return std::isalpha(u) || c == '_' || c == ':' || u >= 0x80 ||
+           (!first && (std::isdigit(u) || c == '-' || c == '.'));
+  }
+  std::string read_name() {
+    const std::size_t start = pos_;
+    while (pos_ < s_.size() && name_char(s_[pos_], pos_ == start)) ++pos_;
+    return std::string(s_.substr(start, pos_ - start));
+  }
+  /// Entities and references in text or an attribute value; outside the root only whitespace.
+  static bool text(std::string_view t, bool outside) {
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      if (outside && !std::isspace(static_cast<unsigned char>(t[k]))) return false;
+      if (t[k] == '<') return false;
+      if (t[k] != '&') continue;
+      const std::size_t semi = t.find(';', k);
+      if (semi == std::string_view::npos) return false;
+      const std::string_view ref = t.substr(k + 1, semi - k - 1);
+      static const std::set<std::string_view> kEntities = {"amp", "lt", "gt", "quot", "apos"};
+      const bool numeric = ref.size() > 1 && ref[0] == '#';
+      if (!kEntities.count(ref) && !numeric) return false;
+      k = semi;
+    }
+    return true;
+  }
+  bool attributes(std::string& why) {
+    std::set<std::string> seen;
+    while (true) {
+      const std::size_t before = pos_;
+      skip_space();
+      if (starts("/>") || starts(">")) return true;
+      if (pos_ == before) return fail(why, "attributes must be separated by whitespace");
+      const std::string name = read_name();
+      if (name.empty()) return fail(why, "bad attribute");
+      if (!seen.insert(name).second) return fail(why, "attribute " + name + " repeated");
+      skip_space();
+      if (!starts("=")) return fail(why, "attribute " + name + " has no value");
+      ++pos_;
+      skip_space();
+      if (pos_ >= s_.size() || (s_[pos_] != '"' && s_[pos_] != '\''))
+        return fail(why, "unquoted attribute " + name);
+      const char quote = s_[pos_++];
+      const std::size_t end = s_.find(quote, pos_);
+      if (end == std::string_view::npos) return fail(why, "unterminated attribute " + name);
+      if (!text(s_.substr(pos_, end - pos_), false))
+        return fail(why, "bad attribute value of " + name);
+      pos_ = end + 1;
+    }
+  }
+
+  std::string_view s_;
+  std::size_t pos_ = 0;
+  std::vector<std::string> stack_;
+};
+
+::testing::AssertionResult WellFormed(const std::string& xml) {
+  std::string why;
+  if (XmlChecker(xml).check(why)) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "not well-formed XML: " << why;
+}
+
+std::size_t count(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST(XmlChecker, RejectsWhatIsNotWellFormed) {
+  EXPECT_TRUE(WellFormed("<?xml version=\"1.0\"?>\n<a x=\"1\"><b/>t &amp; &#955;</a>\n"));
+  EXPECT_FALSE(WellFormed("<a><b></a></b>"));
+  EXPECT_FALSE(WellFormed("<a x=1/>"));
+  EXPECT_FALSE(WellFormed("<a x=\"1\" x=\"2\"/>"));
+  EXPECT_FALSE(WellFormed("<a>&nbsp;</a>"));
+  EXPECT_FALSE(WellFormed("<a>R&D</a>"));
+  EXPECT_FALSE(WellFormed("<a/><b/>"));
+  EXPECT_FALSE(WellFormed("<a>"));
+  EXPECT_FALSE(WellFormed("<a t=\"<\"/>"));
+}
+
+// ---------------------------------------------------------------- fixtures
+
+/// A 70 x 50 mm ellipse, [[x, y], ...].
+Polygon ellipse_polygon(Vec2 at = {}) {
+  Polygon p;
+  for (int k = 0; k < 96; ++k) {
+    const Vec2 u = unit_deg(360.0 * k / 96);
+    p.push_back(at + Vec2{35 * u.x, 25 * u.y});
+  }
+  return p;
+}
+
+json polygon_json(const Polygon& p) {
+  json out = json::array();
+  for (const Vec2& v : p) out.push_back({v.x, v.y});
+  return out;
+}
+
+/// One plan shared by the tests: 36 angles, 3 alternatives.
+const json& result() {
+  static const json r = [] {
+    const json request = {{"object", {{"polygon", polygon_json(ellipse_polygon())}}},
+                          {"search", {{"from_deg", 0}, {"to_deg", 350}, {"step_deg", 10}}}};
+    auto planned = run_plan(request, serial_executor());
+    EXPECT_TRUE(planned.ok());
+    return planned.ok() ? *planned : json::object();
+  }();
+  return r;
+}
+
+std::string ok(const ApiResult<std::string>& r) {
+  EXPECT_TRUE(r.ok()) << (r.ok() ? "" : to_json(r.problem()).dump(2));
+  return r.ok() ? *r : std::string();
+}
+
+// ---------------------------------------------------------------- pictures
+
+TEST(RenderGrasp, SvgIsWellFormedWithOneElementPerLink) {
+  const std::string svg = ok(render_grasp_svg(result(), ellipse_polygon()));
+  EXPECT_TRUE(WellFormed(svg));
+  for (int n = 0; n < 6; ++n) {
+    EXPECT_EQ(count(svg, "id=\"link-" + std::to_string(n) + "\""), 1u) << n;
+  }
+  EXPECT_EQ(count(svg, "class=\"inner\""), 6u);
+  EXPECT_EQ(count(svg, "class=\"outer\""), 6u);
+  EXPECT_EQ(count(svg, "id=\"object\""), 1u);
+  EXPECT_EQ(count(svg, "id=\"approach\""), 1u);
+  EXPECT_EQ(count(svg, "id=\"palm-frame\""), 1u);
+  std::size_t contacts = 0;
+  for (const json& link : result()["best"]["links"]) contacts += link["contact"].is_null() ? 0 : 1;
+  EXPECT_GT(contacts, 0u);
+  EXPECT_EQ(count(svg, "<circle"), contacts + 1);  // + the legend's dot
+  EXPECT_NE(svg.find("Q = "), std::string::npos);
+  EXPECT_NE(svg.find("\u03BE<tspan baseline-shift=\"sub\" font-size=\"75%\">ind</tspan>"),
+            std::string::npos);
+  EXPECT_NE(svg.find(">th</tspan>"), std::string::npos);
+  EXPECT_NE(svg.find("\u03B8p = "), std::string::npos);
+}
+
+TEST(RenderGrasp, TextIsEscaped) {
+  RenderOptions o;
+  o.title = "part <A> & \"B\" 'C'";
+  const std::string svg = ok(render_grasp_svg(result(), ellipse_polygon(), o));
+  EXPECT_TRUE(WellFormed(svg));
+  EXPECT_NE(svg.find("part &lt;A&gt; &amp; &quot;B&quot; &apos;C&apos;"), std::string::npos);
+  const std::string sheet = ok(render_sheet_svg(result(), ellipse_polygon(), o));
+  EXPECT_TRUE(WellFormed(sheet));
+  const std::string curve = ok(render_curve_svg(result(), o));
+  EXPECT_TRUE(WellFormed(curve));
+}
+
+TEST(RenderGrasp, AlternativesAndYUpAreDrawn) {
+  for (int k = 0; k <= 3; ++k) {
+    RenderOptions o;
+    o.grasp = k;
+    o.y_down = k % 2 == 0;
+    const std::string svg = ok(render_grasp_svg(result(), ellipse_polygon(), o));
+    EXPECT_TRUE(WellFormed(svg)) << k;
+    EXPECT_NE(svg.find(k == 0 ? "best grasp" : "alternative " + std::to_string(k)),
+              std::string::npos);
+  }
+  RenderOptions missing;
+  missing.grasp = 4;
+  auto r = render_grasp_svg(result(), ellipse_polygon(), missing);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.problem().status, 422);
+}
+
+TEST(RenderGrasp, PolygonIsAlignedOnTheResultCentroid) {
+  // The same outline anywhere in the plane draws the same picture.
+  const std::string here = ok(render_grasp_svg(result(), ellipse_polygon()));
+  const std::string there = ok(render_grasp_svg(result(), ellipse_polygon({500, -300})));
+  EXPECT_EQ(here, there);
+}
+
+TEST(RenderGrasp, NotAResultIs422) {
+  auto r = render_grasp_svg(json{{"best", 1}}, ellipse_polygon());
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.problem().status, 422);
+  auto c = render_curve_svg(json::object());
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.problem().status, 422);
+  RenderOptions tiny;
+  tiny.width_px = 10;
+  EXPECT_FALSE(render_grasp_png(result(), ellipse_polygon(), tiny).ok());
+}
+
+TEST(RenderGrasp, PngDecodesAndShowsTheHand) {
+  RenderOptions o;
+  o.width_px = 500;
+  const std::string png = ok(render_grasp_png(result(), ellipse_polygon(), o));
+  ASSERT_GT(png.size(), 8u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  const cv::Mat img =
+      cv::imdecode(cv::Mat(1, static_cast<int>(png.size()), CV_8U, const_cast<char*>(png.data())),
+                   cv::IMREAD_COLOR);
+  ASSERT_FALSE(img.empty());
+  EXPECT_EQ(img.cols, 500);
+  // The index finger's outer strip colour (BGR 181, 113, 33) and the palm's (69, 139, 35) appear.
+  auto has = [&](cv::Vec3b c) {
+    for (int r = 0; r < img.rows; ++r) {
+      for (int k = 0; k < img.cols; ++k) {
+        if (img.at<cv::Vec3b>(r, k) == c) return true;
+      }
+    }
+    return false;
+  };
+  EXPECT_TRUE(has({181, 113, 33}));
+  EXPECT_TRUE(has({69, 139, 35}));
+  // And it is the image graspd reads: PNG through read_image_header.
+  EXPECT_TRUE(read_image_header(png, "image/png").ok());
+}
+
+TEST(RenderCurve, SvgHasLabelledAxesAndBestAndWorstMarked) {
+  const std::string svg = ok(render_curve_svg(result()));
+  EXPECT_TRUE(WellFormed(svg));
+  EXPECT_EQ(count(svg, "id=\"curve\""), 1u);
+  EXPECT_EQ(count(svg, "id=\"best\""), 1u);
+  EXPECT_EQ(count(svg, "id=\"worst\""), 1u);
+  EXPECT_NE(svg.find("approach angle \u03B8p (\u00B0)"), std::string::npos);
+  EXPECT_NE(svg.find("id=\"y-label\""), std::string::npos);
+  const std::string best_label =
+      "best " + std::to_string(static_cast<int>(result()["best"]["approach_deg"].get<double>())) +
+      "\u00B0";
+  EXPECT_NE(svg.find(best_label), std::string::npos) << best_label;
+  // One polyline vertex per approach angle.
+  const auto at = svg.find("id=\"curve\" points=\"");
+  ASSERT_NE(at, std::string::npos);
+  const auto end = svg.find('"', at + 19);
+  EXPECT_EQ(count(svg.substr(at + 19, end - at - 19), ","), result()["curve"].size());
+}
+
+TEST(RenderSheet, BestAndTwoAlternativesWithTheirQ) {
+  const std::string svg = ok(render_sheet_svg(result(), ellipse_polygon()));
+  EXPECT_TRUE(WellFormed(svg));
+  for (const std::string panel : {"best", "alternative-1", "alternative-2"}) {
+    EXPECT_EQ(count(svg, "id=\"" + panel + "\""), 1u) << panel;
+    for (int n = 0; n < 6; ++n) {
+      EXPECT_EQ(count(svg, "id=\"" + panel + "-link-" + std::to_string(n) + "\""), 1u)
+          << panel << n;
+    }
+  }
+  EXPECT_EQ(count(svg, "alternative-3"), 0u);
+  EXPECT_EQ(count(svg, "Q = "), 3u);
+  // Every id is unique.
+  std::set<std::string> ids;
+  for (std::size_t at = svg.find(" id=\""); at != std::string::npos;
+       at = svg.find(" id=\"", at + 1)) {
+    const auto end = svg.find('"', at + 5);
+    EXPECT_TRUE(ids.insert(svg.substr(at + 5, end - at - 5)).second)
+        << svg.substr(at + 5, end - at - 5);
+  }
+}
+
+TEST(RenderSheet, ContactSheetPngHasOneTilePerResult) {
+  std::vector<ContactSheetTile> tiles;
+  for (int k = 0; k < 5; ++k)
+    tiles.push_back({&result(), ellipse_polygon(), "ellipse-" + std::to_string(k)});
+  const std::string png = ok(render_contact_sheet_png(tiles, 3, 160));
+  const cv::Mat img =
+      cv::imdecode(cv::Mat(1, static_cast<int>(png.size()), CV_8U, const_cast<char*>(png.data())),
+                   cv::IMREAD_COLOR);
+  ASSERT_FALSE(img.empty());
+  EXPECT_EQ(img.cols, 3 * 160);
+  EXPECT_GT(img.rows, 2 * 160);
+  EXPECT_FALSE(render_contact_sheet_png({}, 3, 160).ok());
+}
+
+TEST(RenderImage, PlanImageResultCarriesItsPolygon) {
+  cv::Mat img(240, 300, CV_8UC1, cv::Scalar(255));
+  cv::ellipse(img, cv::Point(150, 120), cv::Size(105, 75), 20, 0, 360, cv::Scalar(0), cv::FILLED);
+  std::vector<std::uint8_t> buf;
+  ASSERT_TRUE(cv::imencode(".png", img, buf));
+  const json options = {{"image", {{"pixels_per_mm", 3}}}, {"search", {{"step_deg", 30}}}};
+  auto r = plan_image(std::string(buf.begin(), buf.end()), "image/png", options, serial_executor());
+  ASSERT_TRUE(r.ok()) << to_json(r.problem()).dump();
+  const auto poly = result_polygon(*r);
+  ASSERT_TRUE(poly.has_value());
+  EXPECT_GT(poly->size(), 8u);
+  EXPECT_FALSE(result_polygon(result()).has_value());
+  const std::string svg = ok(render_grasp_svg(*r, *poly));
+  EXPECT_TRUE(WellFormed(svg));
+  EXPECT_EQ(count(svg, "id=\"link-"), 6u);
+}
+
+}  // namespace
+}  // namespace grasp::api
