@@ -11,3 +11,8 @@ grasp_warnings(grasp_bench)
 add_test(NAME bench_smoke
   COMMAND grasp_bench --benchmark_min_time=0 "--benchmark_filter=-^BM_Sweep/literal/threads:2/")
 set_tests_properties(bench_smoke PROPERTIES ENVIRONMENT GRASP_BENCH_SMOKE=1 TIMEOUT 300)
+
+# mpeg7_validate: every MPEG-7 silhouette through plan_image (docs/validation.md); not a test.
+add_executable(mpeg7_validate mpeg7_validate.cpp)
+target_link_libraries(mpeg7_validate PRIVATE grasp::api grasp::client)
+grasp_warnings(mpeg7_validate)
