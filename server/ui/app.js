@@ -525,7 +525,7 @@ function drawGrasp() {
 
 // ------------------------------------------------------------------ the Q curve
 
-const CURVE = { w: 640, h: 200, left: 44, right: 12, top: 12, bottom: 28 };
+const CURVE = { w: 640, h: 200, left: 54, right: 12, top: 12, bottom: 28 };
 
 function curveScales(curve) {
   const a0 = Math.min(...curve.map((c) => c.approach_deg));
@@ -559,7 +559,7 @@ function drawCurve() {
     const t = svg('text', { x: sx(a), y: CURVE.h - 10, 'text-anchor': 'middle' }, box);
     t.textContent = `${a}°`;
   }
-  const yl = svg('text', { x: 12, y: CURVE.top + 10 }, box);
+  const yl = svg('text', { x: 6, y: (CURVE.h - CURVE.bottom + CURVE.top) / 2 }, box);
   yl.textContent = 'Q';
 
   const feasible = curve.filter((c) => c.feasible && Number.isFinite(c.q));
@@ -801,8 +801,10 @@ function init() {
     tab.addEventListener('click', () => setMode(tab.dataset.mode));
   }
   $('plan').addEventListener('click', plan);
-  $('token').addEventListener('keydown', (e) => {
-    if (e.key === 'Enter') plan();
+  $('token-form').addEventListener('submit', (e) => {
+    e.preventDefault();
+    sessionStorage.setItem('graspd-token', token());
+    plan();
   });
   $('token').value = sessionStorage.getItem('graspd-token') || '';
   $('token').addEventListener('change', () => sessionStorage.setItem('graspd-token', token()));
