@@ -840,7 +840,7 @@ class QueueFull(ServerCase):
     def test_a_full_queue_answers_503_with_retry_after_at_once(self):
         long = {}
         t = threading.Thread(target=lambda: long.setdefault("r", self.g.request("POST", "/v1/grasps",
-                                                                                  long_request(step=0.05, deadline_ms=3000))))
+                                                                                  long_request(step=0.02, deadline_ms=3000))))
         t.start()
         try:
             wait_until(lambda: sweeps_admitted(self.g) >= 1, 20, "the long sweep to be admitted")
@@ -874,7 +874,7 @@ class ClientShare(ServerCase):
     def test_one_client_past_its_share_gets_429_whatever_headers_it_sends(self):
         long = {}
         t = threading.Thread(target=lambda: long.setdefault("r", self.g.request("POST", "/v1/grasps",
-                                                                                  long_request(step=0.05, deadline_ms=2000))))
+                                                                                  long_request(step=0.02, deadline_ms=2000))))
         t.start()
         try:
             wait_until(lambda: sweeps_admitted(self.g) >= 1, 20, "the long sweep to be admitted")
@@ -920,7 +920,7 @@ class Shutdown(unittest.TestCase):
         g = Graspd("--workers", "1", "--log-format", "json")
         long = {}
         t = threading.Thread(target=lambda: long.setdefault("r", g.request("POST", "/v1/grasps",
-                                                                             long_request(step=0.25, deadline_ms=60000))))
+                                                                             long_request(step=0.1, deadline_ms=60000))))
         t.start()
         try:
             wait_until(lambda: sweeps_admitted(g) >= 1, 20, "the long sweep to be admitted")
@@ -935,7 +935,7 @@ class Shutdown(unittest.TestCase):
         finally:
             t.join()
         self.assertEqual(long["r"].status, 200, long["r"])
-        self.assertEqual(len(long["r"].json()["curve"]), int(359 / 0.25) + 1)
+        self.assertEqual(len(long["r"].json()["curve"]), 3591)  # 0, 0.1, ..., 359
         self.assertEqual(g.proc.wait(timeout=30), 0, g.log_text())
         # JSON access log: one object a line, with the request ids.
         lines = [json.loads(line) for line in g.log_text().splitlines() if line.startswith("{")]
