@@ -8,7 +8,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -262,13 +261,11 @@ TEST(ImageExtract, TwoObjectsPlanTheLargestAndWarnNamingTheOther) {
   EXPECT_NEAR(area(o.polygon_mm), 1200, 3);
   ASSERT_EQ(o.warnings.size(), 1u);
   EXPECT_TRUE(mentions(o.warnings, "2 objects found")) << o.warnings[0];
-  const std::smatch m = [&] {
-    std::smatch out;
-    std::regex_search(o.warnings[0], out, std::regex("ignored 1: ([0-9.]+) mm\\^2"));
-    return out;
-  }();
-  ASSERT_EQ(m.size(), 2u) << o.warnings[0];
-  EXPECT_NEAR(std::stod(m[1].str()), kPi * 10 * 10, 0.01 * kPi * 10 * 10) << o.warnings[0];
+  const std::string key = "ignored 1: ";
+  const auto at = o.warnings[0].find(key);
+  ASSERT_NE(at, std::string::npos) << o.warnings[0];
+  EXPECT_NEAR(std::stod(o.warnings[0].substr(at + key.size())), kPi * 10 * 10, 0.01 * kPi * 10 * 10)
+      << o.warnings[0];
   EXPECT_TRUE(mentions(o.warnings, "at (80.0, 30.0) mm")) << o.warnings[0];
 }
 
@@ -452,6 +449,33 @@ TEST(ImageBad, ContentTypeThatDoesNotMatchTheBytesIs415) {
   // Parameters and case do not matter; octet-stream means unknown.
   EXPECT_TRUE(extract_object(png, "Image/PNG; charset=binary", at_ppm(4)).ok());
   EXPECT_TRUE(extract_object(png, "application/octet-stream", at_ppm(4)).ok());
+}
+
+TEST(ImageBad, MutatedFilesGetAStatusNeverACrash) {
+  // Truncations and byte flips of a valid file of every format: each answer is an object or a
+  // documented 4xx (run under ASan by `make asan`).
+  const cv::Mat img = disc_image();
+  cv::Mat colour;
+  cv::cvtColor(img, colour, cv::COLOR_GRAY2BGR);
+  std::mt19937 rng(5);
+  for (const std::string ext : {".png", ".jpg", ".bmp", ".tiff", ".pgm", ".ppm"}) {
+    const std::string good = encode(ext == ".ppm" ? colour : img, ext);
+    for (int trial = 0; trial < 60; ++trial) {
+      std::string bad = good;
+      if (trial % 3 == 0) {
+        bad.resize(rng() % bad.size());
+      } else {
+        const std::size_t flips = 1 + rng() % 8;
+        const std::size_t span = trial % 3 == 1 ? std::min<std::size_t>(bad.size(), 64) : bad.size();
+        for (std::size_t k = 0; k < flips; ++k) bad[rng() % span] = static_cast<char>(rng() & 0xFF);
+      }
+      auto r = extract_object(bad, "", at_ppm(4));
+      if (r.ok()) continue;
+      const int status = r.problem().status;
+      EXPECT_TRUE(status == 413 || status == 415 || status == 422)
+          << ext << " trial " << trial << ": " << to_json(r.problem()).dump();
+    }
+  }
 }
 
 // ---------------------------------------------------------------- options
