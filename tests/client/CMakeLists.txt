@@ -5,3 +5,11 @@ grasp_add_test(grasp_client_test
 # The end-to-end test runs the real program.
 add_dependencies(grasp_client_test graspctl)
 target_compile_definitions(grasp_client_test PRIVATE GRASPCTL_PATH="$<TARGET_FILE:graspctl>")
+
+# grasp::Client against the real graspd, started per suite on an ephemeral port.
+grasp_add_test(grasp_client_http_test
+  SOURCES
+    client_test.cpp
+  DEPS grasp::client Threads::Threads)
+add_dependencies(grasp_client_http_test graspd)
+target_compile_definitions(grasp_client_http_test PRIVATE GRASPD_PATH="$<TARGET_FILE:graspd>")
