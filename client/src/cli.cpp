@@ -1,7 +1,16 @@
 #include "grasp/client/cli.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
+#include <chrono>
+#include <cstdlib>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+#include <variant>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -17,8 +26,11 @@
 #include "grasp/api/render.h"
 #include "grasp/api/response.h"
 #include "grasp/api/service.h"
+#include "grasp/client/client.h"
 #include "grasp/client/executor.h"
 #include "grasp/client/format.h"
+
+#include <unistd.h>
 
 namespace grasp::client {
 namespace {
@@ -28,7 +40,7 @@ using nlohmann::json;
 constexpr std::string_view kTopHelp = R"(graspctl - grasp planner for a two-fingered robot hand (Shaaban & Mohamed 2012)
 
 Usage:
-  graspctl <command> --local [options]
+  graspctl <command> [--server URL | --local] [options]
   graspctl <command> --help
   graspctl help [<command>]
 
@@ -37,39 +49,52 @@ Commands:
   evaluate   score given hand poses, without moving    EVALUATE.json -> {"grasps": [...]}
   hand       print the default hand and every default constant and limit
   render     plan and draw the grasp: SVG, PNG, Q curve, sheet of alternatives
+  batch      plan many request files (or a folder) in parallel: JSON Lines + a summary table
+  health     ask a graspd whether it is alive and ready (remote only)
 
 Options:
-  --local      run the planner in this process (required until the graspd service exists)
-  -h, --help   help (also after a command)
-  --version    print the version
+  --server URL      the graspd to ask (default: $GRASPD_URL); e.g. http://127.0.0.1:8080
+  --local           run the planner in this process instead (no server)
+  --timeout-ms N    read/write timeout of each HTTP request (default 65000)
+  --retries N       attempts in all on 503/429 answers, honouring Retry-After (default 4)
+  -h, --help        help (also after a command)
+  --version         print the version
 
 Requests are JSON; lengths in mm (the object polygon may use "units": "cm", "m", "in"),
 angles in degrees from +x toward +y. Unknown request fields are rejected, not ignored.
 Example requests: examples/requests/*.json.
 
-Remote mode (without --local) arrives with the graspd service. It will use
-  GRASPD_URL        base URL of the graspd service
-  GRASPD_API_TOKEN  bearer token sent to it
+Remote mode (without --local) sends the request to graspd (docs/api.md) and prints its
+answer exactly as --local would; it uses
+  GRASPD_URL        base URL of the graspd service when --server is not given
+  GRASPD_API_TOKEN  bearer token sent to it (Authorization: Bearer ...)
 
 Exit codes:
   0  success; this includes a plan whose best grasp is not feasible (best.feasible false)
-  1  the request was valid but planning could not finish (cancelled, internal error)
-  2  usage error: unknown command or option, missing or extra argument, remote mode
+  1  the request was valid but planning could not finish (cancelled, internal error),
+     or graspd answered 5xx (503 overloaded/cancelled after the retries, 500); `health`: not ready
+  2  usage error: unknown command or option, missing or extra argument, neither --server,
+     GRASPD_URL nor --local
   3  invalid request: the problem details (RFC 9457 JSON) go to stderr, exactly as the
-     graspd service would answer them
+     graspd service answers them (any 4xx, including 401 without the right token, 404)
   4  I/O error: the request file is missing or unreadable, or the output cannot be written
+  5  no answer from graspd: connection refused, timeout, bad URL
+  6  batch: at least one file failed (each failure is a JSON line with its problem)
 )";
 
-constexpr std::string_view kPlanHelp = R"(Usage: graspctl plan --local [--json] [--threads N] REQUEST.json|-
-       graspctl plan --local [--json] --image FILE (--pixels-per-mm X | --fit-mm X) [REQUEST.json]
+constexpr std::string_view kPlanHelp = R"(Usage: graspctl plan [--server URL | --local] [--json] [--threads N] REQUEST.json|-
+       graspctl plan [--server URL | --local] [--json] --image FILE (--pixels-per-mm X | --fit-mm X) [REQUEST.json]
 
 Plans a grasp (Algorithm 2 over the approach angles of "search") and prints the best grasp,
 its alternatives and timing; with --json the full RESULT JSON (2-space indent).
 
   REQUEST.json   the request file; - reads stdin
+  --server URL   ask this graspd (default $GRASPD_URL); the RESULT adds "cache" and "request_id"
   --local        plan in this process
   --json         print the RESULT JSON instead of the table
-  --threads N    worker threads (default: hardware concurrency); results do not depend on N
+  --threads N    worker threads with --local (default: hardware concurrency); results do not
+                 depend on N
+  --timeout-ms N, --retries N: as in `graspctl --help`
 
 Image input (PNG, JPEG, BMP, TIFF, PBM/PGM/PPM; the object is the largest outline, holes ignored):
   --image FILE          plan the object in this picture; REQUEST.json, if given, supplies the other
@@ -89,12 +114,13 @@ resolution_mm, coverage, raster, generator {implementation, alpha, beta, ...}.
 `graspctl hand --local` lists every field with its default.
 )";
 
-constexpr std::string_view kEvaluateHelp = R"(Usage: graspctl evaluate --local [--json] EVALUATE.json|-
+constexpr std::string_view kEvaluateHelp = R"(Usage: graspctl evaluate [--server URL | --local] [--json] EVALUATE.json|-
 
 Scores hand poses on an object as given (no motion): contacts, Q, feasibility. Prints a table
 per pose; with --json {"grasps": [GRASP, ...], ...}.
 
   EVALUATE.json  the request file; - reads stdin
+  --server URL   ask this graspd (default $GRASPD_URL)
   --local        evaluate in this process
   --json         print JSON instead of the table
 
@@ -103,20 +129,22 @@ poses [{"palm": {"x", "y", "angle_deg"}, "joints_deg": {"index": [t0, t1, t2], "
 (palm x, y in mm whatever the units; joints within the hand's joint limits).
 )";
 
-constexpr std::string_view kHandHelp = R"(Usage: graspctl hand --local [--json]
+constexpr std::string_view kHandHelp = R"(Usage: graspctl hand [--server URL | --local] [--json]
 
 Prints the default hand (link lengths, strip depth, joint limits, object extents) and every
 other default constant: quality (eqs 5-6), raster, generator (Algorithm 1), search, limits.
 Any of them may be overridden in a request under the same names.
 
-  --local   read the defaults of this build
+  --server URL  ask this graspd (GET /v1/hand; default $GRASPD_URL)
+  --local       read the defaults of this build
   --json    print JSON instead of one "path value" line per constant
 )";
 
-constexpr std::string_view kRenderHelp = R"(Usage: graspctl render --local REQUEST.json|- (--out DIR | --svg F --png F --curve F --sheet F)
-       graspctl render --local --image FILE (--pixels-per-mm X | --fit-mm X) [REQUEST.json] --out DIR
+constexpr std::string_view kRenderHelp = R"(Usage: graspctl render [--server URL | --local] REQUEST.json|- (--out DIR | --svg F --png F --curve F --sheet F)
+       graspctl render [--server URL | --local] --image FILE (--pixels-per-mm X | --fit-mm X) [REQUEST.json] --out DIR
 
-Plans as `graspctl plan` does, then draws the result:
+Plans as `graspctl plan` does (with --server graspd plans, the drawing is made here), then
+draws the result:
   grasp.svg   the object, each link's inner (light) and outer (dark) strips, contacts, the palm
               frame and approach arrow, Q, xi_ind, xi_th and the approach angle
   grasp.png   the same picture as PNG
@@ -134,6 +162,35 @@ Plans as `graspctl plan` does, then draws the result:
 Prints the files written, one per line.
 )";
 
+constexpr std::string_view kBatchHelp = R"(Usage: graspctl batch [--server URL | --local] [--parallel N] [image options] FILE|DIR ...
+
+Plans every request file given; a folder stands for its *.json files (sorted), and, when
+--pixels-per-mm or --fit-mm is given, its images too (.png .jpg .jpeg .bmp .tif .tiff .pgm .pbm
+.ppm .pnm), each planned with those image options. N requests run at once.
+
+Standard output: one JSON line per file, in the order they finish:
+  {"file": F, "ok": true, "status": 200, "ms": T, "result": RESULT}
+  {"file": F, "ok": false, "status": S, "ms": T, "problem": PROBLEM}   (status 0: no answer)
+Standard error: a progress bar when it is a terminal (none when redirected), then a summary
+table (file, status, Q, feasible, cache, ms) and the totals.
+
+  --parallel N     requests in flight at once (default 4)
+  --server URL     ask this graspd (default $GRASPD_URL); --local plans here (one thread each)
+  --pixels-per-mm X, --fit-mm X, --polarity P, --threshold N, --min-speck-px N: as for plan
+  --timeout-ms N, --retries N: as in `graspctl --help`
+Exit code 0 when every file was planned, 6 when any failed, 2/4 as usual.
+)";
+
+constexpr std::string_view kHealthHelp = R"(Usage: graspctl health [--server URL] [--json]
+
+Asks graspd GET /livez and GET /readyz and prints both answers (with --json as one object
+{"live": ..., "ready": ...}). Exit code 0 when ready, 1 when alive but not ready (starting,
+draining, overloaded), 5 when there is no answer.
+
+  --server URL   the graspd (default $GRASPD_URL)
+  --json         print JSON
+)";
+
 struct Options {
   std::string command;
   bool help = false;
@@ -149,6 +206,11 @@ struct Options {
   int width = 0;  // 0: default
   int grasp = 0;
   bool y_up = false;
+  // Remote mode.
+  std::string server;      // --server, else $GRASPD_URL
+  int timeout_ms = 0;      // 0: the client's default
+  int retries = 0;         // 0: the client's default
+  int parallel = 4;        // batch
 };
 
 int usage_error(std::ostream& err, const std::string& message, const std::string& command) {
@@ -213,7 +275,7 @@ const std::optional<int> kNotMine = -1;
 /// nullopt when it was read, an exit code on a usage error.
 std::optional<int> parse_picture_option(const std::vector<std::string>& args, std::size_t& k,
                                         Options& o, std::ostream& err) {
-  const bool plan = o.command == "plan", render = o.command == "render";
+  const bool plan = o.command == "plan" || o.command == "batch", render = o.command == "render";
   if (!plan && !render) return kNotMine;
   std::string v;
   std::optional<int> code;
@@ -268,6 +330,30 @@ std::optional<int> parse_picture_option(const std::vector<std::string>& args, st
   return code;
 }
 
+/// --server, --timeout-ms, --retries, --parallel (batch). As parse_picture_option.
+std::optional<int> parse_remote_option(const std::vector<std::string>& args, std::size_t& k,
+                                       Options& o, std::ostream& err) {
+  std::string v;
+  std::optional<int> code;
+  auto positive = [&](const char* name, int& out) {
+    if (!code) code = parse_count(name, v, o, err, out);
+    if (!code && out < 1) code = usage_error(err, std::string(name) + " must be at least 1", o.command);
+  };
+  if (option_value(args, k, "--server", v, code, o, err)) {
+    if (!code) o.server = v;
+  } else if (option_value(args, k, "--timeout-ms", v, code, o, err)) {
+    positive("--timeout-ms", o.timeout_ms);
+  } else if (option_value(args, k, "--retries", v, code, o, err)) {
+    positive("--retries", o.retries);
+  } else if (o.command == "batch" && option_value(args, k, "--parallel", v, code, o, err)) {
+    positive("--parallel", o.parallel);
+    if (!code && o.parallel > 256) code = usage_error(err, "--parallel must be at most 256", o.command);
+  } else {
+    return kNotMine;
+  }
+  return code;
+}
+
 /// Parses the options after the command; returns an exit code on a usage error.
 std::optional<int> parse_options(const std::vector<std::string>& args, std::size_t first, Options& o,
                                  std::ostream& err) {
@@ -293,6 +379,8 @@ std::optional<int> parse_options(const std::vector<std::string>& args, std::size
       o.threads = *t;
     } else if (auto code = parse_picture_option(args, k, o, err); code != kNotMine) {
       if (code) return *code;
+    } else if (auto remote = parse_remote_option(args, k, o, err); remote != kNotMine) {
+      if (remote) return *remote;
     } else if (a.size() > 1 && a[0] == '-') {
       return usage_error(err, "unknown option '" + a + "' for " + o.command, o.command);
     } else {
@@ -349,28 +437,130 @@ void print_json(const json& j, std::ostream& out) {
   out << j.dump(2, ' ', false, json::error_handler_t::replace) << "\n";
 }
 
-/// plan --image: the picture planned with the optional REQUEST file's other fields.
-api::ApiResult<json> plan_from_image(const Options& o, std::istream& in, std::ostream& err,
-                                     int& io_error) {
-  json options = json::object();
-  if (o.positional.size() == 1) {
-    const auto text = read_input(o.positional[0], in, err);
-    if (!text) {
-      io_error = kExitIo;
-      return api::Problem{};
+/// One plan or evaluate, local or remote: a RESULT, or a problem with its status (0: no answer)
+/// and exit code, or an I/O error (code kExitIo, `message`).
+struct Outcome {
+  bool ok = false;
+  json body;             // the RESULT, or the problem JSON
+  int status = 200;
+  int code = kExitOk;
+  std::string message;   // I/O error or "no answer" text
+  std::string request;   // the request text read (for render)
+};
+
+int exit_code_of(int status) {
+  if (status == 0) return kExitUnavailable;
+  return status >= 500 ? kExitPlanningFailed : kExitInvalidRequest;
+}
+
+Outcome from_problem(const api::Problem& p) {
+  return {false, api::to_json(p), p.status, exit_code_of(p.status), {}, {}};
+}
+
+Outcome from_client(ClientResult<json> r) {
+  if (r) return {true, std::move(r).value(), 200, kExitOk, {}, {}};
+  const ClientError& e = r.error();
+  if (e.status() == 0) return {false, json::object(), 0, kExitUnavailable, "graspctl: " + e.message(), {}};
+  json body = api::to_json(e.problem);
+  if (!e.request_id.empty()) body["request_id"] = e.request_id;
+  return {false, std::move(body), e.status(), exit_code_of(e.status()), {}, {}};
+}
+
+Outcome io_failure(const std::ostringstream& why) {
+  Outcome out;
+  out.status = 0;
+  out.code = kExitIo;
+  out.message = why.str();
+  while (!out.message.empty() && out.message.back() == '\n') out.message.pop_back();
+  return out;
+}
+
+ClientOptions client_options(const Options& o) {
+  ClientOptions c;
+  c.base_url = o.server;
+  while (!c.base_url.empty() && c.base_url.back() == '/') c.base_url.pop_back();
+  if (const char* token = std::getenv("GRASPD_API_TOKEN"); token != nullptr) c.api_token = token;
+  if (o.timeout_ms > 0) c.timeout = std::chrono::milliseconds(o.timeout_ms);
+  if (o.retries > 0) c.retry.max_attempts = o.retries;
+  return c;
+}
+
+std::string media_type_of(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".jpg" || ext == ".jpeg") return "image/jpeg";
+  if (ext == ".bmp") return "image/bmp";
+  if (ext == ".tif" || ext == ".tiff") return "image/tiff";
+  if (ext == ".pgm" || ext == ".pbm" || ext == ".ppm" || ext == ".pnm") return "image/x-portable-graymap";
+  return "image/png";
+}
+
+/// Plans (or, for evaluate, scores) `request_path` ("" for none), or the picture `image_path`
+/// with the request's other fields; here with --local, else on o.server.
+Outcome run_one(const Options& o, const std::string& image_path, const std::string& request_path,
+                std::istream& in) {
+  std::ostringstream why;
+  std::string text;
+  if (!request_path.empty()) {
+    auto read = read_input(request_path, in, why);
+    if (!read) return io_failure(why);
+    text = std::move(*read);
+  }
+  const Executor exec = thread_executor(o.threads ? o.threads : default_threads());
+  const bool evaluate = o.command == "evaluate";
+  Outcome out;
+  if (image_path.empty()) {
+    if (o.local) {
+      auto r = evaluate ? api::run_evaluate_text(text) : api::run_plan_text(text, exec);
+      out = r ? Outcome{true, std::move(r).value(), 200, kExitOk, {}, {}} : from_problem(r.problem());
+    } else {
+      auto parsed = api::parse_json_text(text);
+      if (!parsed) {
+        out = from_problem(parsed.problem());
+      } else {
+        const Client client(client_options(o));
+        out = from_client(evaluate ? client.evaluate(*parsed)
+                                   : [&]() -> ClientResult<json> {
+                                       auto r = client.plan(*parsed);
+                                       if (!r) return r.error();
+                                       return r->json;
+                                     }());
+      }
     }
-    auto parsed = api::parse_json_text(*text);
-    if (!parsed) return parsed.problem();
+    out.request = std::move(text);
+    return out;
+  }
+  json options = json::object();
+  if (!text.empty()) {
+    auto parsed = api::parse_json_text(text);
+    if (!parsed) return from_problem(parsed.problem());
     options = *parsed;
   }
   if (options.is_object()) options["image"] = o.image_options;
-  const auto bytes = read_input(o.image, in, err);
-  if (!bytes) {
-    io_error = kExitIo;
-    return api::Problem{};
+  const auto bytes = read_input(image_path, in, why);
+  if (!bytes) return io_failure(why);
+  if (o.local) {
+    auto r = api::plan_image(*bytes, "", options, exec);
+    return r ? Outcome{true, std::move(r).value(), 200, kExitOk, {}, {}} : from_problem(r.problem());
   }
-  return api::plan_image(*bytes, "", options,
-                         thread_executor(o.threads ? o.threads : default_threads()));
+  ImageRequest image;
+  image.bytes = *bytes;
+  image.content_type = media_type_of(image_path);
+  image.options = options;
+  image.multipart = true;
+  auto r = Client(client_options(o)).plan_image(image);
+  if (!r) return from_client(r.error());
+  return from_client(r->json);
+}
+
+/// Prints an outcome's failure to err; returns its exit code.
+int report(const Outcome& r, std::ostream& err) {
+  if (!r.message.empty()) {
+    err << r.message << "\n";
+  } else {
+    err << r.body.dump(2, ' ', false, json::error_handler_t::replace) << "\n";
+  }
+  return r.code;
 }
 
 void print_image_text(const json& result, std::ostream& out) {
@@ -385,49 +575,31 @@ void print_image_text(const json& result, std::ostream& out) {
   for (const json& w : result.at("warnings")) out << "warning    " << w.get<std::string>() << "\n";
 }
 
-int run_image_plan(const Options& o, std::istream& in, std::ostream& out, std::ostream& err) {
-  if (o.positional.size() > 1)
-    return usage_error(err, "with --image, give at most one request file", o.command);
-  int io_error = 0;
-  const auto result = plan_from_image(o, in, err, io_error);
-  if (io_error) return io_error;
-  if (!result) return report_problem(result.problem(), err);
-  if (o.json) {
-    print_json(*result, out);
-  } else {
-    print_image_text(*result, out);
-    print_plan_text(*result, out);
-  }
-  return write_output(out, err);
-}
-
 int run_request(const Options& o, std::istream& in, std::ostream& out, std::ostream& err) {
-  if (!o.image.empty()) return run_image_plan(o, in, out, err);
-  if (!o.image_options.empty()) {
+  const bool image = !o.image.empty();
+  if (!image && !o.image_options.empty()) {
     return usage_error(
         err,
         "--pixels-per-mm, --fit-mm, --polarity, --threshold and --min-speck-px go with --image",
         o.command);
   }
-  if (o.positional.size() != 1) {
+  if (image && o.positional.size() > 1)
+    return usage_error(err, "with --image, give at most one request file", o.command);
+  if (!image && o.positional.size() != 1) {
     return usage_error(err, o.positional.empty() ? "missing the request file (or - for stdin)"
                                                  : "expected one request file, got " +
                                                        std::to_string(o.positional.size()),
                        o.command);
   }
-  const auto text = read_input(o.positional[0], in, err);
-  if (!text) return kExitIo;
-  const bool plan = o.command == "plan";
-  const auto result =
-      plan ? api::run_plan_text(*text, thread_executor(o.threads ? o.threads : default_threads()))
-           : api::run_evaluate_text(*text);
-  if (!result) return report_problem(result.problem(), err);
+  const Outcome r = run_one(o, o.image, o.positional.empty() ? "" : o.positional[0], in);
+  if (!r.ok) return report(r, err);
   if (o.json) {
-    print_json(*result, out);
-  } else if (plan) {
-    print_plan_text(*result, out);
+    print_json(r.body, out);
+  } else if (o.command == "evaluate") {
+    print_evaluate_text(r.body, out);
   } else {
-    print_evaluate_text(*result, out);
+    if (image && r.body.contains("image")) print_image_text(r.body, out);
+    print_plan_text(r.body, out);
   }
   return write_output(out, err);
 }
@@ -453,26 +625,19 @@ struct Planned {
   Polygon polygon;
 };
 
-api::ApiResult<Planned> plan_for_render(const Options& o, std::istream& in, std::ostream& err,
-                                        int& io_error) {
+/// Plans (here or on the server) and finds the polygon to draw; an Outcome on failure.
+std::variant<Planned, Outcome> plan_for_render(const Options& o, std::istream& in) {
+  Outcome r = run_one(o, o.image, o.positional.empty() ? "" : o.positional[0], in);
+  if (!r.ok) return r;
   if (!o.image.empty()) {
-    auto result = plan_from_image(o, in, err, io_error);
-    if (!result) return result.problem();
-    auto polygon = api::result_polygon(*result);
-    return Planned{std::move(result).value(), polygon.value_or(Polygon{})};
+    auto polygon = api::result_polygon(r.body);
+    return Planned{std::move(r.body), polygon.value_or(Polygon{})};
   }
-  const auto text = read_input(o.positional[0], in, err);
-  if (!text) {
-    io_error = kExitIo;
-    return api::Problem{};
-  }
-  auto request = api::parse_json_text(*text);
-  if (!request) return request.problem();
+  auto request = api::parse_json_text(r.request);
+  if (!request) return from_problem(request.problem());
   auto parsed = api::parse_plan_request(*request);  // the polygon in mm, whatever the units
-  if (!parsed) return parsed.problem();
-  auto result = api::run_plan(*request, thread_executor(o.threads ? o.threads : default_threads()));
-  if (!result) return result.problem();
-  return Planned{std::move(result).value(), parsed->polygon};
+  if (!parsed) return from_problem(parsed.problem());
+  return Planned{std::move(r.body), parsed->polygon};
 }
 
 int run_render(const Options& o, std::istream& in, std::ostream& out, std::ostream& err) {
@@ -511,10 +676,9 @@ int run_render(const Options& o, std::istream& in, std::ostream& out, std::ostre
     return usage_error(err, "say where to write: --out DIR, or --svg, --png, --curve, --sheet FILE",
                        o.command);
   }
-  int io_error = 0;
-  auto planned = plan_for_render(o, in, err, io_error);
-  if (io_error) return io_error;
-  if (!planned) return report_problem(planned.problem(), err);
+  auto outcome = plan_for_render(o, in);
+  if (const auto* failed = std::get_if<Outcome>(&outcome)) return report(*failed, err);
+  const Planned* planned = &std::get<Planned>(outcome);
   api::RenderOptions ro;
   ro.width_px = o.width ? o.width : 640;
   ro.y_down = !o.y_up;
@@ -550,7 +714,14 @@ int run_render(const Options& o, std::istream& in, std::ostream& out, std::ostre
 
 int run_hand(const Options& o, std::ostream& out, std::ostream& err) {
   if (!o.positional.empty()) return usage_error(err, "hand takes no arguments", o.command);
-  const json defaults = api::defaults_json();
+  json defaults;
+  if (o.local) {
+    defaults = api::defaults_json();
+  } else {
+    const Outcome r = from_client(Client(client_options(o)).hand());
+    if (!r.ok) return report(r, err);
+    defaults = r.body;
+  }
   if (o.json) {
     print_json(defaults, out);
   } else {
@@ -559,11 +730,173 @@ int run_hand(const Options& o, std::ostream& out, std::ostream& err) {
   return write_output(out, err);
 }
 
+bool is_image_file(const std::filesystem::path& p) {
+  std::string ext = p.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const char* e : {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".pbm", ".ppm", ".pnm"})
+    if (ext == e) return true;
+  return false;
+}
+
+/// The batch's files: each FILE as given, each DIR's *.json (and images with image options), sorted.
+std::optional<std::vector<std::string>> batch_files(const Options& o, std::ostream& err) {
+  std::vector<std::string> files;
+  const bool images = o.image_options.contains("pixels_per_mm") || o.image_options.contains("fit_mm");
+  for (const std::string& arg : o.positional) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(arg, ec)) {
+      files.push_back(arg);
+      continue;
+    }
+    std::vector<std::string> found;
+    for (const auto& entry : std::filesystem::directory_iterator(arg, ec)) {
+      const auto& p = entry.path();
+      if (!entry.is_regular_file()) continue;
+      if (p.extension() == ".json" || (images && is_image_file(p))) found.push_back(p.string());
+    }
+    if (ec) {
+      err << "graspctl: cannot list '" << arg << "': " << ec.message() << "\n";
+      return std::nullopt;
+    }
+    std::sort(found.begin(), found.end());
+    files.insert(files.end(), found.begin(), found.end());
+  }
+  return files;
+}
+
+struct BatchRow {
+  std::string file;
+  int status = 0;
+  double q = 0;
+  bool feasible = false;
+  std::string cache;
+  double ms = 0;
+  bool ok = false;
+};
+
+void draw_progress(std::size_t done, std::size_t total, std::size_t failed, std::ostream& err) {
+  constexpr std::size_t kWidth = 30;
+  const std::size_t fill = total ? done * kWidth / total : kWidth;
+  err << "\r[" << std::string(fill, '#') << std::string(kWidth - fill, '.') << "] " << done << "/"
+      << total << (failed ? "  failed " + std::to_string(failed) : "") << std::flush;
+}
+
+void print_batch_summary(const std::vector<BatchRow>& rows, double wall_ms, std::ostream& err) {
+  std::size_t width = 4;
+  for (const auto& r : rows) width = std::max(width, r.file.size());
+  char line[512];
+  std::snprintf(line, sizeof line, "%-*s  %6s  %8s  %8s  %5s  %9s\n", static_cast<int>(width),
+                "file", "status", "Q", "feasible", "cache", "ms");
+  err << line;
+  std::size_t failed = 0;
+  for (const auto& r : rows) {
+    if (!r.ok) ++failed;
+    std::snprintf(line, sizeof line, "%-*s  %6d  %8s  %8s  %5s  %9.1f\n", static_cast<int>(width),
+                  r.file.c_str(), r.status, r.ok ? std::to_string(r.q).substr(0, 8).c_str() : "-",
+                  r.ok ? (r.feasible ? "yes" : "no") : "-", r.cache.empty() ? "-" : r.cache.c_str(),
+                  r.ms);
+    err << line;
+  }
+  std::snprintf(line, sizeof line, "%zu files: %zu planned, %zu failed in %.1f ms\n", rows.size(),
+                rows.size() - failed, failed, wall_ms);
+  err << line;
+}
+
+int run_batch(const Options& o, std::ostream& out, std::ostream& err) {
+  if (o.positional.empty()) return usage_error(err, "give request files or folders", o.command);
+  if (!o.image.empty()) return usage_error(err, "batch takes images as files, not --image", o.command);
+  const auto files = batch_files(o, err);
+  if (!files) return kExitIo;
+  if (files->empty()) return usage_error(err, "no request files found", o.command);
+  Options each = o;
+  each.command = "plan";
+  if (each.local) each.threads = 1;  // the parallelism is across files
+  std::vector<BatchRow> rows(files->size());
+  std::mutex mu;
+  std::size_t next = 0, done = 0, failed = 0;
+  const bool tty = &err == &std::cerr && isatty(STDERR_FILENO) == 1;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto ms_since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+  };
+  auto work = [&] {
+    std::istringstream no_stdin;
+    for (;;) {
+      std::size_t k;
+      {
+        std::lock_guard lock(mu);
+        if (next >= files->size()) return;
+        k = next++;
+      }
+      const std::string& file = (*files)[k];
+      const auto start = std::chrono::steady_clock::now();
+      const bool image = is_image_file(file) && !o.image_options.empty();
+      const Outcome r = image ? run_one(each, file, "", no_stdin) : run_one(each, "", file, no_stdin);
+      BatchRow row{file, r.ok ? 200 : r.status, 0, false, "", ms_since(start), r.ok};
+      json line = {{"file", file}, {"ok", r.ok}, {"status", row.status}, {"ms", row.ms}};
+      if (r.ok) {
+        row.q = r.body.at("best").value("q", 0.0);
+        row.feasible = r.body.at("best").value("feasible", false);
+        row.cache = r.body.value("cache", "");
+        line["result"] = r.body;
+      } else {
+        line["problem"] = r.message.empty() ? r.body : json{{"title", "No answer"}, {"detail", r.message}};
+      }
+      std::lock_guard lock(mu);
+      rows[k] = row;
+      ++done;
+      if (!r.ok) ++failed;
+      out << line.dump(-1, ' ', false, json::error_handler_t::replace) << "\n" << std::flush;
+      if (tty) draw_progress(done, files->size(), failed, err);
+    }
+  };
+  const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(o.parallel), files->size());
+  std::vector<std::thread> threads;
+  for (std::size_t t = 1; t < n; ++t) threads.emplace_back(work);
+  work();
+  for (auto& t : threads) t.join();
+  if (tty) err << "\r\033[K";
+  print_batch_summary(rows, ms_since(t0), err);
+  if (const int code = write_output(out, err); code != kExitOk) return code;
+  return failed ? kExitBatchFailed : kExitOk;
+}
+
+int run_health(const Options& o, std::ostream& out, std::ostream& err) {
+  if (!o.positional.empty()) return usage_error(err, "health takes no arguments", o.command);
+  const Client client(client_options(o));
+  const auto live = client.livez();
+  if (!live) {
+    err << "graspctl: " << live.error().message() << " (" << o.server << ")\n";
+    return live.error().status() == 0 ? kExitUnavailable : kExitPlanningFailed;
+  }
+  const auto ready = client.readyz();
+  json ready_json;
+  if (ready) {
+    ready_json = *ready;
+  } else if (ready.error().status() == 0) {
+    err << "graspctl: " << ready.error().message() << " (" << o.server << ")\n";
+    return kExitUnavailable;
+  } else {
+    ready_json = api::to_json(ready.error().problem);
+  }
+  if (o.json) {
+    print_json({{"server", client.options().base_url}, {"live", *live}, {"ready", ready_json}}, out);
+  } else {
+    out << "server  " << client.options().base_url << "\n";
+    out << "live    " << live->dump() << "\n";
+    out << "ready   " << ready_json.dump() << "\n";
+  }
+  if (const int code = write_output(out, err); code != kExitOk) return code;
+  return ready ? kExitOk : kExitPlanningFailed;
+}
+
 std::string_view help_of(const std::string& command) {
   if (command == "plan") return kPlanHelp;
   if (command == "evaluate") return kEvaluateHelp;
   if (command == "hand") return kHandHelp;
   if (command == "render") return kRenderHelp;
+  if (command == "batch") return kBatchHelp;
+  if (command == "health") return kHealthHelp;
   return {};
 }
 
@@ -584,11 +917,21 @@ int run_command(const std::vector<std::string>& args, std::istream& in, std::ost
     out << help_of(o.command);
     return write_output(out, err);
   }
-  if (!o.local) {
-    err << "graspctl: remote mode arrives with the graspd service; use --local to run the planner "
-           "in this process (GRASPD_URL and GRASPD_API_TOKEN are not used yet)\n";
-    return kExitUsage;
+  if (o.local && !o.server.empty())
+    return usage_error(err, "--server and --local exclude each other", o.command);
+  if (o.command == "health" && o.local)
+    return usage_error(err, "health asks a graspd: give --server URL or set GRASPD_URL", o.command);
+  if (!o.local && o.server.empty()) {
+    if (const char* url = std::getenv("GRASPD_URL"); url != nullptr) o.server = url;
   }
+  if (!o.local && o.server.empty()) {
+    return usage_error(err,
+                       "say where to plan: --server URL (or set GRASPD_URL) for a graspd, or --local "
+                       "to run the planner in this process",
+                       o.command);
+  }
+  if (o.command == "health") return run_health(o, out, err);
+  if (o.command == "batch") return run_batch(o, out, err);
   if (o.command == "hand") return run_hand(o, out, err);
   if (o.command == "render") return run_render(o, in, out, err);
   return run_request(o, in, out, err);
@@ -599,7 +942,7 @@ int run_command(const std::vector<std::string>& args, std::istream& in, std::ost
 int run_cli(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err) {
   try {
     if (args.size() < 2)
-      return usage_error(err, "missing command (plan, evaluate, hand, render)", "");
+      return usage_error(err, "missing command (plan, evaluate, hand, render, batch, health)", "");
     const std::string& first = args[1];
     if (first == "-h" || first == "--help") {
       out << kTopHelp;

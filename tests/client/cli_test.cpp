@@ -167,11 +167,48 @@ TEST(GraspctlPlan, DirectoryExits4) {
   EXPECT_EQ(cli({"plan", "--local", dir.path().string()}).code, kExitIo);
 }
 
-TEST(GraspctlPlan, WithoutLocalExplainsRemoteMode) {
+TEST(GraspctlPlan, WithoutLocalOrServerSaysWhereToPlan) {
+  unsetenv("GRASPD_URL");
   const CliRun r = cli({"plan", "-"}, disc_request().dump());
   EXPECT_EQ(r.code, kExitUsage);
-  EXPECT_TRUE(has(r.err, "remote mode arrives with the graspd service; use --local")) << r.err;
+  EXPECT_TRUE(has(r.err, "--server URL (or set GRASPD_URL)")) << r.err;
   EXPECT_EQ(r.out, "");
+  EXPECT_EQ(cli({"plan", "--local", "--server", "http://x", "-"}).code, kExitUsage);
+  EXPECT_EQ(cli({"health", "--local"}).code, kExitUsage);
+}
+
+TEST(GraspctlRemote, NoAnswerExits5) {
+  const CliRun r = cli({"plan", "--server", "http://127.0.0.1:1", "-"}, disc_request().dump());
+  EXPECT_EQ(r.code, kExitUnavailable) << r.err;
+  EXPECT_TRUE(has(r.err, "no answer")) << r.err;
+  EXPECT_EQ(cli({"health", "--server", "http://127.0.0.1:1"}).code, kExitUnavailable);
+  EXPECT_EQ(cli({"hand", "--server", "http://127.0.0.1:1"}).code, kExitUnavailable);
+}
+
+TEST(GraspctlBatch, LocalFolderJsonLinesAndSummary) {
+  TempDir dir;
+  std::ofstream(dir.path() / "a.json") << disc_request().dump();
+  std::ofstream(dir.path() / "b.json") << R"({"object": {"polygon": [[0, 0], [1, 1]]}})";
+  const CliRun r = cli({"batch", "--local", "--parallel", "2", dir.path().string()});
+  EXPECT_EQ(r.code, kExitBatchFailed) << r.err;
+  std::istringstream lines(r.out);
+  std::string line;
+  int ok = 0, failed = 0;
+  while (std::getline(lines, line)) {
+    const json j = json::parse(line);
+    (j["ok"].get<bool>() ? ok : failed)++;
+    if (!j["ok"].get<bool>()) {
+      EXPECT_EQ(j["status"], 422) << line;
+    }
+  }
+  EXPECT_EQ(ok, 1);
+  EXPECT_EQ(failed, 1);
+  EXPECT_TRUE(has(r.err, "2 files: 1 planned, 1 failed")) << r.err;
+  EXPECT_FALSE(has(r.err, "\r")) << "no progress bar when stderr is not a terminal";
+  fs::remove(dir.path() / "b.json");
+  EXPECT_EQ(cli({"batch", "--local", dir.path().string()}).code, kExitOk);
+  EXPECT_EQ(cli({"batch", "--local"}).code, kExitUsage);
+  EXPECT_EQ(cli({"batch", "--local", "--parallel", "0", "x"}).code, kExitUsage);
 }
 
 TEST(GraspctlPlan, UsageErrorsExit2) {
@@ -223,6 +260,7 @@ TEST(GraspctlHand, PrintsEveryDefault) {
   EXPECT_TRUE(has(t.out, "quality.s_ind")) << t.out;
   EXPECT_TRUE(has(t.out, "generator.alpha")) << t.out;
   EXPECT_EQ(cli({"hand", "--local", "extra"}).code, kExitUsage);
+  unsetenv("GRASPD_URL");
   EXPECT_EQ(cli({"hand"}).code, kExitUsage);
 }
 
@@ -233,7 +271,7 @@ TEST(GraspctlHelp, TopLevelDocumentsCommandsExitCodesAndEnvironment) {
     const CliRun r = cli({flag});
     EXPECT_EQ(r.code, kExitOk);
     for (const char* text : {"plan", "evaluate", "hand", "Exit codes", "GRASPD_URL", "GRASPD_API_TOKEN",
-                             "  3  invalid request", "  4  I/O error"}) {
+                             "  3  invalid request", "  4  I/O error", "  5  no answer", "  6  batch"}) {
       EXPECT_TRUE(has(r.out, text)) << flag << " lacks " << text;
     }
   }
@@ -241,7 +279,7 @@ TEST(GraspctlHelp, TopLevelDocumentsCommandsExitCodesAndEnvironment) {
 }
 
 TEST(GraspctlHelp, EverySubcommandHasHelp) {
-  for (const char* cmd : {"plan", "evaluate", "hand"}) {
+  for (const char* cmd : {"plan", "evaluate", "hand", "render", "batch", "health"}) {
     for (const char* flag : {"--help", "-h"}) {
       const CliRun r = cli({cmd, flag});
       EXPECT_EQ(r.code, kExitOk) << cmd << " " << flag;

@@ -10,10 +10,13 @@ namespace grasp::client {
 /// graspctl exit codes (also in `graspctl --help`).
 enum ExitCode : int {
   kExitOk = 0,              ///< done; includes a plan whose best grasp is infeasible
-  kExitPlanningFailed = 1,  ///< valid request, but planning could not finish (cancelled, internal)
-  kExitUsage = 2,           ///< bad command line, or remote mode (not available yet)
-  kExitInvalidRequest = 3,  ///< the request is invalid: problem details JSON on stderr
+  kExitPlanningFailed = 1,  ///< valid request, but planning could not finish (cancelled, 5xx,
+                            ///< internal); health: alive but not ready
+  kExitUsage = 2,           ///< bad command line; neither --server, GRASPD_URL nor --local
+  kExitInvalidRequest = 3,  ///< the request is invalid (any 4xx): problem details JSON on stderr
   kExitIo = 4,              ///< a file could not be read or the output written
+  kExitUnavailable = 5,     ///< no answer from graspd (refused, timeout, bad URL)
+  kExitBatchFailed = 6,     ///< batch: at least one file failed
 };
 
 /// argv[0] is the program name. `in` serves "-" (stdin).
