@@ -17,3 +17,10 @@ foreach(group api images cache load overload lifecycle)
   # Timing assertions (20x hit/miss, 503 in < 100 ms): not beside other CPU-bound tests.
   set_tests_properties(graspd_integration_${group} PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endforeach()
+
+# End to end: graspctl and every examples/curl script against graspd (GRASPD_URL, or one it starts).
+add_test(NAME graspd_e2e
+  COMMAND ${GRASP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/e2e_test.py
+    --graspd $<TARGET_FILE:graspd> --graspctl $<TARGET_FILE:graspctl>
+    --examples ${PROJECT_SOURCE_DIR}/examples --openapi ${PROJECT_SOURCE_DIR}/server/openapi.json)
+set_tests_properties(graspd_e2e PROPERTIES TIMEOUT 300)
