@@ -14,3 +14,5 @@ grasp_add_library(grasp_client ALIAS grasp::client
 add_executable(graspctl src/graspctl.cpp)
 target_link_libraries(graspctl PRIVATE grasp::client)
 grasp_warnings(graspctl)
+
+include(cmake/install.cmake)

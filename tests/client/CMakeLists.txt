@@ -13,3 +13,9 @@ grasp_add_test(grasp_client_http_test
   DEPS grasp::client Threads::Threads)
 add_dependencies(grasp_client_http_test graspd)
 target_compile_definitions(grasp_client_http_test PRIVATE GRASPD_PATH="$<TARGET_FILE:graspd>")
+
+# cmake --install to a scratch prefix, then a consumer project: find_package(graspclient).
+add_test(NAME grasp_client_install
+  COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_test -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties(grasp_client_install PROPERTIES TIMEOUT 300)
