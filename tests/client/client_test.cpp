@@ -160,8 +160,9 @@ class ClientRetry : public ::testing::Test {
       return Client(o).plan(disc_request(150, 128, 0.01, ms));
     });
     const Client c = client_for(server_);
-    for (int k = 0; k < 200 && c.readyz(); ++k)
+    for (int k = 0; k < 500 && c.readyz(); ++k)
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    EXPECT_FALSE(c.readyz()) << "the long sweep should hold the only slot";
     return busy;
   }
   GraspdProcess server_{{"--workers", "1", "--queue-depth", "1"}};
