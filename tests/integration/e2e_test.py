@@ -190,6 +190,32 @@ class CurlExamples(unittest.TestCase):
         self.assertIn("# TYPE graspd_ready gauge", r.stdout)
 
 
+class Token(unittest.TestCase):
+    """A second graspd with --api-token (only when this suite starts servers)."""
+
+    def test_graspctl_and_curl_send_graspd_api_token(self):
+        if SERVER is None:
+            self.skipTest("GRASPD_URL given: this suite starts no server")
+        import graspd_test
+        g = graspd_test.Graspd("--workers", "1", "--api-token", "e2e-secret")
+        try:
+            url = f"http://127.0.0.1:{g.port}"
+            hand_sh = str(Path(ARGS.examples, "curl", "hand.sh"))
+            no_token = {"GRASPD_URL": url, "GRASPD_API_TOKEN": ""}
+            token = {"GRASPD_URL": url, "GRASPD_API_TOKEN": "e2e-secret"}
+            denied = graspctl("hand", env_extra=no_token)
+            self.assertEqual(denied.returncode, 3, denied.stderr)
+            self.assertEqual(json.loads(denied.stderr)["status"], 401)
+            self.assertEqual(graspctl("hand", env_extra=token).returncode, 0)
+            self.assertEqual(graspctl("health", env_extra=no_token).returncode, 0)  # health is open
+            self.assertEqual(run([hand_sh], env_extra=no_token).returncode, 22)
+            ok = run([hand_sh], env_extra=token)
+            self.assertEqual(ok.returncode, 0, ok.stderr)
+            self.assertIn("hand", json.loads(ok.stdout))
+        finally:
+            self.assertEqual(g.stop(), 0)
+
+
 def wait_ready(base, timeout=30):
     import time
     deadline = time.monotonic() + timeout
@@ -225,7 +251,7 @@ def main():
     print(f"e2e against {BASE}", file=sys.stderr)
     suite = unittest.TestSuite()
     loader = unittest.TestLoader()
-    for case in (Graspctl, CurlExamples):
+    for case in (Graspctl, CurlExamples, Token):
         suite.addTests(loader.loadTestsFromTestCase(case))
     ok = unittest.TextTestRunner(verbosity=2).run(suite).wasSuccessful()
     if SERVER is not None:
