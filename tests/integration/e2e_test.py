@@ -87,6 +87,15 @@ class Graspctl(unittest.TestCase):
         self.assertTrue(problem["type"].endswith("/degenerate-object"))
         self.assertEqual(r.stdout, "")
 
+    def test_plan_image(self):
+        png = str(Path(ARGS.examples, "shapes", "rectangle.png"))
+        r = graspctl("plan", "--server", BASE, "--json", "--image", png, "--pixels-per-mm", "4")
+        if r.returncode == 3:  # a graspd built without image decoding
+            self.assertEqual(json.loads(r.stderr)["status"], 415, r.stderr)
+        else:
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertGreater(json.loads(r.stdout)["best"]["q"], 0)
+
     def test_hand(self):
         r = graspctl("hand", "--server", BASE, "--json")
         self.assertEqual(r.returncode, 0, r.stderr)
