@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "event_log.h"
+#include "grasp/api/image.h"
 #include "grasp/server/server.h"
 
 namespace grasp::server {
@@ -75,6 +76,20 @@ class SignalThread {
   std::thread thread_;
 };
 
+/// The real image decoder (api/image.h): options under "/object", the server's pixel limit.
+ImageDecoder make_image_decoder(std::int64_t max_pixels) {
+  return [max_pixels](const ImageInput& in) -> api::ApiResult<DecodedImage> {
+    api::ImageOptions defaults;
+    defaults.max_pixels = max_pixels;
+    const nlohmann::json options = in.options.is_null() ? nlohmann::json::object() : in.options;
+    auto o = api::image_options_from_json(options, defaults, "/object");
+    if (!o) return o.problem();
+    auto obj = api::extract_object(in.bytes, in.media_type, *o);
+    if (!obj) return obj.problem();
+    return DecodedImage{obj->polygon_mm, api::image_info_json(*obj)};
+  };
+}
+
 }  // namespace
 
 int run_graspd(int argc, char** argv, const Hooks& hooks) {
@@ -102,7 +117,9 @@ int run_graspd(int argc, char** argv, const Hooks& hooks) {
   spdlog::set_default_logger(logger);
   const detail::EventLog log(config.log_format, logger);
 
-  Server server(config, hooks);
+  Hooks real = hooks;
+  if (!real.image_decoder) real.image_decoder = make_image_decoder(config.max_image_pixels);
+  Server server(config, real);
   const int port = server.bind();
   if (port <= 0) {
     log.error("bind_failed", {{"host", config.host}, {"port", config.port}, {"errno", std::strerror(errno)}});

@@ -115,6 +115,10 @@ const std::vector<Option>& options() {
        [](Config& c, const std::string& v) {
          return parse_uint<std::size_t>(v, 3, 10000000, c.max_vertices);
        }},
+      {"max-image-pixels", "width x height of an image input; larger ones get 413 before decoding", "16000000",
+       [](Config& c, const std::string& v) {
+         return parse_uint<std::int64_t>(v, 1, 2147483647, c.max_image_pixels);
+       }},
       {"api-token", "bearer token required on /v1/* (Authorization: Bearer TOKEN)", "none: no auth",
        [](Config& c, const std::string& v) -> std::string {
          if (v.find_first_of(" \t\r\n") != std::string::npos) return "must not contain white space";

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "grasp/api/image.h"
+#include "grasp/api/render.h"
 #include "grasp/api/response.h"
 #include "grasp/api/service.h"
 #include "http_util.h"
@@ -250,6 +252,12 @@ api::ApiResult<json> Server::Impl::sweep_plan(const api::PreparedPlan& plan, con
   if (auto p = admit(client, ticket)) return *p;
   const auto t0 = Clock::now();
   auto r = api::plan_prepared(plan, pool.executor(), stop_at(deadline));
+  if (r.ok() && r->contains("object") && r.value()["object"].is_object()) {
+    // The canonical contour, kept with the cached RESULT for the render routes (never answered).
+    json points = json::array();
+    for (const Vec2& v : plan.canonical.contour) points.push_back({v.x, v.y});
+    r.value()["object"]["polygon"] = std::move(points);
+  }
   metrics.observe_sweep("plan", outcome_label(r), std::chrono::duration<double>(Clock::now() - t0).count());
   if (!r.ok() && api::problem_slug(r.problem()) == "cancelled") {
     return api::make_problem(503, "cancelled",
@@ -280,13 +288,23 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
   ctx.cache = outcome.source == ResultCache::Source::kHit ? "hit" : "miss";
   if (!outcome.value) return problem(res, *outcome.problem);
   json out = api::translate_result(outcome.value->result, offset);
+  out["object"].erase("polygon");
   const double sweep_ms = outcome.source == ResultCache::Source::kMiss
                               ? outcome.value->result["timing_ms"]["sweep"].get<double>()
                               : 0.0;
   out["timing_ms"] = {{"total", ms_since(ctx.start)}, {"sweep", sweep_ms}};
   out["cache"] = ctx.cache;
   out["request_id"] = ctx.id;
-  if (!input->image.is_null()) out["image"] = input->image;
+  if (!input->image.is_null()) {
+    // The answer is in the image's frame (mm): palm positions in pixels too, warnings on top.
+    if (const auto ppm = input->image.find("pixels_per_mm"); ppm != input->image.end() && ppm->is_number()) {
+      api::add_palm_px(out, ppm->get<double>());
+    }
+    if (const auto w = input->image.find("warnings"); w != input->image.end() && w->is_array()) {
+      out["warnings"] = *w;
+    }
+    out["image"] = input->image;
+  }
   res.set_header("ETag", etag);
   json_answer(res, 200, out);
 }
@@ -338,11 +356,75 @@ void Server::Impl::handle_result(const Request& req, Response& res) {
   if (not_modified(req, res, etag)) return;
   res.set_header("ETag", etag);
   json out = value->result;  // the canonical frame: the contour's area centroid at the origin
+  if (out.contains("object")) out["object"].erase("polygon");
   out["timing_ms"] = {{"total", ms_since(ctx.start)}, {"sweep", 0.0}};
   out["cache"] = "hit";
   out["request_id"] = ctx.id;
   ctx.cache = "hit";
   json_answer(res, 200, out);
+}
+
+void Server::Impl::handle_render(const Request& req, Response& res) {
+  detail::RequestContext& ctx = detail::context();
+  const std::string hash = req.matches.size() > 1 ? req.matches[1].str() : std::string();
+  const std::string picture = req.matches.size() > 2 ? req.matches[2].str() : std::string();
+  api::RenderOptions options;
+  for (const auto& [name, text] : req.params) {
+    if (name != "grasp" && name != "width_px") {
+      return problem(res, api::make_problem(400, "invalid-request",
+                                            "unknown query parameter " + name + "; a picture takes grasp, width_px"));
+    }
+    const json value = json::parse(text, nullptr, false);
+    if (req.get_param_value_count(name) != 1 || !value.is_number_integer()) {
+      return problem(res, api::make_problem(400, "invalid-request",
+                                            "query parameter " + name + " must be given once, a whole number"));
+    }
+    const auto v = value.get<long long>();
+    if (name == "grasp") {
+      if (v < 0 || v > 1000) {
+        return problem(res, api::make_problem(422, "invalid-argument",
+                                              "grasp must be 0 (the best) or k >= 1 (the k-th alternative)"));
+      }
+      options.grasp = static_cast<int>(v);
+    } else {
+      if (v < 64 || v > 8192) {
+        return problem(res, api::make_problem(422, "invalid-argument", "width_px must be in [64, 8192]"));
+      }
+      options.width_px = static_cast<int>(v);
+    }
+  }
+  CachedPtr value = cache.find(hash);
+  if (!value) {
+    return problem(res, api::make_problem(404, "not-found",
+                                          "no result is cached under \"" + hash +
+                                              "\" (graspd keeps the most recent --cache-entries results): POST "
+                                              "/v1/grasps plans it, then its pictures can be drawn"));
+  }
+  ctx.cache = "hit";
+  const json& result = value->result;
+  std::optional<Polygon> polygon;
+  if (const auto o = result.find("object"); o != result.end() && o->is_object() && o->contains("polygon")) {
+    polygon = api::polygon_from_json((*o)["polygon"]);
+  }
+  if (!polygon && picture != "curve.svg") {
+    return problem(res, api::make_problem(500, "internal-error", "the cached result has no polygon"));
+  }
+  api::ApiResult<std::string> drawn = api::make_problem(500, "internal-error", "unknown picture");
+  if (picture == "render.svg") {
+    drawn = api::render_grasp_svg(result, *polygon, options);
+  } else if (picture == "render.png") {
+    drawn = api::render_grasp_png(result, *polygon, options);
+  } else if (picture == "curve.svg") {
+    drawn = api::render_curve_svg(result, options);
+  } else if (picture == "sheet.svg") {
+    drawn = api::render_sheet_svg(result, *polygon, options);
+  }
+  if (!drawn) return problem(res, drawn.problem());
+  res.set_header("Cache-Control", "no-cache");
+  res.set_header("X-Content-Type-Options", "nosniff");
+  res.status = 200;
+  res.set_content(*drawn, picture == "render.png" ? "image/png" : "image/svg+xml");
+  ctx.answered = true;
 }
 
 void Server::Impl::handle_hand(const Request&, Response& res) { json_answer(res, 200, api::defaults_json(limits)); }
@@ -354,9 +436,10 @@ void Server::Impl::handle_root(const Request&, Response& res) {
   res.set_content(
       "graspd " GRASPD_VERSION ": plans enveloping grasps of planar objects for a two-fingered hand.\n"
       "\n"
-      "  POST /v1/grasps                  plan a grasp (application/json REQUEST)\n"
+      "  POST /v1/grasps                  plan a grasp (application/json REQUEST, or an image)\n"
       "  POST /v1/grasps/evaluate         score given poses (application/json EVALUATE)\n"
       "  GET  /v1/grasps/{contour_hash}   a cached result (canonical frame)\n"
+      "  GET  /v1/grasps/{contour_hash}/render.svg|render.png|curve.svg|sheet.svg  its pictures\n"
       "  GET  /v1/hand                    the default hand, every constant and limit\n"
       "  GET  /livez  /readyz  /metrics   health and Prometheus metrics\n"
       "  GET  /openapi.json               the OpenAPI 3.1 description of all of this\n"

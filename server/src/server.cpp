@@ -111,6 +111,16 @@ RouteInfo match_route(std::string_view path) {
       path.find('/', kResultPrefix.size()) == std::string_view::npos) {
     return {RouteId::kResult, "/v1/grasps/{contour_hash}", "GET, HEAD", true};
   }
+  if (path.size() > kResultPrefix.size() && path.substr(0, kResultPrefix.size()) == kResultPrefix) {
+    const std::size_t slash = path.find('/', kResultPrefix.size());
+    if (slash != std::string_view::npos && slash > kResultPrefix.size()) {
+      const std::string_view picture = path.substr(slash + 1);
+      if (picture == "render.svg") return {RouteId::kRender, "/v1/grasps/{contour_hash}/render.svg", "GET, HEAD", true};
+      if (picture == "render.png") return {RouteId::kRender, "/v1/grasps/{contour_hash}/render.png", "GET, HEAD", true};
+      if (picture == "curve.svg") return {RouteId::kRender, "/v1/grasps/{contour_hash}/curve.svg", "GET, HEAD", true};
+      if (picture == "sheet.svg") return {RouteId::kRender, "/v1/grasps/{contour_hash}/sheet.svg", "GET, HEAD", true};
+    }
+  }
   return {};
 }
 
@@ -170,6 +180,7 @@ void Server::Impl::install() {
   http.Post("/v1/grasps", route(&Impl::handle_plan));
   http.Post("/v1/grasps/evaluate", route(&Impl::handle_evaluate));
   http.Get(R"(/v1/grasps/([^/]+))", route(&Impl::handle_result));
+  http.Get(R"(/v1/grasps/([^/]+)/(render\.svg|render\.png|curve\.svg|sheet\.svg))", route(&Impl::handle_render));
 }
 
 // ------------------------------------------------------------------ Impl: per request
@@ -253,7 +264,8 @@ std::optional<api::Problem> Server::Impl::check_body_headers(const Request& req,
   }
   if (r.id == detail::RouteId::kPlan) {
     static constexpr std::string_view kImages[] = {"image/png", "image/jpeg", "image/bmp", "image/tiff",
-                                                   "image/x-portable-graymap"};
+                                                   "image/x-portable-graymap", "image/x-portable-anymap",
+                                                   "image/x-portable-bitmap", "image/x-portable-pixmap"};
     const bool image = std::find(std::begin(kImages), std::end(kImages), media) != std::end(kImages);
     if (!json && !image && media != "multipart/form-data") {
       return api::make_problem(

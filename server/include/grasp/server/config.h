@@ -3,6 +3,7 @@
 /// point. A flag wins over its variable (--queue-depth 8 over GRASPD_QUEUE_DEPTH=4).
 
 #include <cstddef>
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -27,6 +28,7 @@ struct Config {
   long max_deadline_ms = 60000;    ///< the most a request may ask for ("deadline_ms")
   std::size_t max_poses = 1000;    ///< poses of one evaluate request
   std::size_t max_vertices = 100000;
+  std::int64_t max_image_pixels = 16'000'000;  ///< width x height of an image input (413 above)
   std::string api_token;           ///< bearer token for /v1/*; empty: no auth
   LogFormat log_format = LogFormat::kText;
   /// Effective values after defaults that depend on others (workers, queue_depth, http_threads).
