@@ -90,11 +90,11 @@ class Graspctl(unittest.TestCase):
     def test_plan_image(self):
         png = str(Path(ARGS.examples, "shapes", "rectangle.png"))
         r = graspctl("plan", "--server", BASE, "--json", "--image", png, "--pixels-per-mm", "4")
-        if r.returncode == 3:  # a graspd built without image decoding
-            self.assertEqual(json.loads(r.stderr)["status"], 415, r.stderr)
-        else:
-            self.assertEqual(r.returncode, 0, r.stderr)
-            self.assertGreater(json.loads(r.stdout)["best"]["q"], 0)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        result = json.loads(r.stdout)
+        self.assertGreater(result["best"]["q"], 0)
+        self.assertIn("palm_px", result["best"])
+        self.assertEqual(result["image"]["format"], "png")
 
     def test_hand(self):
         r = graspctl("hand", "--server", BASE, "--json")
@@ -155,12 +155,10 @@ class CurlExamples(unittest.TestCase):
         return result
 
     def check_image(self, r):
-        # graspd answers a RESULT, or 415 when it was built without image decoding (curl exit 22).
-        body = json.loads(r.stdout)
-        if r.returncode == 22:
-            self.assertEqual(body["status"], 415, body)
-        else:
-            self.check_result(r)
+        # graspd decodes the image: a RESULT in the image frame with what the decoder found.
+        result = self.check_result(r)
+        self.assertIn("image", result)
+        self.assertIn("palm_px", result["best"])
 
     def test_plan_json(self):
         result = self.check_result(self.script("plan_json.sh"))

@@ -27,6 +27,9 @@ import threading
 import time
 import unittest
 import urllib.parse
+import struct
+import xml.etree.ElementTree as ET
+import zlib
 from concurrent.futures import ThreadPoolExecutor
 
 import jsonschema
@@ -160,7 +163,7 @@ class OpenApi:
                 assert data["status"] == resp.status, f"{what}: problem status {data['status']}"
                 assert data["request_id"] == rid, f"{what}: problem request_id"
                 assert data["detail"], f"{what}: empty detail"
-        else:
+        elif not media.startswith("image/") or media.endswith("+xml"):
             resp.body.decode("utf-8")
         self.checked += 1
 
@@ -538,18 +541,21 @@ class Endpoints(ServerCase):
         self.assertEqual(r.status, 415)
         self.assertIn("uncompressed", r.json()["detail"])
 
-    def test_image_inputs_are_415_until_decoding_lands(self):
-        png = b"\x89PNG\r\n\x1a\n" + b"\0" * 32
+    def test_image_inputs_are_decoded(self):
+        png = read_shape_png("rectangle.png")
         cases = [
-            ("json", json.dumps({"object": {"image": base64.b64encode(png).decode(), "pixels_per_mm": 4}}).encode(),
+            ("json", json.dumps({"object": {"image": base64.b64encode(png).decode(), "pixels_per_mm": 4},
+                                 "search": {"step_deg": 30}}).encode(),
              {"Content-Type": "application/json"}),
             ("raw", png, {"Content-Type": "image/png"}),
-            ("multipart", *multipart_body(png)),
+            ("multipart", *multipart_body(png, {"pixels_per_mm": 4, "search": {"step_deg": 30}})),
         ]
         for name, body, headers in cases:
-            r = self.g.request("POST", "/v1/grasps?pixels_per_mm=4" if name == "raw" else "/v1/grasps", body, headers)
-            self.assertEqual(r.status, 415, name)
-            self.assertIn("image decoding is not available yet", r.json()["detail"], name)
+            r = self.g.request("POST", "/v1/grasps?pixels_per_mm=4&step_deg=30" if name == "raw" else "/v1/grasps",
+                               body, headers)
+            self.assertEqual(r.status, 200, (name, r))
+            self.assertIn("palm_px", r.json()["best"], name)
+            self.assertEqual(r.json()["image"]["format"], "png", name)
 
     def test_oversized_body_is_413_before_it_is_read(self):
         # Headers promising 1 GB and no body at all: the answer must come at once (the server's
@@ -700,6 +706,118 @@ class ImageHook(ServerCase):
             for name, values in r.headers.items():
                 self.assertNotIn("secret", " ".join(values), name)
         self.assertEqual(self.g.request("GET", "/livez").status, 200)  # still serving
+
+
+def read_shape_png(name):
+    with open(os.path.join(os.path.dirname(ARGS.openapi), "..", "examples", "shapes", name), "rb") as f:
+        return f.read()
+
+
+def png_header(width, height):
+    """A PNG whose IHDR claims width x height (and no pixel data)."""
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0))
+            + chunk(b"IEND", b""))
+
+
+class Images(ServerCase):
+    """graspd itself: real image decoding (api/image.h) and the render routes (api/render.h)."""
+
+    FLAGS = ("--workers", "2")
+
+    def check_image_result(self, r, what):
+        self.assertEqual(r.status, 200, (what, r))
+        body = r.json()
+        self.assertEqual(body["image"]["format"], "png", what)
+        self.assertGreater(body["image"]["width_px"], 0, what)
+        self.assertEqual(body["image"]["pixels_per_mm"], 4, what)
+        self.assertIsInstance(body["warnings"], list, what)
+        for g in [body["best"], *body["alternatives"]]:
+            self.assertEqual(len(g["palm_px"]), 2, what)
+            self.assertAlmostEqual(g["palm_px"][0], g["palm"]["x"] * 4, places=6)
+            self.assertAlmostEqual(g["palm_px"][1], g["palm"]["y"] * 4, places=6)
+        return body
+
+    def test_png_raw_multipart_and_base64_plan_the_same_contour(self):
+        png = read_shape_png("l_shape.png")
+        raw = self.g.request("POST", "/v1/grasps?pixels_per_mm=4&step_deg=20&alternatives=2", png,
+                             headers={"Content-Type": "image/png"})
+        a = self.check_image_result(raw, "raw")
+        self.assertEqual(len(a["alternatives"]), 2)
+        body, headers = multipart_body(png, {"pixels_per_mm": 4, "search": {"step_deg": 20, "alternatives": 2}})
+        b = self.check_image_result(self.g.request("POST", "/v1/grasps", body, headers), "multipart")
+        req = {"object": {"image": base64.b64encode(png).decode(), "pixels_per_mm": 4},
+               "search": {"step_deg": 20, "alternatives": 2}}
+        c = self.check_image_result(self.g.request("POST", "/v1/grasps", req), "json")
+        self.assertEqual(a["contour_hash"], b["contour_hash"])
+        self.assertEqual(a["contour_hash"], c["contour_hash"])
+        self.assertEqual(c["cache"], "hit")
+
+    def test_fit_mm_scales_the_object(self):
+        png = read_shape_png("disc.png")
+        r = self.g.request("POST", "/v1/grasps?fit_mm=60&step_deg=30", png, headers={"Content-Type": "image/png"})
+        self.assertEqual(r.status, 200, r)
+        bbox = r.json()["object"]["bbox"]
+        self.assertAlmostEqual(max(bbox[2] - bbox[0], bbox[3] - bbox[1]), 60, delta=2)
+
+    def test_bad_images_get_their_statuses(self):
+        png = read_shape_png("disc.png")
+        cases = [
+            ("truncated", png[: len(png) // 2], "image/png", 422, "invalid-image"),
+            ("gif", b"GIF89a" + bytes(64), "image/png", 415, "unsupported-media-type"),
+            ("huge", png_header(100000, 100000), "image/png", 413, "image-too-large"),
+            ("mismatch", png, "image/jpeg", 415, "unsupported-media-type"),
+        ]
+        for name, data, ctype, status, slug in cases:
+            r = self.g.request("POST", "/v1/grasps?pixels_per_mm=4", data, headers={"Content-Type": ctype})
+            self.assertEqual(r.status, status, (name, r))
+            self.assertEqual(problem_slug(r), slug, name)
+            req = {"object": {"image": base64.b64encode(data).decode(), "pixels_per_mm": 4}}
+            if name != "mismatch":  # base64 JSON declares no type
+                r = self.g.request("POST", "/v1/grasps", req)
+                self.assertEqual(r.status, status, ("json " + name, r))
+        r = self.g.request("POST", "/v1/grasps", png, headers={"Content-Type": "image/png"})
+        self.assertIn(r.status, (400, 422))  # no scale
+
+    def test_render_routes_draw_the_cached_result(self):
+        png = read_shape_png("rectangle.png")
+        r = self.g.request("POST", "/v1/grasps?pixels_per_mm=4&step_deg=20&alternatives=2", png,
+                           headers={"Content-Type": "image/png"})
+        self.assertEqual(r.status, 200, r)
+        h = r.json()["contour_hash"]
+        svg = self.g.request("GET", f"/v1/grasps/{h}/render.svg")
+        self.assertEqual(svg.status, 200, svg)
+        self.assertEqual(svg.header("content-type").split(";")[0], "image/svg+xml")
+        root = ET.fromstring(svg.body)
+        self.assertTrue(root.tag.endswith("svg"))
+        ids = [e.get("id") for e in root.iter() if (e.get("id") or "").startswith("link-")]
+        self.assertEqual(sorted(ids), [f"link-{k}" for k in range(6)])
+        alt = self.g.request("GET", f"/v1/grasps/{h}/render.svg?grasp=1")
+        self.assertEqual(alt.status, 200, alt)
+        ET.fromstring(alt.body)
+        self.assertEqual(self.g.request("GET", f"/v1/grasps/{h}/render.svg?grasp=9").status, 422)
+        self.assertEqual(self.g.request("GET", f"/v1/grasps/{h}/render.svg?colour=red").status, 400)
+        pic = self.g.request("GET", f"/v1/grasps/{h}/render.png")
+        self.assertEqual(pic.status, 200)
+        self.assertEqual(pic.header("content-type"), "image/png")
+        self.assertEqual(pic.body[:8], b"\x89PNG\r\n\x1a\n")
+        for name in ("curve.svg", "sheet.svg"):
+            r = self.g.request("GET", f"/v1/grasps/{h}/{name}")
+            self.assertEqual(r.status, 200, (name, r))
+            self.assertTrue(ET.fromstring(r.body).tag.endswith("svg"), name)
+        # A polygon's result draws too; the RESULT answered carries no polygon of its own.
+        p = self.g.request("POST", "/v1/grasps", plan_request(rectangle(70, 50), step=30))
+        self.assertNotIn("polygon", p.json()["object"])
+        self.assertEqual(self.g.request("GET", "/v1/grasps/" + p.json()["contour_hash"] + "/render.svg").status, 200)
+        cached = self.g.request("GET", "/v1/grasps/" + p.json()["contour_hash"])
+        self.assertNotIn("polygon", cached.json()["object"])
+
+    def test_unknown_hash_is_404(self):
+        for name in ("render.svg", "render.png", "curve.svg", "sheet.svg"):
+            r = self.g.request("GET", "/v1/grasps/sha256:" + "0" * 64 + "/" + name)
+            self.assertEqual(r.status, 404, name)
+            self.assertEqual(problem_slug(r), "not-found")
 
 
 # ============================================================================= group: cache
@@ -987,7 +1105,7 @@ class Configuration(unittest.TestCase):
 
 GROUPS = {
     "api": [Endpoints],
-    "images": [ImageHook],
+    "images": [ImageHook, Images],
     "cache": [Cache],
     "load": [Load],
     "overload": [QueueFull, ClientShare],

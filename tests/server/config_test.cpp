@@ -36,10 +36,12 @@ TEST(Config, HelpListsEveryFlagWithItsVariableAndDefault) {
   EXPECT_TRUE(p.error.empty());
   for (const char* flag : {"--host", "--port", "--workers", "--queue-depth", "--client-sweeps", "--http-threads",
                            "--http-queue", "--cache-entries", "--cache-bytes", "--max-body-bytes", "--deadline-ms",
-                           "--max-deadline-ms", "--max-poses", "--max-vertices", "--api-token", "--log-format"}) {
+                           "--max-deadline-ms", "--max-poses", "--max-vertices", "--max-image-pixels", "--api-token", "--log-format"}) {
     EXPECT_NE(p.output.find(flag), std::string::npos) << flag;
   }
   EXPECT_NE(p.output.find("GRASPD_QUEUE_DEPTH"), std::string::npos);
+  EXPECT_NE(p.output.find("GRASPD_MAX_IMAGE_PIXELS"), std::string::npos);
+  EXPECT_NE(p.output.find("default: 16000000"), std::string::npos);
   EXPECT_NE(p.output.find("default: 8080"), std::string::npos);
   EXPECT_NE(p.output.find("default: 10000"), std::string::npos);
 }
@@ -97,6 +99,17 @@ TEST(Config, BadValuesAreRejectedWithTheFlagAndTheRule) {
     EXPECT_FALSE(p.config) << c.says;
     EXPECT_NE(p.error.find(c.says), std::string::npos) << "got: " << p.error;
   }
+}
+
+TEST(Config, MaxImagePixelsFromFlagAndEnvironment) {
+  EXPECT_EQ(parse({}).config->max_image_pixels, 16'000'000);
+  const ParsedConfig f = parse({"--max-image-pixels=1000"});
+  ASSERT_TRUE(f.config) << f.error;
+  EXPECT_EQ(f.config->max_image_pixels, 1000);
+  const ParsedConfig e = parse({}, {{"GRASPD_MAX_IMAGE_PIXELS", "2000"}});
+  ASSERT_TRUE(e.config) << e.error;
+  EXPECT_EQ(e.config->max_image_pixels, 2000);
+  EXPECT_FALSE(parse({"--max-image-pixels", "0"}).config);
 }
 
 }  // namespace
