@@ -59,19 +59,26 @@ TEST(WorkerPool, ConcurrentCallsEachGetTheirOwnIndices) {
 }
 
 TEST(WorkerPool, AnExceptionReachesTheCallerAndSkipsTheRest) {
-  WorkerPool pool(2);
+  // One worker takes the indices in order: after the throw at 3 nothing else runs.
+  WorkerPool one(1);
   std::atomic<int> ran{0};
-  EXPECT_THROW(pool.parallel_for(10000,
-                                 [&](std::size_t k) {
-                                   ran.fetch_add(1);
-                                   if (k == 3) throw std::runtime_error("boom");
-                                 }),
+  EXPECT_THROW(one.parallel_for(1000,
+                                [&](std::size_t k) {
+                                  ran.fetch_add(1);
+                                  if (k == 3) throw std::runtime_error("boom");
+                                }),
                std::runtime_error);
-  EXPECT_LT(ran.load(), 10000);
-  // The pool still works afterwards.
+  EXPECT_EQ(ran.load(), 4);
+  // Several workers: the exception still reaches the caller, and the pool works afterwards.
+  WorkerPool pool(3);
+  EXPECT_THROW(pool.parallel_for(100, [&](std::size_t k) {
+    if (k == 50) throw std::logic_error("boom");
+  }),
+               std::logic_error);
   std::atomic<int> after{0};
   pool.parallel_for(50, [&](std::size_t) { after.fetch_add(1); });
   EXPECT_EQ(after.load(), 50);
+  EXPECT_EQ(pool.running_batches(), 0u);
 }
 
 /// A REQUEST over 36 approach angles of an ellipse (asymmetric enough that the order of the
