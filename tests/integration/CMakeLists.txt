@@ -24,3 +24,12 @@ add_test(NAME graspd_e2e
     --graspd $<TARGET_FILE:graspd> --graspctl $<TARGET_FILE:graspctl>
     --examples ${PROJECT_SOURCE_DIR}/examples --openapi ${PROJECT_SOURCE_DIR}/server/openapi.json)
 set_tests_properties(graspd_e2e PROPERTIES TIMEOUT 300)
+
+# The compose topology on loopback: two graspd behind nginx (docker/nginx.conf), the e2e suite
+# through nginx, X-Request-Id, one replica killed. Skipped (77) only without /usr/sbin/nginx.
+add_test(NAME graspd_topology
+  COMMAND ${GRASP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/topology_test.py
+    --graspd $<TARGET_FILE:graspd> --graspctl $<TARGET_FILE:graspctl>
+    --examples ${PROJECT_SOURCE_DIR}/examples --openapi ${PROJECT_SOURCE_DIR}/server/openapi.json
+    --nginx-conf ${PROJECT_SOURCE_DIR}/docker/nginx.conf)
+set_tests_properties(graspd_topology PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
