@@ -202,7 +202,18 @@ void read_common(const ObjectReader& root, const RequestLimits& limits, Polygon&
 
 const std::vector<std::string_view> kCommonFields = {"object",  "units",      "hand",
                                                      "quality", "raster",     "resolution_mm",
-                                                     "coverage", "generator"};
+                                                     "coverage", "generator", "closure"};
+
+void read_closure(const ObjectReader& root, double& mu) {
+  const ObjectReader c = root.object("closure", {"mu"});
+  double v = 0;
+  if (!c.number("mu", v)) return;
+  if (!(v >= 0.0 && v <= 100.0)) {
+    root.errors().value(c.pointer("mu"), c.pointer("mu") + " must be within [0, 100], got " + num(v));
+    return;
+  }
+  mu = v;
+}
 
 std::vector<std::string_view> with(std::vector<std::string_view> base,
                                    const std::vector<std::string_view>& more) {
@@ -378,6 +389,7 @@ ApiResult<PlanRequest> parse_plan_request(const json& request, const RequestLimi
   PlanRequest out;
   read_common(root, limits, out.polygon, out.params);
   read_search(root, out.params.search);
+  read_closure(root, out.closure_mu);
   if (!errors.empty()) return errors.problem();
   if (auto p = validate_params(out.params)) return *p;
   return out;
@@ -390,6 +402,7 @@ ApiResult<EvaluateRequest> parse_evaluate_request(const json& request, const Req
   EvaluateRequest out;
   read_common(root, limits, out.polygon, out.params);
   read_poses(root, limits, out.poses);
+  read_closure(root, out.closure_mu);
   if (!errors.empty()) return errors.problem();
   if (auto p = validate_params(out.params)) return *p;
   for (std::size_t k = 0; k < out.poses.size(); ++k) {

@@ -79,7 +79,7 @@ Result<Polygon> canonical_contour(const Polygon& mm_polygon) {
   return std::move(c).value().contour;
 }
 
-std::string canonical_hash(const Polygon& poly, const PlanParams& params) {
+std::string canonical_hash(const Polygon& poly, const PlanParams& params, double closure_mu) {
   Sha256 h;
   h.update("graspd contour hash\nalgorithm ");
   h.update(kAlgorithmVersion);
@@ -88,6 +88,7 @@ std::string canonical_hash(const Polygon& poly, const PlanParams& params) {
   h.update("params ");
   h.update(params_json(params).dump());
   h.update("\n");
+  if (closure_mu != kDefaultClosureMu) h.update("closure mu " + json(closure_mu).dump() + "\n");
   return "sha256:" + to_hex(h.digest());
 }
 
@@ -117,6 +118,10 @@ json translate_result(const json& result, Vec2 offset) {
         json& contact = link.at("contact");
         if (contact.is_object()) shift(contact.at("center"));
       }
+    }
+    if (auto closure = g.find("closure"); closure != g.end() && closure->is_object()) {
+      shift(closure->at("reference"));
+      for (json& c : closure->at("contacts")) shift(c.at("point"));
     }
   };
   if (auto object = out.find("object"); object != out.end() && object->is_object()) {
@@ -177,7 +182,49 @@ json object_json(const ObjectInfo& info) {
           {"max_radius_mm", info.max_radius_mm}};
 }
 
-json grasp_json(const Grasp& g, const Planner& planner) {
+ClosureFrame closure_frame(const Polygon& contour, double mu) {
+  ClosureFrame f;
+  f.contour = &contour;
+  f.reference = area_centroid(contour);
+  const double r = max_radius(contour, f.reference);
+  f.torque_scale = r > 0 ? 1.0 / r : 1.0;
+  f.mu = mu;
+  return f;
+}
+
+json closure_json(const ClosureMetrics& m) {
+  json contacts = json::array();
+  for (const WrenchContact& c : m.contacts) {
+    contacts.push_back({{"point", xy(c.point)}, {"normal", xy(c.normal)}, {"link", c.link}});
+  }
+  return {{"form_closure", m.form_closure},
+          {"epsilon_frictionless", m.epsilon_frictionless},
+          {"epsilon", m.epsilon},
+          {"mu", m.mu},
+          {"volume", m.volume},
+          {"torque_scale", m.torque_scale},
+          {"reference", xy(m.reference)},
+          {"contacts", contacts}};
+}
+
+namespace {
+
+/// Metrics of a grasp's contacts; a grasp with too few contacts gets zeros (no closure).
+ClosureMetrics grasp_closure(const std::array<LinkFrame, kLinkCount>& frames, const ClosureFrame& f) {
+  std::vector<WrenchContact> contacts = grasp_contacts(*f.contour, frames);
+  auto m = closure_metrics(contacts, f.reference, f.torque_scale, f.mu);
+  if (m) return std::move(m).value();
+  ClosureMetrics out;
+  out.mu = f.mu;
+  out.torque_scale = f.torque_scale;
+  out.reference = f.reference;
+  out.contacts = std::move(contacts);
+  return out;
+}
+
+}  // namespace
+
+json grasp_json(const Grasp& g, const Planner& planner, const ClosureFrame* closure) {
   const auto& j = g.pose.joint_deg;
   const auto frames = planner.links(g);
   json links = json::array();
@@ -192,7 +239,7 @@ json grasp_json(const Grasp& g, const Planner& planner) {
   }
   json w = json::array();
   for (double v : g.quality.w) w.push_back(v);
-  return {{"approach_deg", g.approach_deg},
+  json out = {{"approach_deg", g.approach_deg},
           {"palm", {{"x", g.pose.palm.x}, {"y", g.pose.palm.y}, {"angle_deg", g.pose.palm_angle_deg}}},
           {"joints_deg", {{"index", json::array({j[0], j[1], j[2]})}, {"thumb", json::array({j[4], j[5]})}}},
           {"q", g.quality.q},
@@ -203,14 +250,16 @@ json grasp_json(const Grasp& g, const Planner& planner) {
           {"converged", g.converged},
           {"iterations", g.iterations},
           {"links", links}};
+  if (closure != nullptr && closure->contour != nullptr) out["closure"] = closure_json(grasp_closure(frames, *closure));
+  return out;
 }
 
 json timing_json(const Timing& t) { return {{"total", t.total_ms}, {"sweep", t.sweep_ms}}; }
 
 json result_json(const Planner& planner, const SearchResult& result, const std::string& hash,
-                 const Timing& timing) {
+                 const Timing& timing, const ClosureFrame* closure) {
   json alternatives = json::array();
-  for (const Grasp& g : result.alternatives) alternatives.push_back(grasp_json(g, planner));
+  for (const Grasp& g : result.alternatives) alternatives.push_back(grasp_json(g, planner, closure));
   json curve = json::array();
   for (const CurvePoint& c : result.curve) {
     curve.push_back({{"approach_deg", c.approach_deg},
@@ -221,7 +270,7 @@ json result_json(const Planner& planner, const SearchResult& result, const std::
   return {{"contour_hash", hash},
           {"algorithm_version", kAlgorithmVersion},
           {"object", object_json(planner.object())},
-          {"best", grasp_json(result.best, planner)},
+          {"best", grasp_json(result.best, planner, closure)},
           {"alternatives", alternatives},
           {"curve", curve},
           {"params", params_json(planner.params())},

@@ -34,8 +34,9 @@ ApiResult<PreparedPlan> prepare_impl(const json& request, const RequestLimits& l
   if (!req) return req.problem();
   auto canonical = canonical_for(req->polygon);
   if (!canonical) return canonical.problem();
-  PreparedPlan plan{std::move(req).value().params, std::move(canonical).value(), {}};
-  plan.contour_hash = canonical_hash(plan.canonical.contour, plan.params);
+  const double mu = req->closure_mu;
+  PreparedPlan plan{std::move(req).value().params, std::move(canonical).value(), {}, mu};
+  plan.contour_hash = canonical_hash(plan.canonical.contour, plan.params, plan.closure_mu);
   return plan;
 }
 
@@ -47,7 +48,8 @@ ApiResult<json> plan_prepared_impl(const PreparedPlan& plan, const Executor& exe
   auto result = planner->search(exec, stop);
   const double sweep_ms = ms_since(sweep_start);
   if (!result) return problem_from_error(result.error());
-  json out = result_json(*planner, *result, plan.contour_hash, {});
+  const ClosureFrame closure = closure_frame(plan.canonical.contour, plan.closure_mu);
+  json out = result_json(*planner, *result, plan.contour_hash, {}, &closure);
   out["timing_ms"] = timing_json({ms_since(t0), sweep_ms});
   return out;
 }
@@ -72,6 +74,7 @@ ApiResult<json> evaluate_impl(const json& request, const RequestLimits& limits, 
   const Vec2 offset = canonical->offset;
   auto planner = make_planner(canonical->contour, req->params);
   if (!planner) return planner.problem();
+  const ClosureFrame closure = closure_frame(canonical->contour, req->closure_mu);
   const auto sweep_start = Clock::now();
   std::vector<json> each(req->poses.size());
   exec(each.size(), [&](std::size_t k) {
@@ -79,10 +82,10 @@ ApiResult<json> evaluate_impl(const json& request, const RequestLimits& limits, 
     pose.palm = pose.palm - offset;  // into the canonical frame
     Grasp g = planner->evaluate(pose);
     g.pose = pose;
-    each[k] = grasp_json(g, *planner);
+    each[k] = grasp_json(g, *planner, &closure);
   });
   const double sweep_ms = ms_since(sweep_start);
-  json out = translate_result(json{{"contour_hash", canonical_hash(canonical->contour, req->params)},
+  json out = translate_result(json{{"contour_hash", canonical_hash(canonical->contour, req->params, req->closure_mu)},
                                    {"algorithm_version", kAlgorithmVersion},
                                    {"object", object_json(planner->object())},
                                    {"grasps", std::move(each)},

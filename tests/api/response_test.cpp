@@ -529,3 +529,77 @@ TEST(Defaults, ListEveryConstantAndLimit) {
 
 }  // namespace
 }  // namespace grasp::api
+
+namespace grasp::api {
+namespace {
+
+json rectangle_polygon(double w, double h, double x = 0, double y = 0) {
+  return json::array({{x - w / 2, y - h / 2}, {x + w / 2, y - h / 2}, {x + w / 2, y + h / 2}, {x - w / 2, y + h / 2}});
+}
+
+TEST(Closure, EveryGraspHasTheMetricsWithTheirKeys) {
+  const json r = plan_ok(coarse_request());
+  std::vector<json> grasps = {r["best"]};
+  for (const json& g : r["alternatives"]) grasps.push_back(g);
+  for (const json& g : grasps) {
+    ASSERT_TRUE(g.contains("closure"));
+    const json& c = g["closure"];
+    for (const char* key : {"form_closure", "epsilon_frictionless", "epsilon", "mu", "volume", "torque_scale",
+                            "reference", "contacts"}) {
+      EXPECT_TRUE(c.contains(key)) << key;
+    }
+    EXPECT_EQ(c["mu"].get<double>(), 0.5);
+    EXPECT_NEAR(c["torque_scale"].get<double>(), 1.0 / r["object"]["max_radius_mm"].get<double>(), 1e-6);
+    for (const json& contact : c["contacts"]) {
+      EXPECT_TRUE(contact.contains("point") && contact.contains("normal") && contact.contains("link"));
+    }
+  }
+}
+
+TEST(Closure, MuIsReadFromTheRequestAndValidated) {
+  json req = coarse_request();
+  req["closure"] = {{"mu", 0.2}};
+  const json r = plan_ok(req);
+  EXPECT_EQ(r["best"]["closure"]["mu"].get<double>(), 0.2);
+  EXPECT_NE(r["contour_hash"], plan_ok(coarse_request())["contour_hash"]);
+  req["closure"] = {{"mu", -1}};
+  const Problem p = plan_problem(req);
+  EXPECT_EQ(p.status, 422);
+}
+
+TEST(Closure, TheRectangleBestGraspIsInFormClosure) {
+  const json r = plan_ok(coarse_request(rectangle_polygon(80, 70)));
+  ASSERT_TRUE(r["best"]["feasible"].get<bool>());
+  EXPECT_TRUE(r["best"]["closure"]["form_closure"].get<bool>()) << r["best"]["closure"].dump(2);
+  EXPECT_GT(r["best"]["closure"]["epsilon_frictionless"].get<double>(), 0);
+}
+
+TEST(Closure, ATranslatedCopyHasTheSameEpsilonAndShiftedPoints) {
+  const Vec2 t{120.5, -33.25};
+  const json a = plan_ok(coarse_request(rectangle_polygon(80, 70)));
+  const json b = plan_ok(coarse_request(rectangle_polygon(80, 70, t.x, t.y)));
+  const json& ca = a["best"]["closure"];
+  const json& cb = b["best"]["closure"];
+  EXPECT_NEAR(ca["epsilon"].get<double>(), cb["epsilon"].get<double>(), 1e-9);
+  EXPECT_NEAR(ca["epsilon_frictionless"].get<double>(), cb["epsilon_frictionless"].get<double>(), 1e-9);
+  EXPECT_EQ(ca["form_closure"], cb["form_closure"]);
+  EXPECT_NEAR(cb["reference"][0].get<double>() - ca["reference"][0].get<double>(), t.x, 1e-6);
+  EXPECT_NEAR(cb["reference"][1].get<double>() - ca["reference"][1].get<double>(), t.y, 1e-6);
+  ASSERT_EQ(ca["contacts"].size(), cb["contacts"].size());
+  ASSERT_FALSE(ca["contacts"].empty());
+  for (std::size_t k = 0; k < ca["contacts"].size(); ++k) {
+    EXPECT_NEAR(cb["contacts"][k]["point"][0].get<double>() - ca["contacts"][k]["point"][0].get<double>(), t.x, 1e-6);
+    EXPECT_NEAR(cb["contacts"][k]["point"][1].get<double>() - ca["contacts"][k]["point"][1].get<double>(), t.y, 1e-6);
+  }
+}
+
+TEST(Closure, EvaluateGraspsCarryTheMetrics) {
+  const json pose = {{"palm", {{"x", 0.1}, {"y", -30.3}, {"angle_deg", 90}}},
+                     {"joints_deg", {{"index", {10, 60, 70}}, {"thumb", {55, 80}}}}};
+  auto r = run_evaluate({{"object", {{"polygon", disc_polygon()}}}, {"poses", {pose}}});
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE((*r)["grasps"][0].contains("closure"));
+}
+
+}  // namespace
+}  // namespace grasp::api

@@ -37,11 +37,13 @@ struct RequestLimits {
 struct PlanRequest {
   Polygon polygon;    ///< mm, caller frame, as sent (not yet cleaned)
   PlanParams params;  ///< validated
+  double closure_mu = 0.5;  ///< "closure": {"mu"}: friction of the wrench-space metrics (>= 0)
 };
 
 struct EvaluateRequest {
   Polygon polygon;    ///< mm, caller frame, as sent
   PlanParams params;  ///< validated (search part unused)
+  double closure_mu = 0.5;  ///< "closure": {"mu"}
   std::vector<HandPose> poses;  ///< caller frame, mm and degrees, within the joint limits
 };
 

@@ -8,12 +8,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "grasp/core/closure.h"
 #include "grasp/core/search.h"
 
 namespace grasp::api {
 
 /// Version of the algorithm behind the answers; part of contour_hash.
 inline constexpr std::string_view kAlgorithmVersion = "graspd-core/1";
+
+/// Default Coulomb friction coefficient of the wrench-space metrics ("closure": {"mu": ...}).
+inline constexpr double kDefaultClosureMu = 0.5;
 
 /// Decimal places of canonical contour coordinates (mm): 1e-6 mm.
 inline constexpr int kCanonicalDecimals = 6;
@@ -38,11 +42,13 @@ Result<Polygon> canonical_contour(const Polygon& mm_polygon);
 std::string contour_hash(const Polygon& mm_polygon, const PlanParams& params);
 /// The same hash for a contour that is already canonical (canonicalize is not idempotent to the
 /// last rounding digit, so a canonical contour is hashed as it is).
-std::string canonical_hash(const Polygon& canonical, const PlanParams& params);
+/// A closure mu other than kDefaultClosureMu is part of the hash (the default leaves it as it was).
+std::string canonical_hash(const Polygon& canonical, const PlanParams& params,
+                           double closure_mu = kDefaultClosureMu);
 
 /// A RESULT (or an evaluate answer) moved from the canonical frame into the caller's: offset is
 /// added to every position -- object centroid and bbox; palm x, y, link strips and contact
-/// centres of "best", "alternatives" and "grasps". Angles and lengths are unchanged.
+/// centres, closure reference and contact points of "best", "alternatives" and "grasps". Angles and lengths are unchanged.
 nlohmann::json translate_result(const nlohmann::json& result_in_canonical_frame, Vec2 offset);
 
 /// Hand dimensions by name: link_length_mm, strip_mm, joint_limits_deg, max/min_object_extent_mm.
@@ -51,8 +57,24 @@ nlohmann::json hand_json(const HandModel& hand);
 nlohmann::json params_json(const PlanParams& params);
 /// vertices, area_mm2, centroid, bbox, max_radius_mm.
 nlohmann::json object_json(const ObjectInfo& info);
-/// GRASP: pose, Q and its terms, the six links (strips, contacts) in the caller frame.
-nlohmann::json grasp_json(const Grasp& grasp, const Planner& planner);
+/// What a GRASP's "closure" is computed against: the polygon the planner plans (same frame as
+/// its links), the torque reference (its area centroid), λ = 1 / max_radius and μ.
+struct ClosureFrame {
+  const Polygon* contour = nullptr;
+  Vec2 reference;
+  double torque_scale = 1;
+  double mu = kDefaultClosureMu;
+};
+ClosureFrame closure_frame(const Polygon& contour, double mu = kDefaultClosureMu);
+
+/// The metrics object: form_closure, epsilon_frictionless, epsilon, mu, volume, torque_scale,
+/// reference, contacts [{point, normal, link}].
+nlohmann::json closure_json(const ClosureMetrics& m);
+
+/// GRASP: pose, Q and its terms, the six links (strips, contacts) in the caller frame, and with
+/// a ClosureFrame its "closure" metrics.
+nlohmann::json grasp_json(const Grasp& grasp, const Planner& planner,
+                          const ClosureFrame* closure = nullptr);
 
 struct Timing {
   double total_ms = 0;
@@ -62,6 +84,7 @@ nlohmann::json timing_json(const Timing& t);
 
 /// RESULT of a plan.
 nlohmann::json result_json(const Planner& planner, const SearchResult& result,
-                           const std::string& hash, const Timing& timing);
+                           const std::string& hash, const Timing& timing,
+                           const ClosureFrame* closure = nullptr);
 
 }  // namespace grasp::api

@@ -43,7 +43,8 @@ ApiResult<nlohmann::json> run_evaluate_text(std::string_view body, const Request
 struct PreparedPlan {
   PlanParams params;           ///< validated
   CanonicalContour canonical;  ///< what is planned
-  std::string contour_hash;    ///< canonical_hash(canonical.contour, params)
+  std::string contour_hash;    ///< canonical_hash(canonical.contour, params, closure_mu)
+  double closure_mu = kDefaultClosureMu;
 };
 ApiResult<PreparedPlan> prepare_plan(const nlohmann::json& request, const RequestLimits& limits = {});
 /// RESULT in the canonical frame; timing_ms.total covers this call only.
