@@ -1,9 +1,12 @@
 #include "grasp/api/service.h"
 
+#include <array>
+#include <cmath>
 #include <exception>
 #include <vector>
 
 #include "grasp/api/response.h"
+#include "json_reader.h"
 
 namespace grasp::api {
 namespace {
@@ -100,6 +103,49 @@ ApiResult<json> evaluate_impl(const json& request, const RequestLimits& limits, 
   return out;
 }
 
+ApiResult<json> quality_impl(const json& request) {
+  detail::Errors errors;
+  const detail::ObjectReader root(&request, "", errors, {"contacts", "mu", "reference", "torque_scale"});
+  if (!root.present()) return errors.problem();
+  std::vector<WrenchContact> contacts;
+  if (const json* list = root.require("contacts"); list != nullptr) {
+    const std::string ptr = root.pointer("contacts");
+    if (!list->is_array()) {
+      errors.shape(ptr, ptr + " must be an array of {\"point\", \"normal\"}, got " + detail::type_name(*list));
+    } else if (list->size() < 2) {
+      errors.value(ptr, ptr + " must hold at least 2 contacts, got " + std::to_string(list->size()));
+    } else {
+      for (std::size_t k = 0; k < list->size(); ++k) {
+        const std::string cp = detail::pointer_join(ptr, k);
+        const detail::ObjectReader c(&(*list)[k], cp, errors, {"point", "normal"});
+        if (!c.present()) continue;
+        c.require("point");
+        c.require("normal");
+        std::array<double, 2> point{}, normal{};
+        const bool have_point = c.numbers("point", point, "[x, y]");
+        const bool have_normal = c.numbers("normal", normal, "[nx, ny]");
+        if (have_normal && !(std::hypot(normal[0], normal[1]) > 1e-12)) {
+          errors.value(c.pointer("normal"), c.pointer("normal") + " must be a non-zero vector (the inward normal)");
+        }
+        if (have_point && have_normal) contacts.push_back({{point[0], point[1]}, {normal[0], normal[1]}, -1});
+      }
+    }
+  }
+  double mu = kDefaultClosureMu, torque_scale = 1.0;
+  std::array<double, 2> reference{0.0, 0.0};
+  if (root.number("mu", mu) && !(mu >= 0.0)) {
+    errors.value(root.pointer("mu"), root.pointer("mu") + " must be >= 0");
+  }
+  if (root.number("torque_scale", torque_scale) && !(torque_scale > 0.0)) {
+    errors.value(root.pointer("torque_scale"), root.pointer("torque_scale") + " must be > 0");
+  }
+  root.numbers("reference", reference, "[x, y]");
+  if (!errors.empty()) return errors.problem();
+  auto m = closure_metrics(contacts, {reference[0], reference[1]}, torque_scale, mu);
+  if (!m) return problem_from_error(m.error(), "/contacts");
+  return closure_json(*m);
+}
+
 /// Runs f, turning an escaped exception (a bug or exhaustion) into a 500 problem.
 template <typename F>
 ApiResult<json> guarded(F&& f) {
@@ -152,6 +198,18 @@ ApiResult<json> run_evaluate_text(std::string_view body, const RequestLimits& li
     auto request = parse_json_text(body, limits);
     if (!request) return request.problem();
     return evaluate_impl(*request, limits, serial_executor(), t0);
+  });
+}
+
+ApiResult<json> run_quality(const json& request) {
+  return guarded([&] { return quality_impl(request); });
+}
+
+ApiResult<json> run_quality_text(std::string_view body, const RequestLimits& limits) {
+  return guarded([&]() -> ApiResult<json> {
+    auto request = parse_json_text(body, limits);
+    if (!request) return request.problem();
+    return quality_impl(*request);
   });
 }
 

@@ -342,6 +342,13 @@ void Server::Impl::handle_evaluate(const Request& req, Response& res) {
   json_answer(res, 200, out);
 }
 
+void Server::Impl::handle_quality(const Request& req, Response& res) {
+  // Small and bounded (qhull on a few wrenches): answered on the HTTP thread, no sweep slot.
+  auto r = api::run_quality_text(req.body, limits);
+  if (!r) return problem(res, r.problem());
+  json_answer(res, 200, *r);
+}
+
 void Server::Impl::handle_result(const Request& req, Response& res) {
   detail::RequestContext& ctx = detail::context();
   const std::string hash = req.matches.size() > 1 ? req.matches[1].str() : std::string();
@@ -438,6 +445,7 @@ void Server::Impl::handle_root(const Request&, Response& res) {
       "\n"
       "  POST /v1/grasps                  plan a grasp (application/json REQUEST, or an image)\n"
       "  POST /v1/grasps/evaluate         score given poses (application/json EVALUATE)\n"
+      "  POST /v1/quality                 form closure and epsilon of explicit contacts (application/json)\n"
       "  GET  /v1/grasps/{contour_hash}   a cached result (canonical frame)\n"
       "  GET  /v1/grasps/{contour_hash}/render.svg|render.png|curve.svg|sheet.svg  its pictures\n"
       "  GET  /v1/hand                    the default hand, every constant and limit\n"

@@ -107,6 +107,7 @@ RouteInfo match_route(std::string_view path) {
   if (path == "/v1/hand") return {RouteId::kHand, "/v1/hand", "GET, HEAD", true};
   if (path == "/v1/grasps") return {RouteId::kPlan, "/v1/grasps", "POST", true};
   if (path == "/v1/grasps/evaluate") return {RouteId::kEvaluate, "/v1/grasps/evaluate", "POST", true};
+  if (path == "/v1/quality") return {RouteId::kQuality, "/v1/quality", "POST", true};
   if (path.size() > kResultPrefix.size() && path.substr(0, kResultPrefix.size()) == kResultPrefix &&
       path.find('/', kResultPrefix.size()) == std::string_view::npos) {
     return {RouteId::kResult, "/v1/grasps/{contour_hash}", "GET, HEAD", true};
@@ -179,6 +180,7 @@ void Server::Impl::install() {
   http.Get("/v1/hand", route(&Impl::handle_hand));
   http.Post("/v1/grasps", route(&Impl::handle_plan));
   http.Post("/v1/grasps/evaluate", route(&Impl::handle_evaluate));
+  http.Post("/v1/quality", route(&Impl::handle_quality));
   http.Get(R"(/v1/grasps/([^/]+))", route(&Impl::handle_result));
   http.Get(R"(/v1/grasps/([^/]+)/(render\.svg|render\.png|curve\.svg|sheet\.svg))", route(&Impl::handle_render));
 }
@@ -260,6 +262,11 @@ std::optional<api::Problem> Server::Impl::check_body_headers(const Request& req,
   if (r.id == detail::RouteId::kEvaluate && !json) {
     return api::make_problem(415, "unsupported-media-type",
                              "POST /v1/grasps/evaluate takes Content-Type: application/json, got \"" +
+                                 req.get_header_value("Content-Type") + "\"");
+  }
+  if (r.id == detail::RouteId::kQuality && !json) {
+    return api::make_problem(415, "unsupported-media-type",
+                             "POST /v1/quality takes Content-Type: application/json, got \"" +
                                  req.get_header_value("Content-Type") + "\"");
   }
   if (r.id == detail::RouteId::kPlan) {

@@ -27,7 +27,7 @@ using Clock = std::chrono::steady_clock;
 
 namespace detail {
 
-enum class RouteId { kRoot, kLivez, kReadyz, kMetrics, kOpenApi, kUi, kHand, kPlan, kEvaluate, kResult, kRender, kNone };
+enum class RouteId { kRoot, kLivez, kReadyz, kMetrics, kOpenApi, kUi, kHand, kPlan, kEvaluate, kQuality, kResult, kRender, kNone };
 
 struct RouteInfo {
   RouteId id = RouteId::kNone;
@@ -89,6 +89,7 @@ struct Server::Impl {
   void handle_hand(const httplib::Request& req, httplib::Response& res);
   void handle_plan(const httplib::Request& req, httplib::Response& res);
   void handle_evaluate(const httplib::Request& req, httplib::Response& res);
+  void handle_quality(const httplib::Request& req, httplib::Response& res);
   void handle_result(const httplib::Request& req, httplib::Response& res);
   /// GET /v1/grasps/{contour_hash}/{render.svg, render.png, curve.svg, sheet.svg}
   void handle_render(const httplib::Request& req, httplib::Response& res);

@@ -603,3 +603,34 @@ TEST(Closure, EvaluateGraspsCarryTheMetrics) {
 
 }  // namespace
 }  // namespace grasp::api
+
+namespace grasp::api {
+namespace {
+
+TEST(RunQuality, MustShowValuesAndDegenerateInputs) {
+  const json four = {{"contacts", {{{"point", {1, 0.5}}, {"normal", {-1, 0}}}, {{"point", {-1, -0.5}}, {"normal", {1, 0}}},
+                                   {{"point", {0.5, 1}}, {"normal", {0, -1}}}, {{"point", {-0.5, -1}}, {"normal", {0, 1}}}}},
+                     {"mu", 0.5}};
+  auto r = run_quality(four);
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE((*r)["form_closure"].get<bool>());
+  EXPECT_NEAR((*r)["epsilon_frictionless"].get<double>(), 0.35355, 1e-4);
+  EXPECT_EQ((*r)["contacts"][0]["link"], -1);
+  const json pinch = {{"contacts", {{{"point", {1, 0}}, {"normal", {-2, 0}}}, {{"point", {-1, 0}}, {"normal", {1, 0}}}}}};
+  r = run_quality(pinch);
+  ASSERT_TRUE(r.ok());
+  EXPECT_NEAR((*r)["epsilon"].get<double>(), 1.0 / 3, 1e-4);
+  EXPECT_FALSE((*r)["form_closure"].get<bool>());
+  auto bad = run_quality_text(R"({"contacts": [{"point": [0, 0], "normal": [1, 0]}]})");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.problem().status, 422);
+  bad = run_quality_text(R"({"contacts": [{"point": [0, 0], "normal": [0, 0]}, {"point": [1, 0], "normal": [1, 0]}]})");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.problem().status, 422);
+  bad = run_quality_text(R"({"contacts": [{"point": [0, "x"], "normal": [0, 1]}, {"point": [1, 0], "normal": [1, 0]}]})");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.problem().status, 400);
+}
+
+}  // namespace
+}  // namespace grasp::api

@@ -386,7 +386,7 @@ class Endpoints(ServerCase):
     def test_root_lists_the_endpoints(self):
         r = self.g.request("GET", "/")
         self.assertEqual(r.status, 200)
-        for path in ("/v1/grasps", "/v1/grasps/evaluate", "/v1/hand", "/openapi.json", "/metrics", "/readyz"):
+        for path in ("/v1/grasps", "/v1/grasps/evaluate", "/v1/quality", "/v1/hand", "/openapi.json", "/metrics", "/readyz"):
             self.assertIn(path, r.body.decode())
 
     def test_health(self):
@@ -474,6 +474,53 @@ class Endpoints(ServerCase):
             self.assertEqual(g["palm"], pose["palm"])
         too_many = self.g.request("POST", "/v1/grasps/evaluate", {"object": {"polygon": disc(60)}, "poses": poses * 2})
         self.assertIn(too_many.status, (400, 422))
+
+    def test_quality_scores_explicit_contacts(self):
+        four = {"contacts": [{"point": [1, 0.5], "normal": [-1, 0]}, {"point": [-1, -0.5], "normal": [1, 0]},
+                             {"point": [0.5, 1], "normal": [0, -1]}, {"point": [-0.5, -1], "normal": [0, 1]}],
+                "mu": 0, "reference": [0, 0], "torque_scale": 1}
+        r = self.g.request("POST", "/v1/quality", four)
+        self.assertEqual(r.status, 200, r)
+        self.assertTrue(r.json()["form_closure"])
+        self.assertAlmostEqual(r.json()["epsilon_frictionless"], 0.35355, delta=1e-4)
+        self.assertEqual([c["link"] for c in r.json()["contacts"]], [-1] * 4)
+        pinch = {"contacts": [{"point": [1, 0], "normal": [-1, 0]}, {"point": [-1, 0], "normal": [1, 0]}],
+                 "mu": 0.5, "reference": [0, 0], "torque_scale": 1}
+        r = self.g.request("POST", "/v1/quality", pinch)
+        self.assertEqual(r.status, 200, r)
+        self.assertAlmostEqual(r.json()["epsilon"], 1 / 3, delta=1e-4)
+        self.assertFalse(r.json()["form_closure"])
+        self.assertEqual(r.json()["epsilon_frictionless"], 0)
+        pinch["mu"] = 0
+        r = self.g.request("POST", "/v1/quality", pinch)
+        self.assertEqual(r.status, 200, r)
+        self.assertFalse(r.json()["form_closure"])
+        self.assertEqual(r.json()["epsilon_frictionless"], 0)
+        self.assertEqual(r.json()["epsilon"], 0)
+
+    def test_quality_rejects_degenerate_contacts(self):
+        one = {"contacts": [{"point": [1, 0], "normal": [-1, 0]}]}
+        r = self.g.request("POST", "/v1/quality", one)
+        self.assertEqual(r.status, 422, r)
+        self.assertEqual(r.json()["pointer"], "/contacts")
+        zero = {"contacts": [{"point": [1, 0], "normal": [0, 0]}, {"point": [-1, 0], "normal": [1, 0]}]}
+        r = self.g.request("POST", "/v1/quality", zero)
+        self.assertEqual(r.status, 422, r)
+        self.assertEqual(r.json()["pointer"], "/contacts/0/normal")
+        typed = {"contacts": [{"point": "here", "normal": [-1, 0]}, {"point": [-1, 0], "normal": [1, 0]}]}
+        r = self.g.request("POST", "/v1/quality", typed)
+        self.assertEqual(r.status, 400, r)
+        self.assertEqual(r.json()["pointer"], "/contacts/0/point")
+        r = self.g.request("POST", "/v1/quality", b'{"contacts": [{"point": [NaN, 0], "normal": [1, 0]}]}',
+                           headers={"Content-Type": "application/json"})
+        self.assertEqual(r.status, 400, r)
+        r = self.g.request("POST", "/v1/quality", {"contacts": [], "torque_scale": 0})
+        self.assertEqual(r.status, 422, r)
+
+    def test_grasps_carry_closure_metrics(self):
+        r = self.g.request("POST", "/v1/grasps", plan_request(rectangle(80, 70), step=15))
+        self.assertEqual(r.status, 200, r)
+        self.assertTrue(r.json()["best"]["closure"]["form_closure"])
 
     def test_malformed_json_is_400_with_its_position(self):
         r = self.g.request("POST", "/v1/grasps", b'{"object": {"polygon": [[0,0],', headers={"Content-Type": "application/json"})

@@ -36,6 +36,13 @@ ApiResult<nlohmann::json> run_plan_text(std::string_view body, const Executor& e
                                         const RequestLimits& limits = {});
 ApiResult<nlohmann::json> run_evaluate_text(std::string_view body, const RequestLimits& limits = {});
 
+/// POST /v1/quality: {"contacts": [{"point": [x, y], "normal": [nx, ny]}, ...] (at least 2),
+/// "mu" (default 0.5), "reference" (default [0, 0]), "torque_scale" (default 1)} -> the
+/// closure_json metrics (contacts with link -1, normals normalised). 400 for wrong shapes/types,
+/// 422 (with a pointer) for fewer than 2 contacts, a zero normal, mu < 0 or torque_scale <= 0.
+ApiResult<nlohmann::json> run_quality(const nlohmann::json& request);
+ApiResult<nlohmann::json> run_quality_text(std::string_view body, const RequestLimits& limits = {});
+
 /// run_plan in two steps, for a results cache: prepare_plan validates the REQUEST and finds its
 /// canonical contour and hash (the cache key) without planning; plan_prepared plans it and
 /// answers in the canonical frame (translate_result(..., canonical.offset) moves the answer into
