@@ -186,6 +186,10 @@ def main():
         rid = headers.get("x-request-id", "")
         check(status == 200 and re.fullmatch(r"[0-9a-f]{32}", rid) is not None,
               f"without one, nginx's $request_id reaches graspd and comes back (got {rid!r})")
+        # graspd writes its access line after the answer: wait (briefly) for it to land.
+        deadline = time.monotonic() + 5
+        while not any(rid and rid in g.log_text() for g in replicas) and time.monotonic() < deadline:
+            time.sleep(0.05)
         check(any(rid and rid in g.log_text() for g in replicas), "that id is in a replica's access log")
 
         # 3. One replica killed: every request through nginx still succeeds.
