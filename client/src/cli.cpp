@@ -51,6 +51,7 @@ Commands:
   render     plan and draw the grasp: SVG, PNG, Q curve, sheet of alternatives
   batch      plan many request files (or a folder) in parallel: JSON Lines + a summary table
   health     ask a graspd whether it is alive and ready (remote only)
+  quality    form closure and Ferrari-Canny epsilon of contacts  QUALITY.json -> metrics (local by default)
 
 Options:
   --server URL      the graspd to ask (default: $GRASPD_URL); e.g. http://127.0.0.1:8080
@@ -127,6 +128,23 @@ per pose; with --json {"grasps": [GRASP, ...], ...}.
 EVALUATE fields: object, units, hand, quality, resolution_mm, coverage, raster, generator, and
 poses [{"palm": {"x", "y", "angle_deg"}, "joints_deg": {"index": [t0, t1, t2], "thumb": [t4, t5]}}]
 (palm x, y in mm whatever the units; joints within the hand's joint limits).
+)";
+
+constexpr std::string_view kQualityHelp = R"(Usage: graspctl quality [--server URL | --local] [--json] QUALITY.json|-
+
+Scores explicit contacts in wrench space (issue 6): first-order form closure, the Ferrari-Canny
+epsilon (L1) without friction and with Coulomb friction mu, and the friction-cone hull volume.
+Computed in this process unless --server is given (then POST /v1/quality). Prints a table; with
+--json the metrics object (as GRASP.closure, contacts with link -1).
+
+  QUALITY.json   the request file; - reads stdin
+  --server URL   ask this graspd (GRASPD_URL is not used: local by default)
+  --local        compute in this process (the default)
+  --json         print JSON instead of the table
+
+QUALITY fields: contacts [{"point": [x, y], "normal": [nx, ny]}, ...] (at least 2; inward
+normals, any non-zero length), mu (default 0.5), reference [x, y] (default [0, 0]),
+torque_scale (lambda, default 1).
 )";
 
 constexpr std::string_view kHandHelp = R"(Usage: graspctl hand [--server URL | --local] [--json]
@@ -509,6 +527,18 @@ Outcome run_one(const Options& o, const std::string& image_path, const std::stri
   const Executor exec = thread_executor(o.threads ? o.threads : default_threads());
   const bool evaluate = o.command == "evaluate";
   Outcome out;
+  if (o.command == "quality") {
+    if (o.local) {
+      auto r = api::run_quality_text(text);
+      out = r ? Outcome{true, std::move(r).value(), 200, kExitOk, {}, {}} : from_problem(r.problem());
+    } else if (auto parsed = api::parse_json_text(text); !parsed) {
+      out = from_problem(parsed.problem());
+    } else {
+      out = from_client(Client(client_options(o)).quality(*parsed));
+    }
+    out.request = std::move(text);
+    return out;
+  }
   if (image_path.empty()) {
     if (o.local) {
       auto r = evaluate ? api::run_evaluate_text(text) : api::run_plan_text(text, exec);
@@ -575,6 +605,25 @@ void print_image_text(const json& result, std::ostream& out) {
   for (const json& w : result.at("warnings")) out << "warning    " << w.get<std::string>() << "\n";
 }
 
+void print_quality_text(const json& m, std::ostream& out) {
+  const auto pair = [](const json& p) {
+    std::ostringstream s;
+    s << "[" << p[0].get<double>() << ", " << p[1].get<double>() << "]";
+    return s.str();
+  };
+  out << "form_closure          " << (m.at("form_closure").get<bool>() ? "true" : "false") << "\n"
+      << "epsilon_frictionless  " << m.at("epsilon_frictionless").get<double>() << "\n"
+      << "epsilon               " << m.at("epsilon").get<double>() << "  (mu " << m.at("mu").get<double>() << ")\n"
+      << "volume                " << m.at("volume").get<double>() << "\n"
+      << "torque_scale          " << m.at("torque_scale").get<double>() << "\n"
+      << "reference             " << pair(m.at("reference")) << "\n"
+      << "contacts              " << m.at("contacts").size() << "\n";
+  std::size_t k = 0;
+  for (const json& c : m.at("contacts")) {
+    out << "  " << k++ << "  point " << pair(c.at("point")) << "  normal " << pair(c.at("normal")) << "\n";
+  }
+}
+
 int run_request(const Options& o, std::istream& in, std::ostream& out, std::ostream& err) {
   const bool image = !o.image.empty();
   if (!image && !o.image_options.empty()) {
@@ -597,6 +646,8 @@ int run_request(const Options& o, std::istream& in, std::ostream& out, std::ostr
     print_json(r.body, out);
   } else if (o.command == "evaluate") {
     print_evaluate_text(r.body, out);
+  } else if (o.command == "quality") {
+    print_quality_text(r.body, out);
   } else {
     if (image && r.body.contains("image")) print_image_text(r.body, out);
     print_plan_text(r.body, out);
@@ -897,6 +948,7 @@ std::string_view help_of(const std::string& command) {
   if (command == "render") return kRenderHelp;
   if (command == "batch") return kBatchHelp;
   if (command == "health") return kHealthHelp;
+  if (command == "quality") return kQualityHelp;
   return {};
 }
 
@@ -921,6 +973,7 @@ int run_command(const std::vector<std::string>& args, std::istream& in, std::ost
     return usage_error(err, "--server and --local exclude each other", o.command);
   if (o.command == "health" && o.local)
     return usage_error(err, "health asks a graspd: give --server URL or set GRASPD_URL", o.command);
+  if (o.command == "quality" && o.server.empty()) o.local = true;  // local by default
   if (!o.local && o.server.empty()) {
     if (const char* url = std::getenv("GRASPD_URL"); url != nullptr) o.server = url;
   }
@@ -942,7 +995,7 @@ int run_command(const std::vector<std::string>& args, std::istream& in, std::ost
 int run_cli(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err) {
   try {
     if (args.size() < 2)
-      return usage_error(err, "missing command (plan, evaluate, hand, render, batch, health)", "");
+      return usage_error(err, "missing command (plan, evaluate, hand, render, batch, health, quality)", "");
     const std::string& first = args[1];
     if (first == "-h" || first == "--help") {
       out << kTopHelp;

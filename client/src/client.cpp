@@ -180,6 +180,11 @@ ClientResult<json> Client::evaluate(const json& request, const CallOptions& call
               attempts);
 }
 
+ClientResult<json> Client::quality(const json& request, const CallOptions& call) const {
+  int attempts = 0;
+  return send({"POST", "/v1/quality", request.dump(), "application/json", {}}, call, attempts);
+}
+
 ClientResult<PlanResult> Client::fetch(const std::string& contour_hash, const CallOptions& call) const {
   int attempts = 0;
   auto r = send({"GET", "/v1/grasps/" + contour_hash, {}, {}, {}}, call, attempts);

@@ -366,3 +366,34 @@ TEST(GraspctlProgram, ExitCodesReachTheShell) {
 
 }  // namespace
 }  // namespace grasp::client
+
+namespace grasp::client {
+namespace {
+
+TEST(GraspctlQuality, LocalByDefaultTableJsonAndHelp) {
+  unsetenv("GRASPD_URL");
+  const json four = {{"contacts", {{{"point", {1, 0.5}}, {"normal", {-1, 0}}}, {{"point", {-1, -0.5}}, {"normal", {1, 0}}},
+                                   {{"point", {0.5, 1}}, {"normal", {0, -1}}}, {{"point", {-0.5, -1}}, {"normal", {0, 1}}}}},
+                     {"mu", 0}};
+  TempDir dir;
+  const std::string file = dir.write("four.json", four.dump());
+  const CliRun j = cli({"quality", "--json", file});
+  ASSERT_EQ(j.code, kExitOk) << j.err;
+  const json m = json::parse(j.out);
+  EXPECT_TRUE(m["form_closure"].get<bool>());
+  EXPECT_NEAR(m["epsilon_frictionless"].get<double>(), 0.35355, 1e-4);
+  const CliRun t = cli({"quality", file});
+  ASSERT_EQ(t.code, kExitOk) << t.err;
+  EXPECT_TRUE(has(t.out, "form_closure          true")) << t.out;
+  EXPECT_TRUE(has(t.out, "epsilon_frictionless")) << t.out;
+  const CliRun bad = cli({"quality", "-"}, R"({"contacts": [{"point": [0, 0], "normal": [1, 0]}]})");
+  EXPECT_EQ(bad.code, kExitInvalidRequest);
+  EXPECT_TRUE(has(bad.err, "/contacts")) << bad.err;
+  const CliRun h = cli({"quality", "--help"});
+  EXPECT_EQ(h.code, kExitOk);
+  EXPECT_TRUE(has(h.out, "Usage: graspctl quality")) << h.out;
+  EXPECT_TRUE(has(cli({"--help"}).out, "quality"));
+}
+
+}  // namespace
+}  // namespace grasp::client

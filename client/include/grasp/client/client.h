@@ -104,6 +104,8 @@ class Client {
   ClientResult<PlanResult> plan_image(const ImageRequest& image, const CallOptions& call = {}) const;
   /// POST /v1/grasps/evaluate.
   ClientResult<nlohmann::json> evaluate(const nlohmann::json& request, const CallOptions& call = {}) const;
+  /// POST /v1/quality: wrench-space metrics of explicit contacts.
+  ClientResult<nlohmann::json> quality(const nlohmann::json& request, const CallOptions& call = {}) const;
   /// GET /v1/grasps/{contour_hash}: a cached RESULT (404 when not cached).
   ClientResult<PlanResult> fetch(const std::string& contour_hash, const CallOptions& call = {}) const;
   /// GET /v1/hand.
