@@ -83,7 +83,9 @@ std::string pointer_join(std::string_view base, std::size_t index) {
   return std::string(base) + "/" + std::to_string(index);
 }
 
-std::string show(std::string_view pointer) { return pointer.empty() ? "/" : std::string(pointer); }
+std::string show(std::string_view pointer) {
+  return pointer.empty() ? "/" : std::string(pointer);
+}
 
 std::string type_name(const json& j) {
   if (j.is_number()) return "number";
@@ -192,7 +194,8 @@ bool ObjectReader::integer(std::string_view key, int& out) const {
   return v != nullptr && read_integer(*v, pointer(key), *errors_, out);
 }
 
-bool ObjectReader::numbers(std::string_view key, std::span<double> out, std::string_view what) const {
+bool ObjectReader::numbers(std::string_view key, std::span<double> out,
+                           std::string_view what) const {
   const json* v = find(key);
   return v != nullptr && read_numbers(*v, pointer(key), *errors_, out, what);
 }
@@ -203,7 +206,8 @@ bool ObjectReader::choice(std::string_view key, const std::vector<std::string_vi
   if (v == nullptr) return false;
   const std::string ptr = pointer(key);
   if (!v->is_string()) {
-    errors_->shape(ptr, show(ptr) + " must be a string, one of " + join(choices) + ", got " + describe(*v));
+    errors_->shape(
+        ptr, show(ptr) + " must be a string, one of " + join(choices) + ", got " + describe(*v));
     return false;
   }
   const auto& s = v->get_ref<const std::string&>();

@@ -4,12 +4,11 @@
 // (up to a cap) so one reply lists every problem of a request.
 
 #include <cstddef>
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "grasp/api/problem.h"
 
@@ -21,8 +20,12 @@ using nlohmann::json;
 class Errors {
  public:
   explicit Errors(std::size_t cap = 20) : cap_(cap) {}
-  void shape(std::string pointer, std::string detail) { add(std::move(pointer), std::move(detail), 400); }
-  void value(std::string pointer, std::string detail) { add(std::move(pointer), std::move(detail), 422); }
+  void shape(std::string pointer, std::string detail) {
+    add(std::move(pointer), std::move(detail), 400);
+  }
+  void value(std::string pointer, std::string detail) {
+    add(std::move(pointer), std::move(detail), 422);
+  }
   bool empty() const { return list_.empty(); }
   Problem problem() const { return problem_from_field_errors(list_, dropped_); }
 
@@ -86,8 +89,8 @@ template <typename T>
 void reconcile(bool have_a, const T& a, const std::string& ptr_a, bool have_b, const T& b,
                const std::string& ptr_b, Errors& errors, T& out) {
   if (have_a && have_b && !(a == b)) {
-    errors.value(ptr_b, show(ptr_a) + " and " + show(ptr_b) +
-                            " give different values; give the value once");
+    errors.value(
+        ptr_b, show(ptr_a) + " and " + show(ptr_b) + " give different values; give the value once");
     return;
   }
   if (have_a) out = a;

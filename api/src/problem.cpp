@@ -39,7 +39,8 @@ Problem make_problem(int status, std::string_view slug, std::string detail, std:
 
 std::string_view problem_slug(const Problem& p) {
   std::string_view t = p.type;
-  if (t.substr(0, kProblemTypeBase.size()) == kProblemTypeBase) t.remove_prefix(kProblemTypeBase.size());
+  if (t.substr(0, kProblemTypeBase.size()) == kProblemTypeBase)
+    t.remove_prefix(kProblemTypeBase.size());
   return t;
 }
 
@@ -48,8 +49,10 @@ int http_status(ErrorCode code) {
     case ErrorCode::kInvalidArgument:
     case ErrorCode::kDegenerateObject:
     case ErrorCode::kObjectTooLarge:
-    case ErrorCode::kObjectTooSmall: return 422;
-    case ErrorCode::kCancelled: return 503;
+    case ErrorCode::kObjectTooSmall:
+      return 422;
+    case ErrorCode::kCancelled:
+      return 503;
   }
   return 500;
 }
@@ -61,7 +64,8 @@ std::string problem_slug(ErrorCode code) {
 }
 
 Problem problem_from_error(const Error& error, std::string pointer) {
-  Problem p = make_problem(http_status(error.code), problem_slug(error.code), error.message, pointer);
+  Problem p =
+      make_problem(http_status(error.code), problem_slug(error.code), error.message, pointer);
   if (!p.pointer.empty()) p.errors.push_back({p.pointer, p.detail, p.status});
   return p;
 }
@@ -85,11 +89,13 @@ Problem problem_from_field_errors(std::vector<FieldError> errors, std::size_t dr
 }
 
 nlohmann::json to_json(const Problem& p) {
-  nlohmann::json j = {{"type", p.type}, {"title", p.title}, {"status", p.status}, {"detail", p.detail}};
+  nlohmann::json j = {
+      {"type", p.type}, {"title", p.title}, {"status", p.status}, {"detail", p.detail}};
   if (!p.pointer.empty()) j["pointer"] = p.pointer;
   if (!p.errors.empty()) {
     nlohmann::json list = nlohmann::json::array();
-    for (const FieldError& e : p.errors) list.push_back({{"pointer", e.pointer}, {"detail", e.detail}});
+    for (const FieldError& e : p.errors)
+      list.push_back({{"pointer", e.pointer}, {"detail", e.detail}});
     j["errors"] = std::move(list);
   }
   return j;

@@ -32,7 +32,8 @@ class ParseGuard {
       case json::parse_event_t::object_start:
       case json::parse_event_t::array_start:
         if (depth + 1 > max_depth_) {
-          throw ParseRejected("JSON nesting is deeper than " + std::to_string(max_depth_) + " levels");
+          throw ParseRejected("JSON nesting is deeper than " + std::to_string(max_depth_) +
+                              " levels");
         }
         if (event == json::parse_event_t::object_start) keys_.emplace_back();
         break;
@@ -59,9 +60,9 @@ class ParseGuard {
 // ---------------------------------------------------------------- fields
 
 const std::vector<std::string_view> kLinkNames = {"index_distal", "index_middle", "index_proximal",
-                                                   "palm",         "thumb_distal", "thumb_proximal"};
+                                                  "palm",         "thumb_distal", "thumb_proximal"};
 const std::vector<std::string_view> kJointNames = {"index_distal", "index_middle", "index_proximal",
-                                                    "thumb_distal", "thumb_proximal"};
+                                                   "thumb_distal", "thumb_proximal"};
 const std::vector<std::string_view> kUnits = {"mm", "cm", "m", "in"};
 
 std::vector<std::string_view> generator_names() {
@@ -83,7 +84,9 @@ std::vector<std::string_view> quality_names() {
   return out;
 }
 
-std::string num(double v) { return json(v).dump(); }
+std::string num(double v) {
+  return json(v).dump();
+}
 
 // ---------------------------------------------------------------- sections
 
@@ -98,7 +101,8 @@ void read_polygon(const ObjectReader& root, const RequestLimits& limits, Polygon
   Errors& errors = root.errors();
   const std::string ptr = object.pointer("polygon");
   if (!poly->is_array()) {
-    errors.shape(ptr, ptr + " must be an array of [x, y] vertices, got " + detail::type_name(*poly));
+    errors.shape(ptr,
+                 ptr + " must be an array of [x, y] vertices, got " + detail::type_name(*poly));
     return;
   }
   if (poly->size() > limits.max_vertices) {
@@ -116,20 +120,23 @@ void read_polygon(const ObjectReader& root, const RequestLimits& limits, Polygon
 }
 
 /// A derived quantity may be sent back only with the value it has.
-void check_derived(const ObjectReader& hand, std::string_view key, double derived, std::string_view how) {
+void check_derived(const ObjectReader& hand, std::string_view key, double derived,
+                   std::string_view how) {
   double given = 0;
   if (!hand.number(key, given)) return;
   if (std::abs(given - derived) <= 1e-9 * std::max(1.0, std::abs(derived))) return;
   const std::string ptr = hand.pointer(key);
   hand.errors().value(ptr, ptr + " is derived (" + std::string(how) + " = " + num(derived) +
-                               " mm), got " + num(given) + ": change the link lengths or strip_mm instead");
+                               " mm), got " + num(given) +
+                               ": change the link lengths or strip_mm instead");
 }
 
 void read_hand(const ObjectReader& root, HandModel& hand) {
   const ObjectReader h = root.object("hand", {"link_length_mm", "strip_mm", "joint_limits_deg",
                                               "max_object_extent_mm", "min_object_extent_mm"});
   const ObjectReader lengths = h.object("link_length_mm", kLinkNames);
-  for (std::size_t n = 0; n < kLinkNames.size(); ++n) lengths.number(kLinkNames[n], hand.link_length_mm[n]);
+  for (std::size_t n = 0; n < kLinkNames.size(); ++n)
+    lengths.number(kLinkNames[n], hand.link_length_mm[n]);
   h.number("strip_mm", hand.strip_mm);
   const ObjectReader joint_limits = h.object("joint_limits_deg", kJointNames);
   for (std::size_t k = 0; k < kJoints.size(); ++k) {
@@ -166,7 +173,8 @@ void read_raster(const ObjectReader& root, RasterParams& raster) {
   const bool have_cov_in = r.choice("coverage", {"area", "binary"}, cov_in);
   detail::reconcile(have_cov_top, cov_top, root.pointer("coverage"), have_cov_in, cov_in,
                     r.pointer("coverage"), errors, coverage);
-  if (!coverage.empty()) raster.coverage = coverage == "binary" ? Coverage::kBinary : Coverage::kArea;
+  if (!coverage.empty())
+    raster.coverage = coverage == "binary" ? Coverage::kBinary : Coverage::kArea;
   r.integer("supersample", raster.supersample);
 }
 
@@ -200,8 +208,8 @@ void read_common(const ObjectReader& root, const RequestLimits& limits, Polygon&
   read_generator(root, params.generator);
 }
 
-const std::vector<std::string_view> kCommonFields = {"object",  "units",      "hand",
-                                                     "quality", "raster",     "resolution_mm",
+const std::vector<std::string_view> kCommonFields = {"object",   "units",     "hand",
+                                                     "quality",  "raster",    "resolution_mm",
                                                      "coverage", "generator", "closure"};
 
 void read_closure(const ObjectReader& root, double& mu) {
@@ -209,7 +217,8 @@ void read_closure(const ObjectReader& root, double& mu) {
   double v = 0;
   if (!c.number("mu", v)) return;
   if (!(v >= 0.0 && v <= 100.0)) {
-    root.errors().value(c.pointer("mu"), c.pointer("mu") + " must be within [0, 100], got " + num(v));
+    root.errors().value(c.pointer("mu"),
+                        c.pointer("mu") + " must be within [0, 100], got " + num(v));
     return;
   }
   mu = v;
@@ -263,7 +272,8 @@ void read_poses(const ObjectReader& root, const RequestLimits& limits, std::vect
     return;
   }
   out.resize(poses->size());
-  for (std::size_t k = 0; k < poses->size(); ++k) read_pose((*poses)[k], pointer_join(ptr, k), errors, out[k]);
+  for (std::size_t k = 0; k < poses->size(); ++k)
+    read_pose((*poses)[k], pointer_join(ptr, k), errors, out[k]);
 }
 
 /// Pointer of joint n within a pose's joints_deg.
@@ -272,10 +282,13 @@ std::string joint_pointer(const std::string& pose_ptr, int n) {
   return n <= 2 ? base + "index/" + std::to_string(n) : base + "thumb/" + std::to_string(n - 4);
 }
 
-void check_pose(const HandPose& pose, const HandModel& hand, const std::string& ptr, Errors& errors) {
+void check_pose(const HandPose& pose, const HandModel& hand, const std::string& ptr,
+                Errors& errors) {
   constexpr double kMaxCoordinate = 1e6;  // as the core's polygon limit: 1 km
-  if (std::abs(pose.palm.x) > kMaxCoordinate) errors.value(ptr + "/palm/x", ptr + "/palm/x must be within +-1e6 mm");
-  if (std::abs(pose.palm.y) > kMaxCoordinate) errors.value(ptr + "/palm/y", ptr + "/palm/y must be within +-1e6 mm");
+  if (std::abs(pose.palm.x) > kMaxCoordinate)
+    errors.value(ptr + "/palm/x", ptr + "/palm/x must be within +-1e6 mm");
+  if (std::abs(pose.palm.y) > kMaxCoordinate)
+    errors.value(ptr + "/palm/y", ptr + "/palm/y must be within +-1e6 mm");
   if (std::abs(pose.palm_angle_deg) > 3600.0) {
     errors.value(ptr + "/palm/angle_deg", ptr + "/palm/angle_deg must be within +-3600 degrees");
   }
@@ -284,9 +297,10 @@ void check_pose(const HandPose& pose, const HandModel& hand, const std::string& 
     const double v = pose.joint_deg[k];
     if (v >= hand.joint_min_deg[k] && v <= hand.joint_max_deg[k]) continue;
     const std::string jp = joint_pointer(ptr, n);
-    errors.value(jp, jp + " = " + num(v) + " lies outside the limits [" + num(hand.joint_min_deg[k]) +
-                         ", " + num(hand.joint_max_deg[k]) + "] of joint " + std::to_string(n) + " (" +
-                         link_name(n) + ", hand.joint_limits_deg)");
+    errors.value(jp, jp + " = " + num(v) + " lies outside the limits [" +
+                         num(hand.joint_min_deg[k]) + ", " + num(hand.joint_max_deg[k]) +
+                         "] of joint " + std::to_string(n) + " (" + link_name(n) +
+                         ", hand.joint_limits_deg)");
   }
 }
 
@@ -395,7 +409,8 @@ ApiResult<PlanRequest> parse_plan_request(const json& request, const RequestLimi
   return out;
 }
 
-ApiResult<EvaluateRequest> parse_evaluate_request(const json& request, const RequestLimits& limits) {
+ApiResult<EvaluateRequest> parse_evaluate_request(const json& request,
+                                                  const RequestLimits& limits) {
   Errors errors;
   const ObjectReader root(&request, "", errors, with(kCommonFields, {"poses"}));
   if (!root.present()) return errors.problem();

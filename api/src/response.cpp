@@ -15,7 +15,8 @@ using nlohmann::json;
 /// Fixed-point text of v with kCanonicalDecimals places; never "-0.000000".
 std::string fixed_text(double v) {
   char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, kCanonicalDecimals);
+  const auto r =
+      std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, kCanonicalDecimals);
   std::string s(buf, r.ec == std::errc() ? r.ptr : buf);
   if (s.find_first_not_of("-0.") == std::string::npos && !s.empty() && s[0] == '-') s.erase(0, 1);
   return s;
@@ -28,7 +29,9 @@ double round_fixed(double v) {
   return out == 0.0 ? 0.0 : out;  // -0 -> +0
 }
 
-json xy(Vec2 p) { return json::array({p.x, p.y}); }
+json xy(Vec2 p) {
+  return json::array({p.x, p.y});
+}
 
 json quad_json(const std::array<Vec2, 4>& quad) {
   json out = json::array();
@@ -44,14 +47,15 @@ json contact_json(const std::optional<Contact>& c) {
           {"area_mm2", c->area_mm2}};
 }
 
-const char* coverage_name(Coverage c) { return c == Coverage::kBinary ? "binary" : "area"; }
+const char* coverage_name(Coverage c) {
+  return c == Coverage::kBinary ? "binary" : "area";
+}
 
 /// Counter-clockwise, from the lexicographically smallest (x, then y) vertex.
 void orient_and_start(Polygon& p) {
   if (signed_area(p) < 0) std::reverse(p.begin(), p.end());
-  const auto first = std::min_element(p.begin(), p.end(), [](Vec2 a, Vec2 b) {
-    return a.x < b.x || (a.x == b.x && a.y < b.y);
-  });
+  const auto first = std::min_element(
+      p.begin(), p.end(), [](Vec2 a, Vec2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
   std::rotate(p.begin(), first, p.end());
 }
 
@@ -157,29 +161,35 @@ json hand_json(const HandModel& hand) {
 
 json params_json(const PlanParams& params) {
   json quality = {{"angle_unit", "deg"}, {"contact_length_unit", "mm"}};
-  for (const auto& f : detail::kQualityFields) quality[std::string(f.name)] = params.quality.*f.member;
+  for (const auto& f : detail::kQualityFields)
+    quality[std::string(f.name)] = params.quality.*f.member;
   json generator = {{"implementation", implementation_name(params.generator.implementation)}};
-  for (const auto& f : detail::kGeneratorDoubles) generator[std::string(f.name)] = params.generator.*f.member;
-  for (const auto& f : detail::kGeneratorInts) generator[std::string(f.name)] = params.generator.*f.member;
+  for (const auto& f : detail::kGeneratorDoubles)
+    generator[std::string(f.name)] = params.generator.*f.member;
+  for (const auto& f : detail::kGeneratorInts)
+    generator[std::string(f.name)] = params.generator.*f.member;
   json search = {{"alternatives", params.search.alternatives}};
-  for (const auto& f : detail::kSearchDoubles) search[std::string(f.name)] = params.search.*f.member;
+  for (const auto& f : detail::kSearchDoubles)
+    search[std::string(f.name)] = params.search.*f.member;
   const RasterParams& r = params.raster;
   return {{"hand", hand_json(params.hand)},
           {"quality", quality},
-          {"raster", {{"resolution_mm", r.resolution_mm},
-                      {"coverage", coverage_name(r.coverage)},
-                      {"supersample", r.supersample}}},
+          {"raster",
+           {{"resolution_mm", r.resolution_mm},
+            {"coverage", coverage_name(r.coverage)},
+            {"supersample", r.supersample}}},
           {"resolution_mm", r.resolution_mm},
           {"generator", generator},
           {"search", search}};
 }
 
 json object_json(const ObjectInfo& info) {
-  return {{"vertices", info.vertices},
-          {"area_mm2", info.area_mm2},
-          {"centroid", xy(info.centroid)},
-          {"bbox", json::array({info.bbox.min.x, info.bbox.min.y, info.bbox.max.x, info.bbox.max.y})},
-          {"max_radius_mm", info.max_radius_mm}};
+  return {
+      {"vertices", info.vertices},
+      {"area_mm2", info.area_mm2},
+      {"centroid", xy(info.centroid)},
+      {"bbox", json::array({info.bbox.min.x, info.bbox.min.y, info.bbox.max.x, info.bbox.max.y})},
+      {"max_radius_mm", info.max_radius_mm}};
 }
 
 ClosureFrame closure_frame(const Polygon& contour, double mu) {
@@ -210,7 +220,8 @@ json closure_json(const ClosureMetrics& m) {
 namespace {
 
 /// Metrics of a grasp's contacts; a grasp with too few contacts gets zeros (no closure).
-ClosureMetrics grasp_closure(const std::array<LinkFrame, kLinkCount>& frames, const ClosureFrame& f) {
+ClosureMetrics grasp_closure(const std::array<LinkFrame, kLinkCount>& frames,
+                             const ClosureFrame& f) {
   std::vector<WrenchContact> contacts = grasp_contacts(*f.contour, frames);
   auto m = closure_metrics(contacts, f.reference, f.torque_scale, f.mu);
   if (m) return std::move(m).value();
@@ -239,27 +250,33 @@ json grasp_json(const Grasp& g, const Planner& planner, const ClosureFrame* clos
   }
   json w = json::array();
   for (double v : g.quality.w) w.push_back(v);
-  json out = {{"approach_deg", g.approach_deg},
-          {"palm", {{"x", g.pose.palm.x}, {"y", g.pose.palm.y}, {"angle_deg", g.pose.palm_angle_deg}}},
-          {"joints_deg", {{"index", json::array({j[0], j[1], j[2]})}, {"thumb", json::array({j[4], j[5]})}}},
-          {"q", g.quality.q},
-          {"xi_index", g.quality.xi_index},
-          {"xi_thumb", g.quality.xi_thumb},
-          {"w", w},
-          {"feasible", g.feasible},
-          {"converged", g.converged},
-          {"iterations", g.iterations},
-          {"links", links}};
-  if (closure != nullptr && closure->contour != nullptr) out["closure"] = closure_json(grasp_closure(frames, *closure));
+  json out = {
+      {"approach_deg", g.approach_deg},
+      {"palm", {{"x", g.pose.palm.x}, {"y", g.pose.palm.y}, {"angle_deg", g.pose.palm_angle_deg}}},
+      {"joints_deg",
+       {{"index", json::array({j[0], j[1], j[2]})}, {"thumb", json::array({j[4], j[5]})}}},
+      {"q", g.quality.q},
+      {"xi_index", g.quality.xi_index},
+      {"xi_thumb", g.quality.xi_thumb},
+      {"w", w},
+      {"feasible", g.feasible},
+      {"converged", g.converged},
+      {"iterations", g.iterations},
+      {"links", links}};
+  if (closure != nullptr && closure->contour != nullptr)
+    out["closure"] = closure_json(grasp_closure(frames, *closure));
   return out;
 }
 
-json timing_json(const Timing& t) { return {{"total", t.total_ms}, {"sweep", t.sweep_ms}}; }
+json timing_json(const Timing& t) {
+  return {{"total", t.total_ms}, {"sweep", t.sweep_ms}};
+}
 
 json result_json(const Planner& planner, const SearchResult& result, const std::string& hash,
                  const Timing& timing, const ClosureFrame* closure) {
   json alternatives = json::array();
-  for (const Grasp& g : result.alternatives) alternatives.push_back(grasp_json(g, planner, closure));
+  for (const Grasp& g : result.alternatives)
+    alternatives.push_back(grasp_json(g, planner, closure));
   json curve = json::array();
   for (const CurvePoint& c : result.curve) {
     curve.push_back({{"approach_deg", c.approach_deg},

@@ -68,8 +68,8 @@ ApiResult<json> plan_impl(const json& request, const Executor& exec, const StopP
   return moved;
 }
 
-ApiResult<json> evaluate_impl(const json& request, const RequestLimits& limits, const Executor& exec,
-                              Clock::time_point t0) {
+ApiResult<json> evaluate_impl(const json& request, const RequestLimits& limits,
+                              const Executor& exec, Clock::time_point t0) {
   auto req = parse_evaluate_request(request, limits);
   if (!req) return req.problem();
   auto canonical = canonical_for(req->polygon);
@@ -88,12 +88,13 @@ ApiResult<json> evaluate_impl(const json& request, const RequestLimits& limits, 
     each[k] = grasp_json(g, *planner, &closure);
   });
   const double sweep_ms = ms_since(sweep_start);
-  json out = translate_result(json{{"contour_hash", canonical_hash(canonical->contour, req->params, req->closure_mu)},
-                                   {"algorithm_version", kAlgorithmVersion},
-                                   {"object", object_json(planner->object())},
-                                   {"grasps", std::move(each)},
-                                   {"params", params_json(req->params)}},
-                              offset);
+  json out = translate_result(
+      json{{"contour_hash", canonical_hash(canonical->contour, req->params, req->closure_mu)},
+           {"algorithm_version", kAlgorithmVersion},
+           {"object", object_json(planner->object())},
+           {"grasps", std::move(each)},
+           {"params", params_json(req->params)}},
+      offset);
   for (std::size_t k = 0; k < req->poses.size(); ++k) {
     // Exactly as sent (the round trip through the canonical frame may move it by an ulp).
     out["grasps"][k]["palm"]["x"] = req->poses[k].palm.x;
@@ -105,15 +106,18 @@ ApiResult<json> evaluate_impl(const json& request, const RequestLimits& limits, 
 
 ApiResult<json> quality_impl(const json& request) {
   detail::Errors errors;
-  const detail::ObjectReader root(&request, "", errors, {"contacts", "mu", "reference", "torque_scale"});
+  const detail::ObjectReader root(&request, "", errors,
+                                  {"contacts", "mu", "reference", "torque_scale"});
   if (!root.present()) return errors.problem();
   std::vector<WrenchContact> contacts;
   if (const json* list = root.require("contacts"); list != nullptr) {
     const std::string ptr = root.pointer("contacts");
     if (!list->is_array()) {
-      errors.shape(ptr, ptr + " must be an array of {\"point\", \"normal\"}, got " + detail::type_name(*list));
+      errors.shape(ptr, ptr + " must be an array of {\"point\", \"normal\"}, got " +
+                            detail::type_name(*list));
     } else if (list->size() < 2) {
-      errors.value(ptr, ptr + " must hold at least 2 contacts, got " + std::to_string(list->size()));
+      errors.value(ptr,
+                   ptr + " must hold at least 2 contacts, got " + std::to_string(list->size()));
     } else {
       for (std::size_t k = 0; k < list->size(); ++k) {
         const std::string cp = detail::pointer_join(ptr, k);
@@ -125,9 +129,11 @@ ApiResult<json> quality_impl(const json& request) {
         const bool have_point = c.numbers("point", point, "[x, y]");
         const bool have_normal = c.numbers("normal", normal, "[nx, ny]");
         if (have_normal && !(std::hypot(normal[0], normal[1]) > 1e-12)) {
-          errors.value(c.pointer("normal"), c.pointer("normal") + " must be a non-zero vector (the inward normal)");
+          errors.value(c.pointer("normal"),
+                       c.pointer("normal") + " must be a non-zero vector (the inward normal)");
         }
-        if (have_point && have_normal) contacts.push_back({{point[0], point[1]}, {normal[0], normal[1]}, -1});
+        if (have_point && have_normal)
+          contacts.push_back({{point[0], point[1]}, {normal[0], normal[1]}, -1});
       }
     }
   }
@@ -164,7 +170,8 @@ ApiResult<json> run_plan(const json& request, const Executor& exec, const StopPr
   return guarded([&] { return plan_impl(request, exec, stop, limits, t0); });
 }
 
-ApiResult<json> run_evaluate(const json& request, const RequestLimits& limits, const Executor& exec) {
+ApiResult<json> run_evaluate(const json& request, const RequestLimits& limits,
+                             const Executor& exec) {
   const auto t0 = Clock::now();
   return guarded([&] { return evaluate_impl(request, limits, exec, t0); });
 }
@@ -177,13 +184,14 @@ ApiResult<PreparedPlan> prepare_plan(const json& request, const RequestLimits& l
   }
 }
 
-ApiResult<json> plan_prepared(const PreparedPlan& plan, const Executor& exec, const StopPredicate& stop) {
+ApiResult<json> plan_prepared(const PreparedPlan& plan, const Executor& exec,
+                              const StopPredicate& stop) {
   const auto t0 = Clock::now();
   return guarded([&] { return plan_prepared_impl(plan, exec, stop, t0); });
 }
 
-ApiResult<json> run_plan_text(std::string_view body, const Executor& exec, const StopPredicate& stop,
-                              const RequestLimits& limits) {
+ApiResult<json> run_plan_text(std::string_view body, const Executor& exec,
+                              const StopPredicate& stop, const RequestLimits& limits) {
   const auto t0 = Clock::now();
   return guarded([&]() -> ApiResult<json> {
     auto request = parse_json_text(body, limits);

@@ -1,26 +1,28 @@
 #include "grasp/client/cli.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <chrono>
-#include <cstdlib>
-#include <iostream>
-#include <mutex>
-#include <sstream>
-#include <thread>
-#include <variant>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <functional>
+#include <iostream>
 #include <istream>
 #include <iterator>
+#include <mutex>
 #include <optional>
 #include <ostream>
+#include <sstream>
 #include <string_view>
+#include <thread>
+#include <variant>
 
 #include "grasp/api/image.h"
 #include "grasp/api/render.h"
@@ -30,14 +32,13 @@
 #include "grasp/client/executor.h"
 #include "grasp/client/format.h"
 
-#include <unistd.h>
-
 namespace grasp::client {
 namespace {
 
 using nlohmann::json;
 
-constexpr std::string_view kTopHelp = R"(graspctl - grasp planner for a two-fingered robot hand (Shaaban & Mohamed 2012)
+constexpr std::string_view kTopHelp =
+    R"(graspctl - grasp planner for a two-fingered robot hand (Shaaban & Mohamed 2012)
 
 Usage:
   graspctl <command> [--server URL | --local] [options]
@@ -83,7 +84,8 @@ Exit codes:
   6  batch: at least one file failed (each failure is a JSON line with its problem)
 )";
 
-constexpr std::string_view kPlanHelp = R"(Usage: graspctl plan [--server URL | --local] [--json] [--threads N] REQUEST.json|-
+constexpr std::string_view kPlanHelp =
+    R"(Usage: graspctl plan [--server URL | --local] [--json] [--threads N] REQUEST.json|-
        graspctl plan [--server URL | --local] [--json] --image FILE (--pixels-per-mm X | --fit-mm X) [REQUEST.json]
 
 Plans a grasp (Algorithm 2 over the approach angles of "search") and prints the best grasp,
@@ -115,7 +117,8 @@ resolution_mm, coverage, raster, generator {implementation, alpha, beta, ...}.
 `graspctl hand --local` lists every field with its default.
 )";
 
-constexpr std::string_view kEvaluateHelp = R"(Usage: graspctl evaluate [--server URL | --local] [--json] EVALUATE.json|-
+constexpr std::string_view kEvaluateHelp =
+    R"(Usage: graspctl evaluate [--server URL | --local] [--json] EVALUATE.json|-
 
 Scores hand poses on an object as given (no motion): contacts, Q, feasibility. Prints a table
 per pose; with --json {"grasps": [GRASP, ...], ...}.
@@ -130,7 +133,8 @@ poses [{"palm": {"x", "y", "angle_deg"}, "joints_deg": {"index": [t0, t1, t2], "
 (palm x, y in mm whatever the units; joints within the hand's joint limits).
 )";
 
-constexpr std::string_view kQualityHelp = R"(Usage: graspctl quality [--server URL | --local] [--json] QUALITY.json|-
+constexpr std::string_view kQualityHelp =
+    R"(Usage: graspctl quality [--server URL | --local] [--json] QUALITY.json|-
 
 Scores explicit contacts in wrench space (issue 6): first-order form closure, the Ferrari-Canny
 epsilon (L1) without friction and with Coulomb friction mu, and the friction-cone hull volume.
@@ -158,7 +162,8 @@ Any of them may be overridden in a request under the same names.
   --json    print JSON instead of one "path value" line per constant
 )";
 
-constexpr std::string_view kRenderHelp = R"(Usage: graspctl render [--server URL | --local] REQUEST.json|- (--out DIR | --svg F --png F --curve F --sheet F)
+constexpr std::string_view kRenderHelp =
+    R"(Usage: graspctl render [--server URL | --local] REQUEST.json|- (--out DIR | --svg F --png F --curve F --sheet F)
        graspctl render [--server URL | --local] --image FILE (--pixels-per-mm X | --fit-mm X) [REQUEST.json] --out DIR
 
 Plans as `graspctl plan` does (with --server graspd plans, the drawing is made here), then
@@ -180,7 +185,8 @@ draws the result:
 Prints the files written, one per line.
 )";
 
-constexpr std::string_view kBatchHelp = R"(Usage: graspctl batch [--server URL | --local] [--parallel N] [image options] FILE|DIR ...
+constexpr std::string_view kBatchHelp =
+    R"(Usage: graspctl batch [--server URL | --local] [--parallel N] [image options] FILE|DIR ...
 
 Plans every request file given; a folder stands for its *.json files (sorted), and, when
 --pixels-per-mm or --fit-mm is given, its images too (.png .jpg .jpeg .bmp .tif .tiff .pgm .pbm
@@ -225,10 +231,10 @@ struct Options {
   int grasp = 0;
   bool y_up = false;
   // Remote mode.
-  std::string server;      // --server, else $GRASPD_URL
-  int timeout_ms = 0;      // 0: the client's default
-  int retries = 0;         // 0: the client's default
-  int parallel = 4;        // batch
+  std::string server;  // --server, else $GRASPD_URL
+  int timeout_ms = 0;  // 0: the client's default
+  int retries = 0;     // 0: the client's default
+  int parallel = 4;    // batch
 };
 
 int usage_error(std::ostream& err, const std::string& message, const std::string& command) {
@@ -240,7 +246,8 @@ int usage_error(std::ostream& err, const std::string& message, const std::string
 std::optional<unsigned> parse_threads(std::string_view text) {
   unsigned v = 0;
   const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || v < 1 || v > 1024) return std::nullopt;
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || v < 1 || v > 1024)
+    return std::nullopt;
   return v;
 }
 
@@ -355,7 +362,8 @@ std::optional<int> parse_remote_option(const std::vector<std::string>& args, std
   std::optional<int> code;
   auto positive = [&](const char* name, int& out) {
     if (!code) code = parse_count(name, v, o, err, out);
-    if (!code && out < 1) code = usage_error(err, std::string(name) + " must be at least 1", o.command);
+    if (!code && out < 1)
+      code = usage_error(err, std::string(name) + " must be at least 1", o.command);
   };
   if (option_value(args, k, "--server", v, code, o, err)) {
     if (!code) o.server = v;
@@ -365,7 +373,8 @@ std::optional<int> parse_remote_option(const std::vector<std::string>& args, std
     positive("--retries", o.retries);
   } else if (o.command == "batch" && option_value(args, k, "--parallel", v, code, o, err)) {
     positive("--parallel", o.parallel);
-    if (!code && o.parallel > 256) code = usage_error(err, "--parallel must be at most 256", o.command);
+    if (!code && o.parallel > 256)
+      code = usage_error(err, "--parallel must be at most 256", o.command);
   } else {
     return kNotMine;
   }
@@ -373,8 +382,8 @@ std::optional<int> parse_remote_option(const std::vector<std::string>& args, std
 }
 
 /// Parses the options after the command; returns an exit code on a usage error.
-std::optional<int> parse_options(const std::vector<std::string>& args, std::size_t first, Options& o,
-                                 std::ostream& err) {
+std::optional<int> parse_options(const std::vector<std::string>& args, std::size_t first,
+                                 Options& o, std::ostream& err) {
   for (std::size_t k = first; k < args.size(); ++k) {
     const std::string& a = args[k];
     if (a == "-h" || a == "--help") {
@@ -393,7 +402,9 @@ std::optional<int> parse_options(const std::vector<std::string>& args, std::size
         value = a.substr(10);
       }
       const auto t = parse_threads(value);
-      if (!t) return usage_error(err, "--threads must be an integer in [1, 1024], got '" + value + "'", o.command);
+      if (!t)
+        return usage_error(err, "--threads must be an integer in [1, 1024], got '" + value + "'",
+                           o.command);
       o.threads = *t;
     } else if (auto code = parse_picture_option(args, k, o, err); code != kNotMine) {
       if (code) return *code;
@@ -409,7 +420,8 @@ std::optional<int> parse_options(const std::vector<std::string>& args, std::size
 }
 
 /// Reads a request: a file, or `in` for "-". Empty optional (and a message) on an I/O error.
-std::optional<std::string> read_input(const std::string& path, std::istream& in, std::ostream& err) {
+std::optional<std::string> read_input(const std::string& path, std::istream& in,
+                                      std::ostream& err) {
   if (path == "-") {
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     if (in.bad()) {
@@ -459,11 +471,11 @@ void print_json(const json& j, std::ostream& out) {
 /// and exit code, or an I/O error (code kExitIo, `message`).
 struct Outcome {
   bool ok = false;
-  json body;             // the RESULT, or the problem JSON
+  json body;  // the RESULT, or the problem JSON
   int status = 200;
   int code = kExitOk;
-  std::string message;   // I/O error or "no answer" text
-  std::string request;   // the request text read (for render)
+  std::string message;  // I/O error or "no answer" text
+  std::string request;  // the request text read (for render)
 };
 
 int exit_code_of(int status) {
@@ -478,7 +490,8 @@ Outcome from_problem(const api::Problem& p) {
 Outcome from_client(ClientResult<json> r) {
   if (r) return {true, std::move(r).value(), 200, kExitOk, {}, {}};
   const ClientError& e = r.error();
-  if (e.status() == 0) return {false, json::object(), 0, kExitUnavailable, "graspctl: " + e.message(), {}};
+  if (e.status() == 0)
+    return {false, json::object(), 0, kExitUnavailable, "graspctl: " + e.message(), {}};
   json body = api::to_json(e.problem);
   if (!e.request_id.empty()) body["request_id"] = e.request_id;
   return {false, std::move(body), e.status(), exit_code_of(e.status()), {}, {}};
@@ -509,7 +522,8 @@ std::string media_type_of(const std::string& path) {
   if (ext == ".jpg" || ext == ".jpeg") return "image/jpeg";
   if (ext == ".bmp") return "image/bmp";
   if (ext == ".tif" || ext == ".tiff") return "image/tiff";
-  if (ext == ".pgm" || ext == ".pbm" || ext == ".ppm" || ext == ".pnm") return "image/x-portable-graymap";
+  if (ext == ".pgm" || ext == ".pbm" || ext == ".ppm" || ext == ".pnm")
+    return "image/x-portable-graymap";
   return "image/png";
 }
 
@@ -530,7 +544,8 @@ Outcome run_one(const Options& o, const std::string& image_path, const std::stri
   if (o.command == "quality") {
     if (o.local) {
       auto r = api::run_quality_text(text);
-      out = r ? Outcome{true, std::move(r).value(), 200, kExitOk, {}, {}} : from_problem(r.problem());
+      out =
+          r ? Outcome{true, std::move(r).value(), 200, kExitOk, {}, {}} : from_problem(r.problem());
     } else if (auto parsed = api::parse_json_text(text); !parsed) {
       out = from_problem(parsed.problem());
     } else {
@@ -542,19 +557,19 @@ Outcome run_one(const Options& o, const std::string& image_path, const std::stri
   if (image_path.empty()) {
     if (o.local) {
       auto r = evaluate ? api::run_evaluate_text(text) : api::run_plan_text(text, exec);
-      out = r ? Outcome{true, std::move(r).value(), 200, kExitOk, {}, {}} : from_problem(r.problem());
+      out =
+          r ? Outcome{true, std::move(r).value(), 200, kExitOk, {}, {}} : from_problem(r.problem());
     } else {
       auto parsed = api::parse_json_text(text);
       if (!parsed) {
         out = from_problem(parsed.problem());
       } else {
         const Client client(client_options(o));
-        out = from_client(evaluate ? client.evaluate(*parsed)
-                                   : [&]() -> ClientResult<json> {
-                                       auto r = client.plan(*parsed);
-                                       if (!r) return r.error();
-                                       return r->json;
-                                     }());
+        out = from_client(evaluate ? client.evaluate(*parsed) : [&]() -> ClientResult<json> {
+          auto r = client.plan(*parsed);
+          if (!r) return r.error();
+          return r->json;
+        }());
       }
     }
     out.request = std::move(text);
@@ -571,7 +586,8 @@ Outcome run_one(const Options& o, const std::string& image_path, const std::stri
   if (!bytes) return io_failure(why);
   if (o.local) {
     auto r = api::plan_image(*bytes, "", options, exec);
-    return r ? Outcome{true, std::move(r).value(), 200, kExitOk, {}, {}} : from_problem(r.problem());
+    return r ? Outcome{true, std::move(r).value(), 200, kExitOk, {}, {}}
+             : from_problem(r.problem());
   }
   ImageRequest image;
   image.bytes = *bytes;
@@ -613,14 +629,16 @@ void print_quality_text(const json& m, std::ostream& out) {
   };
   out << "form_closure          " << (m.at("form_closure").get<bool>() ? "true" : "false") << "\n"
       << "epsilon_frictionless  " << m.at("epsilon_frictionless").get<double>() << "\n"
-      << "epsilon               " << m.at("epsilon").get<double>() << "  (mu " << m.at("mu").get<double>() << ")\n"
+      << "epsilon               " << m.at("epsilon").get<double>() << "  (mu "
+      << m.at("mu").get<double>() << ")\n"
       << "volume                " << m.at("volume").get<double>() << "\n"
       << "torque_scale          " << m.at("torque_scale").get<double>() << "\n"
       << "reference             " << pair(m.at("reference")) << "\n"
       << "contacts              " << m.at("contacts").size() << "\n";
   std::size_t k = 0;
   for (const json& c : m.at("contacts")) {
-    out << "  " << k++ << "  point " << pair(c.at("point")) << "  normal " << pair(c.at("normal")) << "\n";
+    out << "  " << k++ << "  point " << pair(c.at("point")) << "  normal " << pair(c.at("normal"))
+        << "\n";
   }
 }
 
@@ -635,9 +653,10 @@ int run_request(const Options& o, std::istream& in, std::ostream& out, std::ostr
   if (image && o.positional.size() > 1)
     return usage_error(err, "with --image, give at most one request file", o.command);
   if (!image && o.positional.size() != 1) {
-    return usage_error(err, o.positional.empty() ? "missing the request file (or - for stdin)"
-                                                 : "expected one request file, got " +
-                                                       std::to_string(o.positional.size()),
+    return usage_error(err,
+                       o.positional.empty() ? "missing the request file (or - for stdin)"
+                                            : "expected one request file, got " +
+                                                  std::to_string(o.positional.size()),
                        o.command);
   }
   const Outcome r = run_one(o, o.image, o.positional.empty() ? "" : o.positional[0], in);
@@ -784,15 +803,18 @@ int run_hand(const Options& o, std::ostream& out, std::ostream& err) {
 bool is_image_file(const std::filesystem::path& p) {
   std::string ext = p.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  for (const char* e : {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".pbm", ".ppm", ".pnm"})
+  for (const char* e :
+       {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".pbm", ".ppm", ".pnm"})
     if (ext == e) return true;
   return false;
 }
 
-/// The batch's files: each FILE as given, each DIR's *.json (and images with image options), sorted.
+/// The batch's files: each FILE as given, each DIR's *.json (and images with image options),
+/// sorted.
 std::optional<std::vector<std::string>> batch_files(const Options& o, std::ostream& err) {
   std::vector<std::string> files;
-  const bool images = o.image_options.contains("pixels_per_mm") || o.image_options.contains("fit_mm");
+  const bool images =
+      o.image_options.contains("pixels_per_mm") || o.image_options.contains("fit_mm");
   for (const std::string& arg : o.positional) {
     std::error_code ec;
     if (!std::filesystem::is_directory(arg, ec)) {
@@ -855,7 +877,8 @@ void print_batch_summary(const std::vector<BatchRow>& rows, double wall_ms, std:
 
 int run_batch(const Options& o, std::ostream& out, std::ostream& err) {
   if (o.positional.empty()) return usage_error(err, "give request files or folders", o.command);
-  if (!o.image.empty()) return usage_error(err, "batch takes images as files, not --image", o.command);
+  if (!o.image.empty())
+    return usage_error(err, "batch takes images as files, not --image", o.command);
   const auto files = batch_files(o, err);
   if (!files) return kExitIo;
   if (files->empty()) return usage_error(err, "no request files found", o.command);
@@ -882,7 +905,8 @@ int run_batch(const Options& o, std::ostream& out, std::ostream& err) {
       const std::string& file = (*files)[k];
       const auto start = std::chrono::steady_clock::now();
       const bool image = is_image_file(file) && !o.image_options.empty();
-      const Outcome r = image ? run_one(each, file, "", no_stdin) : run_one(each, "", file, no_stdin);
+      const Outcome r =
+          image ? run_one(each, file, "", no_stdin) : run_one(each, "", file, no_stdin);
       BatchRow row{file, r.ok ? 200 : r.status, 0, false, "", ms_since(start), r.ok};
       json line = {{"file", file}, {"ok", r.ok}, {"status", row.status}, {"ms", row.ms}};
       if (r.ok) {
@@ -891,7 +915,8 @@ int run_batch(const Options& o, std::ostream& out, std::ostream& err) {
         row.cache = r.body.value("cache", "");
         line["result"] = r.body;
       } else {
-        line["problem"] = r.message.empty() ? r.body : json{{"title", "No answer"}, {"detail", r.message}};
+        line["problem"] =
+            r.message.empty() ? r.body : json{{"title", "No answer"}, {"detail", r.message}};
       }
       std::lock_guard lock(mu);
       rows[k] = row;
@@ -931,7 +956,8 @@ int run_health(const Options& o, std::ostream& out, std::ostream& err) {
     ready_json = api::to_json(ready.error().problem);
   }
   if (o.json) {
-    print_json({{"server", client.options().base_url}, {"live", *live}, {"ready", ready_json}}, out);
+    print_json({{"server", client.options().base_url}, {"live", *live}, {"ready", ready_json}},
+               out);
   } else {
     out << "server  " << client.options().base_url << "\n";
     out << "live    " << live->dump() << "\n";
@@ -963,7 +989,8 @@ int run_command(const std::vector<std::string>& args, std::istream& in, std::ost
     out << text;
     return write_output(out, err);
   }
-  if (help_of(o.command).empty()) return usage_error(err, "unknown command '" + o.command + "'", "");
+  if (help_of(o.command).empty())
+    return usage_error(err, "unknown command '" + o.command + "'", "");
   if (auto code = parse_options(args, 2, o, err)) return *code;
   if (o.help) {
     out << help_of(o.command);
@@ -978,10 +1005,11 @@ int run_command(const std::vector<std::string>& args, std::istream& in, std::ost
     if (const char* url = std::getenv("GRASPD_URL"); url != nullptr) o.server = url;
   }
   if (!o.local && o.server.empty()) {
-    return usage_error(err,
-                       "say where to plan: --server URL (or set GRASPD_URL) for a graspd, or --local "
-                       "to run the planner in this process",
-                       o.command);
+    return usage_error(
+        err,
+        "say where to plan: --server URL (or set GRASPD_URL) for a graspd, or --local "
+        "to run the planner in this process",
+        o.command);
   }
   if (o.command == "health") return run_health(o, out, err);
   if (o.command == "batch") return run_batch(o, out, err);
@@ -992,10 +1020,12 @@ int run_command(const std::vector<std::string>& args, std::istream& in, std::ost
 
 }  // namespace
 
-int run_cli(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err) {
+int run_cli(const std::vector<std::string>& args, std::istream& in, std::ostream& out,
+            std::ostream& err) {
   try {
     if (args.size() < 2)
-      return usage_error(err, "missing command (plan, evaluate, hand, render, batch, health, quality)", "");
+      return usage_error(
+          err, "missing command (plan, evaluate, hand, render, batch, health, quality)", "");
     const std::string& first = args[1];
     if (first == "-h" || first == "--help") {
       out << kTopHelp;
@@ -1015,7 +1045,8 @@ int run_cli(const std::vector<std::string>& args, std::istream& in, std::ostream
   }
 }
 
-int run_cli(int argc, const char* const* argv, std::istream& in, std::ostream& out, std::ostream& err) {
+int run_cli(int argc, const char* const* argv, std::istream& in, std::ostream& out,
+            std::ostream& err) {
   std::vector<std::string> args;
   args.reserve(static_cast<std::size_t>(argc));
   for (int k = 0; k < argc; ++k) args.emplace_back(argv[k]);

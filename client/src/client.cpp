@@ -78,13 +78,22 @@ std::string ClientError::message() const {
   if (status() == 0) return "no answer: " + transport;
   std::string slug = problem.type;
   if (const auto slash = slug.rfind('/'); slash != std::string::npos) slug = slug.substr(slash + 1);
-  return std::to_string(status()) + " " + (slug.empty() ? problem.title : slug) + ": " + problem.detail;
+  return std::to_string(status()) + " " + (slug.empty() ? problem.title : slug) + ": " +
+         problem.detail;
 }
 
-double PlanResult::best_q() const { return json.at("best").at("q").get<double>(); }
-bool PlanResult::best_feasible() const { return json.at("best").at("feasible").get<bool>(); }
-std::string PlanResult::contour_hash() const { return json.value("contour_hash", ""); }
-std::string PlanResult::cache() const { return json.value("cache", ""); }
+double PlanResult::best_q() const {
+  return json.at("best").at("q").get<double>();
+}
+bool PlanResult::best_feasible() const {
+  return json.at("best").at("feasible").get<bool>();
+}
+std::string PlanResult::contour_hash() const {
+  return json.value("contour_hash", "");
+}
+std::string PlanResult::cache() const {
+  return json.value("cache", "");
+}
 
 std::string query_string(const json& options) {
   std::string q;
@@ -106,7 +115,8 @@ struct Client::Request {
 
 Client::Client(ClientOptions options) : options_(std::move(options)) {}
 
-ClientResult<json> Client::send(const Request& request, const CallOptions& call, int& attempts) const {
+ClientResult<json> Client::send(const Request& request, const CallOptions& call,
+                                int& attempts) const {
   const RetryPolicy policy = call.retry.value_or(options_.retry);
   const milliseconds timeout = call.timeout.value_or(options_.timeout);
   std::mt19937_64 rng(options_.jitter_seed
@@ -124,10 +134,10 @@ ClientResult<json> Client::send(const Request& request, const CallOptions& call,
     httplib::Headers headers;
     if (!options_.api_token.empty())
       headers.emplace("Authorization", "Bearer " + options_.api_token);
-    httplib::Result res =
-        request.method == "GET"  ? http.Get(request.path, headers)
-        : !request.items.empty() ? http.Post(request.path, headers, request.items)
-                                 : http.Post(request.path, headers, request.body, request.content_type);
+    httplib::Result res = request.method == "GET"  ? http.Get(request.path, headers)
+                          : !request.items.empty() ? http.Post(request.path, headers, request.items)
+                                                   : http.Post(request.path, headers, request.body,
+                                                               request.content_type);
     ClientError e = res ? error_from(*res) : transport_error(httplib::to_string(res.error()));
     if (res && res->status < 400) {
       json body = json::parse(res->body, nullptr, false);
@@ -157,7 +167,8 @@ ClientResult<PlanResult> Client::plan(const json& request, const CallOptions& ca
   return PlanResult{std::move(r).value(), attempts};
 }
 
-ClientResult<PlanResult> Client::plan_image(const ImageRequest& image, const CallOptions& call) const {
+ClientResult<PlanResult> Client::plan_image(const ImageRequest& image,
+                                            const CallOptions& call) const {
   Request req{"POST", "/v1/grasps", {}, {}, {}};
   if (image.multipart) {
     req.items.push_back({"image", image.bytes, "image", image.content_type});
@@ -185,7 +196,8 @@ ClientResult<json> Client::quality(const json& request, const CallOptions& call)
   return send({"POST", "/v1/quality", request.dump(), "application/json", {}}, call, attempts);
 }
 
-ClientResult<PlanResult> Client::fetch(const std::string& contour_hash, const CallOptions& call) const {
+ClientResult<PlanResult> Client::fetch(const std::string& contour_hash,
+                                       const CallOptions& call) const {
   int attempts = 0;
   auto r = send({"GET", "/v1/grasps/" + contour_hash, {}, {}, {}}, call, attempts);
   if (!r) return r.error();

@@ -9,7 +9,9 @@
 
 namespace grasp::client {
 
-unsigned default_threads() { return std::max(1u, std::thread::hardware_concurrency()); }
+unsigned default_threads() {
+  return std::max(1u, std::thread::hardware_concurrency());
+}
 
 Executor thread_executor(unsigned threads) {
   return [threads](std::size_t n, const std::function<void(std::size_t)>& body) {

@@ -27,7 +27,9 @@ std::string lpad(std::string s, std::size_t width) {
   return s;
 }
 
-std::string yes_no(const json& b) { return b.get<bool>() ? "yes" : "no"; }
+std::string yes_no(const json& b) {
+  return b.get<bool>() ? "yes" : "no";
+}
 
 std::string angles(const json& list) {
   std::string out = "[";
@@ -38,15 +40,16 @@ std::string angles(const json& list) {
 }
 
 std::string palm_text(const json& palm) {
-  return "x " + fixed(palm.at("x").get<double>(), 3) + " mm  y " + fixed(palm.at("y").get<double>(), 3) +
-         " mm  angle " + fixed(palm.at("angle_deg").get<double>(), 2) + " deg";
+  return "x " + fixed(palm.at("x").get<double>(), 3) + " mm  y " +
+         fixed(palm.at("y").get<double>(), 3) + " mm  angle " +
+         fixed(palm.at("angle_deg").get<double>(), 2) + " deg";
 }
 
 void print_grasp(const json& g, std::ostream& out) {
   out << "  approach   " << fixed(g.at("approach_deg").get<double>(), 2) << " deg\n"
       << "  Q          " << fixed(g.at("q").get<double>(), 6) << "   (xi_ind "
-      << fixed(g.at("xi_index").get<double>(), 6) << ", xi_th " << fixed(g.at("xi_thumb").get<double>(), 6)
-      << ")\n"
+      << fixed(g.at("xi_index").get<double>(), 6) << ", xi_th "
+      << fixed(g.at("xi_thumb").get<double>(), 6) << ")\n"
       << "  feasible   " << yes_no(g.at("feasible")) << "   converged " << yes_no(g.at("converged"))
       << "   iterations " << g.at("iterations").get<int>() << "\n"
       << "  palm       " << palm_text(g.at("palm")) << "\n"
@@ -59,8 +62,8 @@ void print_grasp(const json& g, std::ostream& out) {
     if (c.is_null()) {
       out << "-\n";
     } else {
-      out << pad(fixed(c.at("l_mid_mm").get<double>(), 3), 10) << fixed(c.at("length_mm").get<double>(), 3)
-          << "\n";
+      out << pad(fixed(c.at("l_mid_mm").get<double>(), 3), 10)
+          << fixed(c.at("length_mm").get<double>(), 3) << "\n";
     }
   }
 }
@@ -69,8 +72,8 @@ void print_object(const json& response, std::ostream& out) {
   const json& o = response.at("object");
   out << "object     " << o.at("vertices").get<int>() << " vertices, area "
       << fixed(o.at("area_mm2").get<double>(), 2) << " mm^2, centroid ("
-      << fixed(o.at("centroid")[0].get<double>(), 3) << ", " << fixed(o.at("centroid")[1].get<double>(), 3)
-      << ") mm\n"
+      << fixed(o.at("centroid")[0].get<double>(), 3) << ", "
+      << fixed(o.at("centroid")[1].get<double>(), 3) << ") mm\n"
       << "hash       " << response.at("contour_hash").get<std::string>() << "\n";
 }
 
@@ -82,7 +85,8 @@ void print_timing(const json& response, std::ostream& out) {
 
 void flatten(const json& j, const std::string& path, std::ostream& out) {
   if (j.is_object()) {
-    for (const auto& item : j.items()) flatten(item.value(), path.empty() ? item.key() : path + "." + item.key(), out);
+    for (const auto& item : j.items())
+      flatten(item.value(), path.empty() ? item.key() : path + "." + item.key(), out);
     return;
   }
   out << pad(path, 44) << " " << j.dump() << "\n";
@@ -99,8 +103,8 @@ void print_plan_text(const json& result, std::ostream& out) {
   int rank = 1;
   for (const json& g : alts) {
     out << "  #" << rank++ << "  approach " << lpad(fixed(g.at("approach_deg").get<double>(), 2), 7)
-        << " deg  Q " << fixed(g.at("q").get<double>(), 6) << "  feasible " << yes_no(g.at("feasible"))
-        << "  palm " << palm_text(g.at("palm")) << "\n";
+        << " deg  Q " << fixed(g.at("q").get<double>(), 6) << "  feasible "
+        << yes_no(g.at("feasible")) << "  palm " << palm_text(g.at("palm")) << "\n";
   }
   print_timing(result, out);
 }

@@ -56,7 +56,8 @@ class SignalThread {
       }
       if (!draining || stopped_) continue;
       if (std::chrono::steady_clock::now() >= give_up) {
-        log_.warn("cancelling_sweeps", {{"reason", "drain took longer than --max-deadline-ms + 1 s"}});
+        log_.warn("cancelling_sweeps",
+                  {{"reason", "drain took longer than --max-deadline-ms + 1 s"}});
         server_.cancel_sweeps();
         give_up = std::chrono::steady_clock::time_point::max();
       }
@@ -122,7 +123,8 @@ int run_graspd(int argc, char** argv, const Hooks& hooks) {
   Server server(config, real);
   const int port = server.bind();
   if (port <= 0) {
-    log.error("bind_failed", {{"host", config.host}, {"port", config.port}, {"errno", std::strerror(errno)}});
+    log.error("bind_failed",
+              {{"host", config.host}, {"port", config.port}, {"errno", std::strerror(errno)}});
     std::cerr << "graspd: cannot listen on " << config.host << ":" << config.port
               << " (in use, or not an address of this machine): pick another --host / --port\n";
     return 1;

@@ -17,9 +17,9 @@ namespace {
 using Setter = std::function<std::string(Config&, const std::string&)>;  // "" when ok
 
 struct Option {
-  const char* flag;     ///< without "--"
+  const char* flag;  ///< without "--"
   const char* meaning;
-  const char* fallback; ///< default, as shown by --help
+  const char* fallback;  ///< default, as shown by --help
   Setter set;
 };
 
@@ -35,7 +35,8 @@ std::string parse_uint(const std::string& text, T lo, T hi, T& out) {
   unsigned long long v = 0;
   const char* end = text.data() + text.size();
   const auto r = std::from_chars(text.data(), end, v);
-  if (text.empty() || r.ec != std::errc() || r.ptr != end) return "expects a whole number, got \"" + text + "\"";
+  if (text.empty() || r.ec != std::errc() || r.ptr != end)
+    return "expects a whole number, got \"" + text + "\"";
   if (v < static_cast<unsigned long long>(lo) || v > static_cast<unsigned long long>(hi)) {
     return "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + text;
   }
@@ -49,10 +50,17 @@ std::string parse_bytes(const std::string& text, std::size_t lo, std::size_t hi,
   unsigned long long scale = 1;
   if (!digits.empty()) {
     switch (std::toupper(static_cast<unsigned char>(digits.back()))) {
-      case 'K': scale = 1ull << 10; break;
-      case 'M': scale = 1ull << 20; break;
-      case 'G': scale = 1ull << 30; break;
-      default: break;
+      case 'K':
+        scale = 1ull << 10;
+        break;
+      case 'M':
+        scale = 1ull << 20;
+        break;
+      case 'G':
+        scale = 1ull << 30;
+        break;
+      default:
+        break;
     }
     if (scale != 1) digits.pop_back();
   }
@@ -79,26 +87,30 @@ const std::vector<Option>& options() {
          c.host = v;
          return {};
        }},
-      {"port", "TCP port; 0 picks a free one (printed as \"graspd listening on HOST:PORT\")", "8080",
-       [](Config& c, const std::string& v) { return parse_uint(v, 0, 65535, c.port); }},
+      {"port", "TCP port; 0 picks a free one (printed as \"graspd listening on HOST:PORT\")",
+       "8080", [](Config& c, const std::string& v) { return parse_uint(v, 0, 65535, c.port); }},
       {"workers", "sweep worker threads (one request's approach angles are spread over them)",
        "hardware concurrency",
        [](Config& c, const std::string& v) { return parse_uint(v, 1u, 256u, c.workers); }},
       {"queue-depth", "sweeps queued + running; past it 503 + Retry-After at once", "2 x workers",
        [](Config& c, const std::string& v) { return parse_uint(v, 1u, 100000u, c.queue_depth); }},
-      {"client-sweeps", "sweeps one client address may hold queued + running, past it 429; 0: no limit",
-       "0",
+      {"client-sweeps",
+       "sweeps one client address may hold queued + running, past it 429; 0: no limit", "0",
        [](Config& c, const std::string& v) { return parse_uint(v, 0u, 100000u, c.client_sweeps); }},
-      {"http-threads", "HTTP connection threads (a keep-alive connection holds one)", "max(64, 2 x queue-depth + 8)",
+      {"http-threads", "HTTP connection threads (a keep-alive connection holds one)",
+       "max(64, 2 x queue-depth + 8)",
        [](Config& c, const std::string& v) { return parse_uint(v, 2u, 4096u, c.http_threads); }},
-      {"http-queue", "accepted connections waiting for an HTTP thread (then accepting pauses)", "256",
+      {"http-queue", "accepted connections waiting for an HTTP thread (then accepting pauses)",
+       "256",
        [](Config& c, const std::string& v) { return parse_uint(v, 1u, 1000000u, c.http_queue); }},
       {"cache-entries", "results kept in the cache (LRU)", "1024",
        [](Config& c, const std::string& v) {
          return parse_uint<std::size_t>(v, 0, std::size_t{1} << 32, c.cache_entries);
        }},
       {"cache-bytes", "bytes of results kept in the cache (K, M, G suffixes)", "128M",
-       [](Config& c, const std::string& v) { return parse_bytes(v, 0, std::size_t{1} << 40, c.cache_bytes); }},
+       [](Config& c, const std::string& v) {
+         return parse_bytes(v, 0, std::size_t{1} << 40, c.cache_bytes);
+       }},
       {"max-body-bytes", "largest request body; larger ones get 413 before they are read", "8M",
        [](Config& c, const std::string& v) {
          return parse_bytes(v, 1024, std::size_t{1} << 31, c.max_body_bytes);
@@ -106,7 +118,9 @@ const std::vector<Option>& options() {
       {"deadline-ms", "deadline of a request that names none (ms); past it 503", "10000",
        [](Config& c, const std::string& v) { return parse_uint(v, 1L, 3600000L, c.deadline_ms); }},
       {"max-deadline-ms", "the largest \"deadline_ms\" a request may ask for", "60000",
-       [](Config& c, const std::string& v) { return parse_uint(v, 1L, 3600000L, c.max_deadline_ms); }},
+       [](Config& c, const std::string& v) {
+         return parse_uint(v, 1L, 3600000L, c.max_deadline_ms);
+       }},
       {"max-poses", "poses of one evaluate request", "1000",
        [](Config& c, const std::string& v) {
          return parse_uint<std::size_t>(v, 1, 1000000, c.max_poses);
@@ -115,7 +129,8 @@ const std::vector<Option>& options() {
        [](Config& c, const std::string& v) {
          return parse_uint<std::size_t>(v, 3, 10000000, c.max_vertices);
        }},
-      {"max-image-pixels", "width x height of an image input; larger ones get 413 before decoding", "16000000",
+      {"max-image-pixels", "width x height of an image input; larger ones get 413 before decoding",
+       "16000000",
        [](Config& c, const std::string& v) {
          return parse_uint<std::int64_t>(v, 1, 2147483647, c.max_image_pixels);
        }},
@@ -149,8 +164,8 @@ const Option* find_option(const std::string& flag) {
 
 std::string validate(const Config& c) {
   if (c.deadline_ms > c.max_deadline_ms) {
-    return "--deadline-ms (" + std::to_string(c.deadline_ms) + ") must not exceed --max-deadline-ms (" +
-           std::to_string(c.max_deadline_ms) + ")";
+    return "--deadline-ms (" + std::to_string(c.deadline_ms) +
+           ") must not exceed --max-deadline-ms (" + std::to_string(c.max_deadline_ms) + ")";
   }
   return {};
 }

@@ -10,7 +10,8 @@ namespace {
 
 /// A value as text for the text format: strings bare unless they hold spaces or quotes.
 std::string text_value(const nlohmann::ordered_json& v) {
-  const std::string quoted = v.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+  const std::string quoted =
+      v.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
   if (!v.is_string()) return quoted;
   const std::string& s = v.get_ref<const std::string&>();
   const bool bare = !s.empty() && s.find_first_of(" \t\"=\\") == std::string::npos &&
@@ -20,14 +21,16 @@ std::string text_value(const nlohmann::ordered_json& v) {
 
 }  // namespace
 
-void EventLog::emit(spdlog::level::level_enum level, std::string_view event, const nlohmann::ordered_json& fields) const {
+void EventLog::emit(spdlog::level::level_enum level, std::string_view event,
+                    const nlohmann::ordered_json& fields) const {
   if (!logger_ || !logger_->should_log(level)) return;
   if (format_ == LogFormat::kJson) {
     nlohmann::ordered_json line = {{"ts", utc_timestamp()},
-                           {"level", spdlog::level::to_string_view(level).data()},
-                           {"event", event}};
+                                   {"level", spdlog::level::to_string_view(level).data()},
+                                   {"event", event}};
     for (auto it = fields.begin(); it != fields.end(); ++it) line[it.key()] = it.value();
-    logger_->log(level, "{}", line.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace));
+    logger_->log(level, "{}",
+                 line.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace));
     return;
   }
   std::string text(event);
@@ -41,7 +44,8 @@ void EventLog::emit(spdlog::level::level_enum level, std::string_view event, con
 }
 
 std::shared_ptr<spdlog::logger> make_stderr_logger(LogFormat format) {
-  auto logger = std::make_shared<spdlog::logger>("graspd", std::make_shared<spdlog::sinks::stderr_sink_mt>());
+  auto logger =
+      std::make_shared<spdlog::logger>("graspd", std::make_shared<spdlog::sinks::stderr_sink_mt>());
   logger->set_pattern(format == LogFormat::kJson ? "%v" : "[%Y-%m-%dT%H:%M:%S.%e] [%l] %v");
   logger->flush_on(spdlog::level::info);
   return logger;

@@ -1,11 +1,11 @@
 #pragma once
 // Structured log lines through spdlog: text ("event key=value ...") or one JSON object a line.
 
-#include <memory>
-#include <string_view>
-
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string_view>
 
 #include "grasp/server/config.h"
 
@@ -24,7 +24,8 @@ class EventLog {
   void error(std::string_view event, const nlohmann::ordered_json& fields) const {
     emit(spdlog::level::err, event, fields);
   }
-  void emit(spdlog::level::level_enum level, std::string_view event, const nlohmann::ordered_json& fields) const;
+  void emit(spdlog::level::level_enum level, std::string_view event,
+            const nlohmann::ordered_json& fields) const;
 
  private:
   LogFormat format_;

@@ -87,10 +87,13 @@ bool if_none_match(std::string_view header, const std::string& etag) {
   std::size_t pos = 0;
   while (pos < header.size()) {
     const auto comma = header.find(',', pos);
-    std::string_view tag = header.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos);
+    std::string_view tag =
+        header.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos);
     pos = comma == std::string_view::npos ? header.size() : comma + 1;
-    while (!tag.empty() && std::isspace(static_cast<unsigned char>(tag.front()))) tag.remove_prefix(1);
-    while (!tag.empty() && std::isspace(static_cast<unsigned char>(tag.back()))) tag.remove_suffix(1);
+    while (!tag.empty() && std::isspace(static_cast<unsigned char>(tag.front())))
+      tag.remove_prefix(1);
+    while (!tag.empty() && std::isspace(static_cast<unsigned char>(tag.back())))
+      tag.remove_suffix(1);
     if (tag == "*") return true;
     if (tag.rfind("W/", 0) == 0) tag.remove_prefix(2);  // If-None-Match compares weakly
     if (tag == etag) return true;

@@ -2,4 +2,6 @@
 
 #include "grasp/server/server.h"
 
-int main(int argc, char** argv) { return grasp::server::run_graspd(argc, argv, {}); }
+int main(int argc, char** argv) {
+  return grasp::server::run_graspd(argc, argv, {});
+}

@@ -1,9 +1,9 @@
 #include "grasp/server/metrics.h"
 
+#include <httplib.h>
+
 #include <charconv>
 #include <cmath>
-
-#include <httplib.h>
 
 #include "grasp/api/response.h"
 
@@ -11,8 +11,8 @@ namespace grasp::server {
 namespace {
 
 const std::vector<double>& latency_bounds() {
-  static const std::vector<double> b = {0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05,
-                                        0.1,    0.25,  0.5,    1,     2.5,  5,     10, 30};
+  static const std::vector<double> b = {0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1,
+                                        0.25,   0.5,   1,      2.5,   5,    10,    30};
   return b;
 }
 
@@ -103,7 +103,8 @@ void Histogram::render(std::string& out, const std::string& name, const std::str
   for (std::size_t k = 0; k <= bounds_.size(); ++k) {
     cumulative += counts_[k];
     const double le = k < bounds_.size() ? bounds_[k] : INFINITY;
-    sample(out, name + "_bucket", sep + "le=\"" + bound_text(le) + "\"", static_cast<double>(cumulative));
+    sample(out, name + "_bucket", sep + "le=\"" + bound_text(le) + "\"",
+           static_cast<double>(cumulative));
   }
   sample(out, name + "_sum", labels, sum_);
   sample(out, name + "_count", labels, static_cast<double>(count_));
@@ -134,19 +135,21 @@ std::string Metrics::render(const Gauges& g) const {
   out.reserve(16384);
   head(out, "graspd_build_info", "gauge", "Build of the running graspd; always 1.");
   sample(out, "graspd_build_info",
-         "version=\"" GRASPD_VERSION "\",algorithm_version=\"" + label_value(std::string(api::kAlgorithmVersion)) +
+         "version=\"" GRASPD_VERSION "\",algorithm_version=\"" +
+             label_value(std::string(api::kAlgorithmVersion)) +
              "\",httplib=\"" CPPHTTPLIB_VERSION "\"",
          1);
   gauge(out, "graspd_ready", "1 when /readyz answers 200.", g.ready ? 1 : 0);
   gauge(out, "graspd_uptime_seconds", "Seconds since graspd started.", g.uptime_seconds);
   {
     const std::lock_guard<std::mutex> lock(mutex_);
-    head(out, "graspd_http_requests_total", "counter", "HTTP requests answered, by route, method and status.");
+    head(out, "graspd_http_requests_total", "counter",
+         "HTTP requests answered, by route, method and status.");
     for (const auto& [key, n] : requests_) {
       const auto& [route, method, status] = key;
       sample(out, "graspd_http_requests_total",
-             "route=\"" + label_value(route) + "\",method=\"" + label_value(method) + "\",status=\"" +
-                 std::to_string(status) + "\"",
+             "route=\"" + label_value(route) + "\",method=\"" + label_value(method) +
+                 "\",status=\"" + std::to_string(status) + "\"",
              static_cast<double>(n));
     }
     head(out, "graspd_http_request_duration_seconds", "histogram",
@@ -155,33 +158,40 @@ std::string Metrics::render(const Gauges& g) const {
       h.render(out, "graspd_http_request_duration_seconds", "route=\"" + label_value(route) + "\"");
     }
     head(out, "graspd_sweeps_total", "counter",
-         "Sweeps run on the workers (plan: an approach-angle search; evaluate: a set of poses), by outcome.");
+         "Sweeps run on the workers (plan: an approach-angle search; evaluate: a set of poses), by "
+         "outcome.");
     for (const auto& [key, n] : sweeps_) {
       sample(out, "graspd_sweeps_total",
              "kind=\"" + label_value(key.first) + "\",outcome=\"" + label_value(key.second) + "\"",
              static_cast<double>(n));
     }
-    head(out, "graspd_sweep_duration_seconds", "histogram", "Duration of a sweep on the workers, by kind.");
+    head(out, "graspd_sweep_duration_seconds", "histogram",
+         "Duration of a sweep on the workers, by kind.");
     for (const auto& [kind, h] : sweep_seconds_) {
       h.render(out, "graspd_sweep_duration_seconds", "kind=\"" + label_value(kind) + "\"");
     }
     head(out, "graspd_sweeps_rejected_total", "counter",
          "Sweeps refused at admission (503 queue_full or draining, 429 client_limit), by reason.");
     for (const auto& [reason, n] : rejections_) {
-      sample(out, "graspd_sweeps_rejected_total", "reason=\"" + label_value(reason) + "\"", static_cast<double>(n));
+      sample(out, "graspd_sweeps_rejected_total", "reason=\"" + label_value(reason) + "\"",
+             static_cast<double>(n));
     }
   }
   gauge(out, "graspd_sweeps_queued", "Admitted sweeps waiting for a worker (the queue depth).",
         static_cast<double>(g.sweeps_queued));
-  gauge(out, "graspd_sweeps_in_flight", "Sweeps running on the workers.", static_cast<double>(g.sweeps_in_flight));
+  gauge(out, "graspd_sweeps_in_flight", "Sweeps running on the workers.",
+        static_cast<double>(g.sweeps_in_flight));
   gauge(out, "graspd_sweeps_capacity", "Sweeps that may be queued + running (--queue-depth).",
         static_cast<double>(g.queue_capacity));
   gauge(out, "graspd_workers", "Sweep worker threads.", static_cast<double>(g.workers));
-  gauge(out, "graspd_http_threads", "HTTP connection threads.", static_cast<double>(g.http_threads));
+  gauge(out, "graspd_http_threads", "HTTP connection threads.",
+        static_cast<double>(g.http_threads));
   gauge(out, "graspd_http_connections_queued", "Accepted connections waiting for an HTTP thread.",
         static_cast<double>(g.http_connections_queued));
-  counter(out, "graspd_cache_hits_total", "Plan requests answered from the cache.", static_cast<double>(g.cache.hits));
-  counter(out, "graspd_cache_misses_total", "Plan requests not in the cache that led the computation (single flight).",
+  counter(out, "graspd_cache_hits_total", "Plan requests answered from the cache.",
+          static_cast<double>(g.cache.hits));
+  counter(out, "graspd_cache_misses_total",
+          "Plan requests not in the cache that led the computation (single flight).",
           static_cast<double>(g.cache.misses));
   counter(out, "graspd_cache_shared_total",
           "Plan requests that waited for an identical concurrent request's sweep (single flight).",
@@ -189,7 +199,8 @@ std::string Metrics::render(const Gauges& g) const {
   counter(out, "graspd_cache_evictions_total", "Results evicted to stay within the cache bounds.",
           static_cast<double>(g.cache.evictions));
   gauge(out, "graspd_cache_entries", "Results in the cache.", static_cast<double>(g.cache.entries));
-  gauge(out, "graspd_cache_bytes", "Bytes of results in the cache (JSON text).", static_cast<double>(g.cache.bytes));
+  gauge(out, "graspd_cache_bytes", "Bytes of results in the cache (JSON text).",
+        static_cast<double>(g.cache.bytes));
   gauge(out, "graspd_cache_max_entries", "Bound on results in the cache (--cache-entries).",
         static_cast<double>(g.cache_max_entries));
   gauge(out, "graspd_cache_max_bytes", "Bound on bytes in the cache (--cache-bytes).",

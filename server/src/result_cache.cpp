@@ -91,7 +91,8 @@ ResultCache::Outcome ResultCache::get_or_compute(const std::string& key, const C
           out.problem = r.problem();
         }
       } catch (const std::exception& e) {
-        out.problem = api::make_problem(500, "internal-error", std::string("internal error: ") + e.what());
+        out.problem =
+            api::make_problem(500, "internal-error", std::string("internal error: ") + e.what());
       } catch (...) {
         out.problem = api::make_problem(500, "internal-error", "internal error: unknown exception");
       }

@@ -23,10 +23,11 @@ double ms_since(Clock::time_point t0) {
 }
 
 api::Problem no_image_decoder() {
-  return api::make_problem(415, "unsupported-media-type",
-                           "image decoding is not available yet in this graspd: send the object's outline as "
-                           "application/json {\"object\": {\"polygon\": [[x, y], ...]}} (mm unless \"units\" says "
-                           "otherwise)");
+  return api::make_problem(
+      415, "unsupported-media-type",
+      "image decoding is not available yet in this graspd: send the object's outline as "
+      "application/json {\"object\": {\"polygon\": [[x, y], ...]}} (mm unless \"units\" says "
+      "otherwise)");
 }
 
 const char* outcome_label(const api::ApiResult<json>& r) {
@@ -37,7 +38,8 @@ const char* outcome_label(const api::ApiResult<json>& r) {
 
 /// An If-None-Match that matches: 304 with the tag, no body.
 bool not_modified(const Request& req, Response& res, const std::string& etag) {
-  if (!req.has_header("If-None-Match") || !detail::if_none_match(req.get_header_value("If-None-Match"), etag)) {
+  if (!req.has_header("If-None-Match") ||
+      !detail::if_none_match(req.get_header_value("If-None-Match"), etag)) {
     return false;
   }
   res.set_header("ETag", etag);
@@ -55,17 +57,19 @@ api::ApiResult<long> Server::Impl::take_deadline(json& request) const {
   if (!request.is_object()) return deadline;
   const auto it = request.find("deadline_ms");
   if (it == request.end()) return deadline;
-  const bool whole = it->is_number_integer() ||
-                     (it->is_number_float() && std::isfinite(it->get<double>()) &&
-                      std::floor(it->get<double>()) == it->get<double>() && std::abs(it->get<double>()) < 1e12);
+  const bool whole =
+      it->is_number_integer() ||
+      (it->is_number_float() && std::isfinite(it->get<double>()) &&
+       std::floor(it->get<double>()) == it->get<double>() && std::abs(it->get<double>()) < 1e12);
   if (!whole) {
-    return api::make_problem(400, "invalid-request", "deadline_ms must be a whole number of milliseconds",
-                             "/deadline_ms");
+    return api::make_problem(400, "invalid-request",
+                             "deadline_ms must be a whole number of milliseconds", "/deadline_ms");
   }
   const double v = it->get<double>();
   if (v < 1 || v > static_cast<double>(config.max_deadline_ms)) {
     return api::make_problem(422, "invalid-argument",
-                             "deadline_ms must be in [1, " + std::to_string(config.max_deadline_ms) +
+                             "deadline_ms must be in [1, " +
+                                 std::to_string(config.max_deadline_ms) +
                                  "] ms (the most this graspd allows, --max-deadline-ms)",
                              "/deadline_ms");
   }
@@ -74,27 +78,31 @@ api::ApiResult<long> Server::Impl::take_deadline(json& request) const {
   return deadline;
 }
 
-std::optional<api::Problem> Server::Impl::take_image_object(json& request, std::optional<ImageInput>& image) const {
+std::optional<api::Problem> Server::Impl::take_image_object(
+    json& request, std::optional<ImageInput>& image) const {
   if (!request.is_object()) return std::nullopt;
   const auto object = request.find("object");
-  if (object == request.end() || !object->is_object() || !object->contains("image")) return std::nullopt;
+  if (object == request.end() || !object->is_object() || !object->contains("image"))
+    return std::nullopt;
   if (!hooks.image_decoder) return no_image_decoder();
   const json& text = (*object)["image"];
   if (!text.is_string()) {
-    return api::make_problem(400, "invalid-request", "object.image must be a base64 string of the image file",
+    return api::make_problem(400, "invalid-request",
+                             "object.image must be a base64 string of the image file",
                              "/object/image");
   }
   if (object->contains("polygon")) {
-    return api::make_problem(400, "invalid-request", "give the object as a polygon or as an image, not both",
-                             "/object");
+    return api::make_problem(400, "invalid-request",
+                             "give the object as a polygon or as an image, not both", "/object");
   }
   std::string media;
   auto bytes = detail::base64_decode(text.get_ref<const std::string&>(), &media);
   if (!bytes) {
-    return api::make_problem(400, "invalid-request",
-                             "object.image is not base64 (RFC 4648, optionally a data: URL): encode the image "
-                             "file's bytes",
-                             "/object/image");
+    return api::make_problem(
+        400, "invalid-request",
+        "object.image is not base64 (RFC 4648, optionally a data: URL): encode the image "
+        "file's bytes",
+        "/object/image");
   }
   json options = *object;
   options.erase("image");
@@ -107,34 +115,38 @@ std::optional<api::Problem> Server::Impl::read_multipart(const Request& req, jso
   for (const auto& part : req.files) {
     if (part.first != "image" && part.first != "options") {
       return api::make_problem(400, "invalid-request",
-                               "unknown multipart part \"" + part.first + "\": send an \"image\" file part and "
-                               "optionally an \"options\" JSON part");
+                               "unknown multipart part \"" + part.first +
+                                   "\": send an \"image\" file part and "
+                                   "optionally an \"options\" JSON part");
     }
   }
   if (req.files.count("image") != 1) {
-    return api::make_problem(400, "invalid-request",
-                             "a multipart/form-data body needs exactly one \"image\" file part (curl -F "
-                             "image=@part.png)");
+    return api::make_problem(
+        400, "invalid-request",
+        "a multipart/form-data body needs exactly one \"image\" file part (curl -F "
+        "image=@part.png)");
   }
   request = json::object();
   if (req.has_file("options")) {
     auto parsed = api::parse_json_text(req.get_file_value("options").content, limits);
     if (!parsed) return parsed.problem();
     if (!parsed->is_object()) {
-      return api::make_problem(400, "invalid-request",
-                               "the \"options\" part must be a JSON object, e.g. {\"pixels_per_mm\": 4}");
+      return api::make_problem(
+          400, "invalid-request",
+          "the \"options\" part must be a JSON object, e.g. {\"pixels_per_mm\": 4}");
     }
     request = std::move(parsed).value();
   }
   if (request.contains("object")) {
-    return api::make_problem(400, "invalid-request",
-                             "the object comes from the \"image\" part: drop \"object\" from the options", "/object");
+    return api::make_problem(
+        400, "invalid-request",
+        "the object comes from the \"image\" part: drop \"object\" from the options", "/object");
   }
   json image_options = json::object();
   if (const auto nested = request.find("image"); nested != request.end()) {
     if (!nested->is_object()) {
-      return api::make_problem(400, "invalid-request", "options.image must be an object of image options",
-                               "/image");
+      return api::make_problem(400, "invalid-request",
+                               "options.image must be an object of image options", "/image");
     }
     image_options = *nested;
     request.erase(nested);
@@ -148,20 +160,22 @@ std::optional<api::Problem> Server::Impl::read_multipart(const Request& req, jso
   return std::nullopt;
 }
 
-std::optional<api::Problem> Server::Impl::read_query_options(const Request& req, json& request,
-                                                             std::optional<ImageInput>& image) const {
+std::optional<api::Problem> Server::Impl::read_query_options(
+    const Request& req, json& request, std::optional<ImageInput>& image) const {
   static constexpr std::string_view kAllowed =
       "pixels_per_mm, fit_mm, alternatives, from_deg, to_deg, step_deg, deadline_ms";
   request = json::object();
   json image_options = json::object();
   for (const auto& [name, text] : req.params) {
     if (req.get_param_value_count(name) != 1) {
-      return api::make_problem(400, "invalid-request", "query parameter " + name + " is given more than once");
+      return api::make_problem(400, "invalid-request",
+                               "query parameter " + name + " is given more than once");
     }
     const json value = json::parse(text, nullptr, false);
     if (!value.is_number()) {
-      return api::make_problem(400, "invalid-request", "query parameter " + name + " must be a number, got \"" +
-                                                           text + "\"");
+      return api::make_problem(
+          400, "invalid-request",
+          "query parameter " + name + " must be a number, got \"" + text + "\"");
     }
     if (name == "pixels_per_mm" || name == "fit_mm") {
       image_options[name] = value;
@@ -170,22 +184,26 @@ std::optional<api::Problem> Server::Impl::read_query_options(const Request& req,
     } else if (name == "from_deg" || name == "to_deg" || name == "step_deg") {
       request["search"][name] = value;
     } else {
-      return api::make_problem(400, "invalid-request",
-                               "unknown query parameter " + name + "; a raw image body takes " + std::string(kAllowed));
+      return api::make_problem(
+          400, "invalid-request",
+          "unknown query parameter " + name + "; a raw image body takes " + std::string(kAllowed));
     }
   }
-  image = ImageInput{req.body, detail::media_type(req.get_header_value("Content-Type")), std::move(image_options)};
+  image = ImageInput{req.body, detail::media_type(req.get_header_value("Content-Type")),
+                     std::move(image_options)};
   return std::nullopt;
 }
 
-std::optional<api::Problem> Server::Impl::decode_into(json& request, const ImageInput& image, json* info) const {
+std::optional<api::Problem> Server::Impl::decode_into(json& request, const ImageInput& image,
+                                                      json* info) const {
   auto decoded = hooks.image_decoder(image);
   if (!decoded) return decoded.problem();
   if (info) *info = decoded->info;
   if (const auto units = request.find("units"); units != request.end() && *units != "mm") {
-    return api::make_problem(422, "invalid-argument",
-                             "an image is scaled by pixels_per_mm; \"units\" applies to polygons only: drop it",
-                             "/units");
+    return api::make_problem(
+        422, "invalid-argument",
+        "an image is scaled by pixels_per_mm; \"units\" applies to polygons only: drop it",
+        "/units");
   }
   json points = json::array();
   for (const Vec2& v : decoded->polygon_mm) points.push_back({v.x, v.y});
@@ -220,33 +238,40 @@ api::ApiResult<Server::Impl::PlanInput> Server::Impl::read_plan_input(const Requ
 
 // ------------------------------------------------------------------ sweeps
 
-std::optional<api::Problem> Server::Impl::admit(const std::string& client, Admission::Ticket& ticket) {
+std::optional<api::Problem> Server::Impl::admit(const std::string& client,
+                                                Admission::Ticket& ticket) {
   if (draining.load()) {
     metrics.count_rejection("draining");
-    return api::make_problem(503, "shutting-down",
-                             "graspd is shutting down and starts no new sweeps: retry on another instance or once "
-                             "it is back");
+    return api::make_problem(
+        503, "shutting-down",
+        "graspd is shutting down and starts no new sweeps: retry on another instance or once "
+        "it is back");
   }
   ticket = admission.try_admit(client);
   if (ticket) return std::nullopt;
   if (ticket.refusal() == Admission::Refusal::kClientLimit) {
     metrics.count_rejection("client_limit");
-    return api::make_problem(429, "too-many-requests",
-                             "this client (" + client + ") already has " + std::to_string(config.client_sweeps) +
-                                 " sweeps queued or running, its share (--client-sweeps): wait for one to finish");
+    return api::make_problem(
+        429, "too-many-requests",
+        "this client (" + client + ") already has " + std::to_string(config.client_sweeps) +
+            " sweeps queued or running, its share (--client-sweeps): wait for one to finish");
   }
   metrics.count_rejection("queue_full");
-  return api::make_problem(503, "overloaded",
-                           std::to_string(admission.capacity()) +
-                               " sweeps are queued or running, the most graspd takes (--queue-depth): retry after "
-                               "Retry-After seconds");
+  return api::make_problem(
+      503, "overloaded",
+      std::to_string(admission.capacity()) +
+          " sweeps are queued or running, the most graspd takes (--queue-depth): retry after "
+          "Retry-After seconds");
 }
 
 StopPredicate Server::Impl::stop_at(Clock::time_point deadline) const {
-  return [this, deadline] { return cancel_all.load(std::memory_order_relaxed) || Clock::now() >= deadline; };
+  return [this, deadline] {
+    return cancel_all.load(std::memory_order_relaxed) || Clock::now() >= deadline;
+  };
 }
 
-api::ApiResult<json> Server::Impl::sweep_plan(const api::PreparedPlan& plan, const std::string& client,
+api::ApiResult<json> Server::Impl::sweep_plan(const api::PreparedPlan& plan,
+                                              const std::string& client,
                                               Clock::time_point deadline) {
   Admission::Ticket ticket;
   if (auto p = admit(client, ticket)) return *p;
@@ -258,14 +283,16 @@ api::ApiResult<json> Server::Impl::sweep_plan(const api::PreparedPlan& plan, con
     for (const Vec2& v : plan.canonical.contour) points.push_back({v.x, v.y});
     r.value()["object"]["polygon"] = std::move(points);
   }
-  metrics.observe_sweep("plan", outcome_label(r), std::chrono::duration<double>(Clock::now() - t0).count());
+  metrics.observe_sweep("plan", outcome_label(r),
+                        std::chrono::duration<double>(Clock::now() - t0).count());
   if (!r.ok() && api::problem_slug(r.problem()) == "cancelled") {
-    return api::make_problem(503, "cancelled",
-                             cancel_all.load()
-                                 ? "graspd is shutting down and cancelled this sweep: retry on another instance"
-                                 : "the request's deadline passed before every approach angle was tried: retry "
-                                   "later, raise deadline_ms (at most " +
-                                       std::to_string(config.max_deadline_ms) + ") or use a coarser search.step_deg");
+    return api::make_problem(
+        503, "cancelled",
+        cancel_all.load()
+            ? "graspd is shutting down and cancelled this sweep: retry on another instance"
+            : "the request's deadline passed before every approach angle was tried: retry "
+              "later, raise deadline_ms (at most " +
+                  std::to_string(config.max_deadline_ms) + ") or use a coarser search.step_deg");
   }
   return r;
 }
@@ -297,7 +324,8 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
   out["request_id"] = ctx.id;
   if (!input->image.is_null()) {
     // The answer is in the image's frame (mm): palm positions in pixels too, warnings on top.
-    if (const auto ppm = input->image.find("pixels_per_mm"); ppm != input->image.end() && ppm->is_number()) {
+    if (const auto ppm = input->image.find("pixels_per_mm");
+        ppm != input->image.end() && ppm->is_number()) {
       api::add_palm_px(out, ppm->get<double>());
     }
     if (const auto w = input->image.find("warnings"); w != input->image.end() && w->is_array()) {
@@ -323,17 +351,20 @@ void Server::Impl::handle_evaluate(const Request& req, Response& res) {
     if (auto p = decode_into(request, *image, &info)) return problem(res, *p);
   }
   // Validate before taking a ticket: a bad request costs no queue slot.
-  if (auto checked = api::parse_evaluate_request(request, limits); !checked) return problem(res, checked.problem());
+  if (auto checked = api::parse_evaluate_request(request, limits); !checked)
+    return problem(res, checked.problem());
   Admission::Ticket ticket;
   if (auto p = admit(req.remote_addr, ticket)) return problem(res, *p);
   if (Clock::now() >= ctx.start + std::chrono::milliseconds(*deadline_ms)) {
-    return problem(res, api::make_problem(503, "cancelled",
-                                          "the request's deadline passed before its poses were evaluated: retry "
-                                          "later or raise deadline_ms"));
+    return problem(res, api::make_problem(
+                            503, "cancelled",
+                            "the request's deadline passed before its poses were evaluated: retry "
+                            "later or raise deadline_ms"));
   }
   const auto t0 = Clock::now();
   auto r = api::run_evaluate(request, limits, pool.executor());
-  metrics.observe_sweep("evaluate", outcome_label(r), std::chrono::duration<double>(Clock::now() - t0).count());
+  metrics.observe_sweep("evaluate", outcome_label(r),
+                        std::chrono::duration<double>(Clock::now() - t0).count());
   if (!r) return problem(res, r.problem());
   json out = std::move(r).value();
   if (!info.is_null()) out["image"] = std::move(info);
@@ -354,10 +385,12 @@ void Server::Impl::handle_result(const Request& req, Response& res) {
   const std::string hash = req.matches.size() > 1 ? req.matches[1].str() : std::string();
   CachedPtr value = cache.find(hash);
   if (!value) {
-    return problem(res, api::make_problem(404, "not-found",
-                                          "no result is cached under \"" + hash +
-                                              "\" (hashes look like sha256:<64 hex>; graspd keeps the most recent "
-                                              "--cache-entries results): POST /v1/grasps plans it"));
+    return problem(
+        res,
+        api::make_problem(404, "not-found",
+                          "no result is cached under \"" + hash +
+                              "\" (hashes look like sha256:<64 hex>; graspd keeps the most recent "
+                              "--cache-entries results): POST /v1/grasps plans it"));
   }
   const std::string etag = detail::make_etag(hash, Vec2{0, 0});
   if (not_modified(req, res, etag)) return;
@@ -379,42 +412,49 @@ void Server::Impl::handle_render(const Request& req, Response& res) {
   for (const auto& [name, text] : req.params) {
     if (name != "grasp" && name != "width_px") {
       return problem(res, api::make_problem(400, "invalid-request",
-                                            "unknown query parameter " + name + "; a picture takes grasp, width_px"));
+                                            "unknown query parameter " + name +
+                                                "; a picture takes grasp, width_px"));
     }
     const json value = json::parse(text, nullptr, false);
     if (req.get_param_value_count(name) != 1 || !value.is_number_integer()) {
-      return problem(res, api::make_problem(400, "invalid-request",
-                                            "query parameter " + name + " must be given once, a whole number"));
+      return problem(res, api::make_problem(
+                              400, "invalid-request",
+                              "query parameter " + name + " must be given once, a whole number"));
     }
     const auto v = value.get<long long>();
     if (name == "grasp") {
       if (v < 0 || v > 1000) {
-        return problem(res, api::make_problem(422, "invalid-argument",
-                                              "grasp must be 0 (the best) or k >= 1 (the k-th alternative)"));
+        return problem(
+            res, api::make_problem(422, "invalid-argument",
+                                   "grasp must be 0 (the best) or k >= 1 (the k-th alternative)"));
       }
       options.grasp = static_cast<int>(v);
     } else {
       if (v < 64 || v > 8192) {
-        return problem(res, api::make_problem(422, "invalid-argument", "width_px must be in [64, 8192]"));
+        return problem(
+            res, api::make_problem(422, "invalid-argument", "width_px must be in [64, 8192]"));
       }
       options.width_px = static_cast<int>(v);
     }
   }
   CachedPtr value = cache.find(hash);
   if (!value) {
-    return problem(res, api::make_problem(404, "not-found",
-                                          "no result is cached under \"" + hash +
-                                              "\" (graspd keeps the most recent --cache-entries results): POST "
-                                              "/v1/grasps plans it, then its pictures can be drawn"));
+    return problem(res, api::make_problem(
+                            404, "not-found",
+                            "no result is cached under \"" + hash +
+                                "\" (graspd keeps the most recent --cache-entries results): POST "
+                                "/v1/grasps plans it, then its pictures can be drawn"));
   }
   ctx.cache = "hit";
   const json& result = value->result;
   std::optional<Polygon> polygon;
-  if (const auto o = result.find("object"); o != result.end() && o->is_object() && o->contains("polygon")) {
+  if (const auto o = result.find("object");
+      o != result.end() && o->is_object() && o->contains("polygon")) {
     polygon = api::polygon_from_json((*o)["polygon"]);
   }
   if (!polygon && picture != "curve.svg") {
-    return problem(res, api::make_problem(500, "internal-error", "the cached result has no polygon"));
+    return problem(res,
+                   api::make_problem(500, "internal-error", "the cached result has no polygon"));
   }
   api::ApiResult<std::string> drawn = api::make_problem(500, "internal-error", "unknown picture");
   if (picture == "render.svg") {
@@ -434,18 +474,22 @@ void Server::Impl::handle_render(const Request& req, Response& res) {
   ctx.answered = true;
 }
 
-void Server::Impl::handle_hand(const Request&, Response& res) { json_answer(res, 200, api::defaults_json(limits)); }
+void Server::Impl::handle_hand(const Request&, Response& res) {
+  json_answer(res, 200, api::defaults_json(limits));
+}
 
 // ------------------------------------------------------------------ operations
 
 void Server::Impl::handle_root(const Request&, Response& res) {
   res.status = 200;
   res.set_content(
-      "graspd " GRASPD_VERSION ": plans enveloping grasps of planar objects for a two-fingered hand.\n"
+      "graspd " GRASPD_VERSION
+      ": plans enveloping grasps of planar objects for a two-fingered hand.\n"
       "\n"
       "  POST /v1/grasps                  plan a grasp (application/json REQUEST, or an image)\n"
       "  POST /v1/grasps/evaluate         score given poses (application/json EVALUATE)\n"
-      "  POST /v1/quality                 form closure and epsilon of explicit contacts (application/json)\n"
+      "  POST /v1/quality                 form closure and epsilon of explicit contacts "
+      "(application/json)\n"
       "  GET  /v1/grasps/{contour_hash}   a cached result (canonical frame)\n"
       "  GET  /v1/grasps/{contour_hash}/render.svg|render.png|curve.svg|sheet.svg  its pictures\n"
       "  GET  /v1/hand                    the default hand, every constant and limit\n"
@@ -457,7 +501,9 @@ void Server::Impl::handle_root(const Request&, Response& res) {
       "text/plain; charset=utf-8");
 }
 
-void Server::Impl::handle_livez(const Request&, Response& res) { json_answer(res, 200, {{"status", "alive"}}); }
+void Server::Impl::handle_livez(const Request&, Response& res) {
+  json_answer(res, 200, {{"status", "alive"}});
+}
 
 void Server::Impl::handle_readyz(const Request&, Response& res) {
   std::string why;
@@ -466,16 +512,21 @@ void Server::Impl::handle_readyz(const Request&, Response& res) {
   } else if (draining.load()) {
     why = "draining: graspd is shutting down";
   } else if (admission.admitted() >= admission.capacity()) {
-    why = "overloaded: " + std::to_string(admission.capacity()) + " sweeps are queued or running (--queue-depth)";
+    why = "overloaded: " + std::to_string(admission.capacity()) +
+          " sweeps are queued or running (--queue-depth)";
   } else if (http_queued.load() >= config.http_queue) {
-    why = "overloaded: " + std::to_string(config.http_queue) + " connections wait for an HTTP thread (--http-queue)";
+    why = "overloaded: " + std::to_string(config.http_queue) +
+          " connections wait for an HTTP thread (--http-queue)";
   }
   if (!why.empty()) return problem(res, api::make_problem(503, "not-ready", why));
   const Gauges g = gauges();
   json_answer(res, 200,
               {{"status", "ready"},
                {"workers", g.workers},
-               {"sweeps", {{"queued", g.sweeps_queued}, {"in_flight", g.sweeps_in_flight}, {"capacity", g.queue_capacity}}}});
+               {"sweeps",
+                {{"queued", g.sweeps_queued},
+                 {"in_flight", g.sweeps_in_flight},
+                 {"capacity", g.queue_capacity}}}});
 }
 
 void Server::Impl::handle_metrics(const Request&, Response& res) {
@@ -491,7 +542,8 @@ void Server::Impl::handle_openapi(const Request&, Response& res) {
 void Server::Impl::handle_ui(const Request& req, Response& res) {
   const auto asset = detail::ui_asset(req.path);
   if (!asset) {
-    return problem(res, api::make_problem(404, "not-found", "the web viewer has no file " + req.path + "; open /ui"));
+    return problem(res, api::make_problem(404, "not-found",
+                                          "the web viewer has no file " + req.path + "; open /ui"));
   }
   const std::string etag(asset->etag);
   if (not_modified(req, res, etag)) return;
@@ -499,9 +551,10 @@ void Server::Impl::handle_ui(const Request& req, Response& res) {
   res.set_header("Cache-Control", "no-cache");
   res.set_header("X-Content-Type-Options", "nosniff");
   // Everything the page loads or calls is graspd itself; images are the user's own (blob:).
-  res.set_header("Content-Security-Policy",
-                 "default-src 'self'; img-src 'self' data: blob:; object-src 'none'; base-uri 'none'; "
-                 "frame-ancestors 'none'");
+  res.set_header(
+      "Content-Security-Policy",
+      "default-src 'self'; img-src 'self' data: blob:; object-src 'none'; base-uri 'none'; "
+      "frame-ancestors 'none'");
   res.status = 200;
   res.set_content(asset->body.data(), asset->body.size(), std::string(asset->content_type).c_str());
 }
@@ -512,7 +565,8 @@ void Server::Impl::warm_up() {
     const Vec2 p = 30.0 * unit_deg(7.5 * k);
     disc.push_back({p.x, p.y});
   }
-  const json request = {{"object", {{"polygon", disc}}}, {"search", {{"from_deg", 0}, {"to_deg", 330}, {"step_deg", 30}}}};
+  const json request = {{"object", {{"polygon", disc}}},
+                        {"search", {{"from_deg", 0}, {"to_deg", 330}, {"step_deg", 30}}}};
   const auto t0 = Clock::now();
   auto r = api::run_plan(request, pool.executor());
   if (!r) {

@@ -53,7 +53,8 @@ bool has_token(std::string_view list, std::string_view method) {
   std::size_t pos = 0;
   while (pos <= list.size()) {
     const auto comma = list.find(',', pos);
-    std::string_view item = list.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos);
+    std::string_view item =
+        list.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos);
     while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
     if (item == method) return true;
     if (comma == std::string_view::npos) break;
@@ -64,7 +65,8 @@ bool has_token(std::string_view list, std::string_view method) {
 
 bool iequals(std::string_view a, std::string_view b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-           return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+           return std::tolower(static_cast<unsigned char>(x)) ==
+                  std::tolower(static_cast<unsigned char>(y));
          });
 }
 
@@ -106,7 +108,8 @@ RouteInfo match_route(std::string_view path) {
   }
   if (path == "/v1/hand") return {RouteId::kHand, "/v1/hand", "GET, HEAD", true};
   if (path == "/v1/grasps") return {RouteId::kPlan, "/v1/grasps", "POST", true};
-  if (path == "/v1/grasps/evaluate") return {RouteId::kEvaluate, "/v1/grasps/evaluate", "POST", true};
+  if (path == "/v1/grasps/evaluate")
+    return {RouteId::kEvaluate, "/v1/grasps/evaluate", "POST", true};
   if (path == "/v1/quality") return {RouteId::kQuality, "/v1/quality", "POST", true};
   if (path.size() > kResultPrefix.size() && path.substr(0, kResultPrefix.size()) == kResultPrefix &&
       path.find('/', kResultPrefix.size()) == std::string_view::npos) {
@@ -116,10 +119,14 @@ RouteInfo match_route(std::string_view path) {
     const std::size_t slash = path.find('/', kResultPrefix.size());
     if (slash != std::string_view::npos && slash > kResultPrefix.size()) {
       const std::string_view picture = path.substr(slash + 1);
-      if (picture == "render.svg") return {RouteId::kRender, "/v1/grasps/{contour_hash}/render.svg", "GET, HEAD", true};
-      if (picture == "render.png") return {RouteId::kRender, "/v1/grasps/{contour_hash}/render.png", "GET, HEAD", true};
-      if (picture == "curve.svg") return {RouteId::kRender, "/v1/grasps/{contour_hash}/curve.svg", "GET, HEAD", true};
-      if (picture == "sheet.svg") return {RouteId::kRender, "/v1/grasps/{contour_hash}/sheet.svg", "GET, HEAD", true};
+      if (picture == "render.svg")
+        return {RouteId::kRender, "/v1/grasps/{contour_hash}/render.svg", "GET, HEAD", true};
+      if (picture == "render.png")
+        return {RouteId::kRender, "/v1/grasps/{contour_hash}/render.png", "GET, HEAD", true};
+      if (picture == "curve.svg")
+        return {RouteId::kRender, "/v1/grasps/{contour_hash}/curve.svg", "GET, HEAD", true};
+      if (picture == "sheet.svg")
+        return {RouteId::kRender, "/v1/grasps/{contour_hash}/sheet.svg", "GET, HEAD", true};
     }
   }
   return {};
@@ -161,11 +168,14 @@ void Server::Impl::install() {
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
   });
-  http.set_pre_routing_handler([this](const Request& req, Response& res) { return pre_route(req, res); });
-  http.set_expect_100_continue_handler([this](const Request& req, Response& res) { return expect_continue(req, res); });
+  http.set_pre_routing_handler(
+      [this](const Request& req, Response& res) { return pre_route(req, res); });
+  http.set_expect_100_continue_handler(
+      [this](const Request& req, Response& res) { return expect_continue(req, res); });
   http.set_error_handler([this](const Request& req, Response& res) { on_error(req, res); });
-  http.set_exception_handler(
-      [this](const Request& req, Response& res, std::exception_ptr ep) { on_exception(req, res, std::move(ep)); });
+  http.set_exception_handler([this](const Request& req, Response& res, std::exception_ptr ep) {
+    on_exception(req, res, std::move(ep));
+  });
   http.set_logger([this](const Request& req, const Response& res) { on_logged(req, res); });
 
   const auto route = [this](void (Impl::*handler)(const Request&, Response&)) {
@@ -182,14 +192,16 @@ void Server::Impl::install() {
   http.Post("/v1/grasps/evaluate", route(&Impl::handle_evaluate));
   http.Post("/v1/quality", route(&Impl::handle_quality));
   http.Get(R"(/v1/grasps/([^/]+))", route(&Impl::handle_result));
-  http.Get(R"(/v1/grasps/([^/]+)/(render\.svg|render\.png|curve\.svg|sheet\.svg))", route(&Impl::handle_render));
+  http.Get(R"(/v1/grasps/([^/]+)/(render\.svg|render\.png|curve\.svg|sheet\.svg))",
+           route(&Impl::handle_render));
 }
 
 // ------------------------------------------------------------------ Impl: per request
 
 detail::RequestContext& Server::Impl::begin(const Request& req, bool from_expect) {
   detail::RequestContext& ctx = detail::context();
-  const bool keep = ctx.active && ctx.expect_seen && !from_expect;  // pre-routing after 100-continue
+  const bool keep =
+      ctx.active && ctx.expect_seen && !from_expect;  // pre-routing after 100-continue
   if (!keep) {
     ctx = {};
     ctx.active = true;
@@ -209,28 +221,35 @@ std::optional<api::Problem> Server::Impl::check_auth(const Request& req) const {
   if (config.api_token.empty()) return std::nullopt;
   const std::string header = req.get_header_value("Authorization");
   constexpr std::string_view kScheme = "Bearer ";
-  if (header.size() <= kScheme.size() || !iequals(std::string_view(header).substr(0, kScheme.size()), kScheme)) {
-    return api::make_problem(401, "unauthorized",
-                             "this endpoint needs \"Authorization: Bearer <token>\" with the token graspd was "
-                             "started with (--api-token / GRASPD_API_TOKEN)");
+  if (header.size() <= kScheme.size() ||
+      !iequals(std::string_view(header).substr(0, kScheme.size()), kScheme)) {
+    return api::make_problem(
+        401, "unauthorized",
+        "this endpoint needs \"Authorization: Bearer <token>\" with the token graspd was "
+        "started with (--api-token / GRASPD_API_TOKEN)");
   }
-  if (!detail::constant_time_equal(std::string_view(header).substr(kScheme.size()), config.api_token)) {
-    return api::make_problem(401, "unauthorized",
-                             "the bearer token is not the one graspd was started with (--api-token / "
-                             "GRASPD_API_TOKEN): send that one");
+  if (!detail::constant_time_equal(std::string_view(header).substr(kScheme.size()),
+                                   config.api_token)) {
+    return api::make_problem(
+        401, "unauthorized",
+        "the bearer token is not the one graspd was started with (--api-token / "
+        "GRASPD_API_TOKEN): send that one");
   }
   return std::nullopt;
 }
 
-std::optional<api::Problem> Server::Impl::check_body_headers(const Request& req, const detail::RouteInfo& r) const {
+std::optional<api::Problem> Server::Impl::check_body_headers(const Request& req,
+                                                             const detail::RouteInfo& r) const {
   if (req.has_header("Transfer-Encoding")) {
-    return api::make_problem(411, "length-required",
-                             "graspd does not accept Transfer-Encoding (chunked) request bodies: send the body "
-                             "with a Content-Length header");
+    return api::make_problem(
+        411, "length-required",
+        "graspd does not accept Transfer-Encoding (chunked) request bodies: send the body "
+        "with a Content-Length header");
   }
   if (!req.has_header("Content-Length")) {
-    return api::make_problem(411, "length-required",
-                             "a POST needs a Content-Length header giving the body's size in bytes");
+    return api::make_problem(
+        411, "length-required",
+        "a POST needs a Content-Length header giving the body's size in bytes");
   }
   if (req.get_header_value_count("Content-Length") != 1) {
     return api::make_problem(400, "bad-request", "send exactly one Content-Length header");
@@ -244,7 +263,8 @@ std::optional<api::Problem> Server::Impl::check_body_headers(const Request& req,
                                "the body may be at most " + std::to_string(config.max_body_bytes) +
                                    " bytes (--max-body-bytes); Content-Length says " + cl);
     }
-    return api::make_problem(400, "bad-request", "Content-Length must be a whole number of bytes, got \"" + cl + "\"");
+    return api::make_problem(400, "bad-request",
+                             "Content-Length must be a whole number of bytes, got \"" + cl + "\"");
   }
   if (length > config.max_body_bytes) {
     return api::make_problem(413, "payload-too-large",
@@ -255,14 +275,16 @@ std::optional<api::Problem> Server::Impl::check_body_headers(const Request& req,
   if (req.has_header("Content-Encoding")) {
     return api::make_problem(415, "unsupported-media-type",
                              "graspd does not decode request bodies with a Content-Encoding (\"" +
-                                 req.get_header_value("Content-Encoding") + "\"): send the body uncompressed");
+                                 req.get_header_value("Content-Encoding") +
+                                 "\"): send the body uncompressed");
   }
   const std::string media = detail::media_type(req.get_header_value("Content-Type"));
   const bool json = media == "application/json";
   if (r.id == detail::RouteId::kEvaluate && !json) {
-    return api::make_problem(415, "unsupported-media-type",
-                             "POST /v1/grasps/evaluate takes Content-Type: application/json, got \"" +
-                                 req.get_header_value("Content-Type") + "\"");
+    return api::make_problem(
+        415, "unsupported-media-type",
+        "POST /v1/grasps/evaluate takes Content-Type: application/json, got \"" +
+            req.get_header_value("Content-Type") + "\"");
   }
   if (r.id == detail::RouteId::kQuality && !json) {
     return api::make_problem(415, "unsupported-media-type",
@@ -270,14 +292,21 @@ std::optional<api::Problem> Server::Impl::check_body_headers(const Request& req,
                                  req.get_header_value("Content-Type") + "\"");
   }
   if (r.id == detail::RouteId::kPlan) {
-    static constexpr std::string_view kImages[] = {"image/png", "image/jpeg", "image/bmp", "image/tiff",
-                                                   "image/x-portable-graymap", "image/x-portable-anymap",
-                                                   "image/x-portable-bitmap", "image/x-portable-pixmap"};
-    const bool image = std::find(std::begin(kImages), std::end(kImages), media) != std::end(kImages);
+    static constexpr std::string_view kImages[] = {"image/png",
+                                                   "image/jpeg",
+                                                   "image/bmp",
+                                                   "image/tiff",
+                                                   "image/x-portable-graymap",
+                                                   "image/x-portable-anymap",
+                                                   "image/x-portable-bitmap",
+                                                   "image/x-portable-pixmap"};
+    const bool image =
+        std::find(std::begin(kImages), std::end(kImages), media) != std::end(kImages);
     if (!json && !image && media != "multipart/form-data") {
       return api::make_problem(
           415, "unsupported-media-type",
-          "POST /v1/grasps takes Content-Type application/json, multipart/form-data (an \"image\" part) or a raw "
+          "POST /v1/grasps takes Content-Type application/json, multipart/form-data (an \"image\" "
+          "part) or a raw "
           "image (image/png, image/jpeg, image/bmp, image/tiff, image/x-portable-graymap), got \"" +
               req.get_header_value("Content-Type") + "\"");
     }
@@ -291,7 +320,9 @@ HandlerResponse Server::Impl::pre_route(const Request& req, Response& res) {
   const detail::RouteInfo& r = ctx.route;
   const bool close = body_may_follow(req);
   if (r.id == detail::RouteId::kNone) {
-    problem(res, api::make_problem(404, "not-found", "no endpoint at " + req.path + "; GET / lists the endpoints"),
+    problem(res,
+            api::make_problem(404, "not-found",
+                              "no endpoint at " + req.path + "; GET / lists the endpoints"),
             close);
     return HandlerResponse::Handled;
   }
@@ -332,9 +363,10 @@ int Server::Impl::expect_continue(const Request& req, Response& res) {
 void Server::Impl::problem(Response& res, api::Problem p, bool close) const {
   detail::RequestContext& ctx = detail::context();
   if (p.status >= 500 && api::problem_slug(p) == "internal-error") {
-    log.error("internal_error", {{"request_id", ctx.id}, {"route", ctx.route.name}, {"detail", p.detail}});
-    p.detail = "graspd could not answer because of an internal error, logged under request id " + ctx.id +
-               "; retry, and report the id if it persists";
+    log.error("internal_error",
+              {{"request_id", ctx.id}, {"route", ctx.route.name}, {"detail", p.detail}});
+    p.detail = "graspd could not answer because of an internal error, logged under request id " +
+               ctx.id + "; retry, and report the id if it persists";
     p.pointer.clear();
     p.errors.clear();
   }
@@ -373,10 +405,15 @@ void Server::Impl::on_error(const Request& req, Response& res) {
   switch (status) {
     case 413:
       slug = "payload-too-large";
-      detail = "the body may be at most " + std::to_string(config.max_body_bytes) + " bytes (--max-body-bytes)";
+      detail = "the body may be at most " + std::to_string(config.max_body_bytes) +
+               " bytes (--max-body-bytes)";
       break;
-    case 414: detail = "the request target is too long: send large inputs in the body"; break;
-    case 416: detail = "graspd ignores Range requests: drop the Range header"; break;
+    case 414:
+      detail = "the request target is too long: send large inputs in the body";
+      break;
+    case 416:
+      detail = "graspd ignores Range requests: drop the Range header";
+      break;
     case 404:
       slug = "not-found";
       detail = "no endpoint at " + req.path + "; GET / lists the endpoints";
@@ -386,8 +423,10 @@ void Server::Impl::on_error(const Request& req, Response& res) {
         slug = "internal-error";
         detail = "HTTP layer error " + std::to_string(status);
       } else {
-        detail = "the request could not be read as HTTP/1.1 (request line, headers or multipart body): fix its "
-                 "framing";
+        detail =
+            "the request could not be read as HTTP/1.1 (request line, headers or multipart body): "
+            "fix its "
+            "framing";
       }
   }
   res.headers.erase("Content-Type");
@@ -456,7 +495,8 @@ bool Server::Impl::overloaded() const {
 
 // ------------------------------------------------------------------ Server
 
-Server::Server(Config config, Hooks hooks) : impl_(std::make_unique<Impl>(std::move(config), std::move(hooks))) {}
+Server::Server(Config config, Hooks hooks)
+    : impl_(std::make_unique<Impl>(std::move(config), std::move(hooks))) {}
 
 Server::~Server() {
   if (impl_->warm_up_thread.joinable()) impl_->warm_up_thread.join();
@@ -475,16 +515,28 @@ bool Server::listen() {
   return ok;
 }
 
-void Server::begin_drain() { impl_->draining.store(true); }
+void Server::begin_drain() {
+  impl_->draining.store(true);
+}
 
-bool Server::wait_sweeps_idle(std::chrono::milliseconds timeout) { return impl_->admission.wait_idle(timeout); }
+bool Server::wait_sweeps_idle(std::chrono::milliseconds timeout) {
+  return impl_->admission.wait_idle(timeout);
+}
 
-void Server::cancel_sweeps() { impl_->cancel_all.store(true); }
+void Server::cancel_sweeps() {
+  impl_->cancel_all.store(true);
+}
 
-void Server::stop() { impl_->http.stop(); }
+void Server::stop() {
+  impl_->http.stop();
+}
 
-bool Server::ready() const { return impl_->warmed.load() && !impl_->draining.load(); }
+bool Server::ready() const {
+  return impl_->warmed.load() && !impl_->draining.load();
+}
 
-const Config& Server::config() const { return impl_->config; }
+const Config& Server::config() const {
+  return impl_->config;
+}
 
 }  // namespace grasp::server

@@ -2,15 +2,15 @@
 // Server internals shared by server.cpp (lifecycle, hardening, errors, logging) and routes.cpp
 // (the endpoints).
 
+#include <httplib.h>
+
 #include <atomic>
 #include <chrono>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <thread>
-
-#include <httplib.h>
-#include <nlohmann/json.hpp>
 
 #include "event_log.h"
 #include "grasp/api/problem.h"
@@ -27,7 +27,21 @@ using Clock = std::chrono::steady_clock;
 
 namespace detail {
 
-enum class RouteId { kRoot, kLivez, kReadyz, kMetrics, kOpenApi, kUi, kHand, kPlan, kEvaluate, kQuality, kResult, kRender, kNone };
+enum class RouteId {
+  kRoot,
+  kLivez,
+  kReadyz,
+  kMetrics,
+  kOpenApi,
+  kUi,
+  kHand,
+  kPlan,
+  kEvaluate,
+  kQuality,
+  kResult,
+  kRender,
+  kNone
+};
 
 struct RouteInfo {
   RouteId id = RouteId::kNone;
@@ -48,7 +62,7 @@ struct RequestContext {
   Clock::time_point start;
   std::string id;
   RouteInfo route;
-  std::string cache;         ///< "hit" / "miss" for plan answers, else ""
+  std::string cache;  ///< "hit" / "miss" for plan answers, else ""
 };
 
 RequestContext& context();
@@ -70,7 +84,8 @@ struct Server::Impl {
   void on_logged(const httplib::Request& req, const httplib::Response& res);
   detail::RequestContext& begin(const httplib::Request& req, bool from_expect);
   std::optional<api::Problem> check_auth(const httplib::Request& req) const;
-  std::optional<api::Problem> check_body_headers(const httplib::Request& req, const detail::RouteInfo& r) const;
+  std::optional<api::Problem> check_body_headers(const httplib::Request& req,
+                                                 const detail::RouteInfo& r) const;
 
   /// Writes p as application/problem+json (500 details replaced by a generic text and logged);
   /// close: end the connection after this answer (its body was not read).
@@ -85,7 +100,8 @@ struct Server::Impl {
   void handle_readyz(const httplib::Request& req, httplib::Response& res);
   void handle_metrics(const httplib::Request& req, httplib::Response& res);
   void handle_openapi(const httplib::Request& req, httplib::Response& res);
-  void handle_ui(const httplib::Request& req, httplib::Response& res);  ///< the web viewer (docs/ui.md)
+  void handle_ui(const httplib::Request& req,
+                 httplib::Response& res);  ///< the web viewer (docs/ui.md)
   void handle_hand(const httplib::Request& req, httplib::Response& res);
   void handle_plan(const httplib::Request& req, httplib::Response& res);
   void handle_evaluate(const httplib::Request& req, httplib::Response& res);
@@ -98,20 +114,22 @@ struct Server::Impl {
   struct PlanInput {
     nlohmann::json request;  ///< a REQUEST of the api: object.polygon, no deadline_ms
     long deadline_ms = 0;
-    nlohmann::json image;    ///< the image decoder's info, null for a polygon
+    nlohmann::json image;  ///< the image decoder's info, null for a polygon
   };
   api::ApiResult<PlanInput> read_plan_input(const httplib::Request& req) const;
-  std::optional<api::Problem> take_image_object(nlohmann::json& request, std::optional<ImageInput>& image) const;
+  std::optional<api::Problem> take_image_object(nlohmann::json& request,
+                                                std::optional<ImageInput>& image) const;
   std::optional<api::Problem> read_multipart(const httplib::Request& req, nlohmann::json& request,
                                              std::optional<ImageInput>& image) const;
-  std::optional<api::Problem> read_query_options(const httplib::Request& req, nlohmann::json& request,
+  std::optional<api::Problem> read_query_options(const httplib::Request& req,
+                                                 nlohmann::json& request,
                                                  std::optional<ImageInput>& image) const;
   /// Decodes the image and puts its outline into request.object; *info: the decoder's info.
   std::optional<api::Problem> decode_into(nlohmann::json& request, const ImageInput& image,
                                           nlohmann::json* info) const;
   api::ApiResult<long> take_deadline(nlohmann::json& request) const;
-  api::ApiResult<nlohmann::json> sweep_plan(const api::PreparedPlan& plan, const std::string& client,
-                                            Clock::time_point deadline);
+  api::ApiResult<nlohmann::json> sweep_plan(const api::PreparedPlan& plan,
+                                            const std::string& client, Clock::time_point deadline);
 
   /// A sweep's admission: 503 draining / queue full, 429 past the client's share; nullopt
   /// with the ticket when admitted.

@@ -4,6 +4,8 @@
 // blocks the accept loop, so further clients wait in the kernel's listen backlog instead of
 // in our memory.
 
+#include <httplib.h>
+
 #include <atomic>
 #include <condition_variable>
 #include <cstddef>
@@ -12,8 +14,6 @@
 #include <mutex>
 #include <thread>
 #include <vector>
-
-#include <httplib.h>
 
 namespace grasp::server::detail {
 

@@ -92,7 +92,9 @@ void WorkerPool::parallel_for(std::size_t n, const std::function<void(std::size_
 }
 
 Executor WorkerPool::executor() {
-  return [this](std::size_t n, const std::function<void(std::size_t)>& body) { parallel_for(n, body); };
+  return [this](std::size_t n, const std::function<void(std::size_t)>& body) {
+    parallel_for(n, body);
+  };
 }
 
 // ------------------------------------------------------------------ Admission
@@ -150,7 +152,9 @@ Admission::Ticket& Admission::Ticket::operator=(Ticket&& other) noexcept {
   return *this;
 }
 
-Admission::Ticket::~Ticket() { release(); }
+Admission::Ticket::~Ticket() {
+  release();
+}
 
 void Admission::Ticket::release() {
   if (owner_) owner_->release(client_);

@@ -2,10 +2,9 @@
 // Request fixtures for the api tests: shapes generated here, in mm.
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "grasp/api/problem.h"
 
@@ -29,6 +28,8 @@ inline json coarse_request(json polygon = disc_polygon()) {
           {"search", {{"from_deg", 0}, {"to_deg", 350}, {"step_deg", 10}}}};
 }
 
-inline std::string slug(const Problem& p) { return std::string(problem_slug(p)); }
+inline std::string slug(const Problem& p) {
+  return std::string(problem_slug(p));
+}
 
 }  // namespace grasp::api::testing

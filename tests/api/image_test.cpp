@@ -466,7 +466,8 @@ TEST(ImageBad, MutatedFilesGetAStatusNeverACrash) {
         bad.resize(rng() % bad.size());
       } else {
         const std::size_t flips = 1 + rng() % 8;
-        const std::size_t span = trial % 3 == 1 ? std::min<std::size_t>(bad.size(), 64) : bad.size();
+        const std::size_t span =
+            trial % 3 == 1 ? std::min<std::size_t>(bad.size(), 64) : bad.size();
         for (std::size_t k = 0; k < flips; ++k) bad[rng() % span] = static_cast<char>(rng() & 0xFF);
       }
       auto r = extract_object(bad, "", at_ppm(4));

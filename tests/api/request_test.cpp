@@ -31,16 +31,20 @@ TEST(ParsePlanRequest, ReadsEveryDocumentedField) {
   const json request = {
       {"object", {{"polygon", {{0, 0}, {50, 0}, {50, 30}, {0, 30}}}}},
       {"units", "mm"},
-      {"hand", {{"link_length_mm", {{"palm", 90}, {"thumb_distal", 32}}},
-                {"strip_mm", 2.5},
-                {"joint_limits_deg", {{"index_middle", {5, 80}}, {"thumb_proximal", {0, 70}}}}}},
+      {"hand",
+       {{"link_length_mm", {{"palm", 90}, {"thumb_distal", 32}}},
+        {"strip_mm", 2.5},
+        {"joint_limits_deg", {{"index_middle", {5, 80}}, {"thumb_proximal", {0, 70}}}}}},
       {"quality", {{"s_ind", 0.03}, {"s_th", 0.04}, {"s_p", 0.01}}},
       {"resolution_mm", 0.75},
       {"coverage", "binary"},
-      {"generator", {{"implementation", "literal"}, {"alpha", 0.5}, {"max_iterations", 400},
-                     {"stop_threshold", 0.05}}},
-      {"search", {{"from_deg", 10}, {"to_deg", 100}, {"step_deg", 5},
-                  {"alternative_separation_deg", 30}}},
+      {"generator",
+       {{"implementation", "literal"},
+        {"alpha", 0.5},
+        {"max_iterations", 400},
+        {"stop_threshold", 0.05}}},
+      {"search",
+       {{"from_deg", 10}, {"to_deg", 100}, {"step_deg", 5}, {"alternative_separation_deg", 30}}},
       {"alternatives", 5}};
   auto r = parse_plan_request(request);
   ASSERT_TRUE(r.ok()) << to_json(r.problem()).dump();
@@ -78,8 +82,9 @@ TEST(ParsePlanRequest, OnlyTheObjectGivesTheDefaults) {
 }
 
 TEST(ParsePlanRequest, ResolutionAndCoverageMayComeInRaster) {
-  auto r = parse_plan_request({{"object", {{"polygon", disc_polygon()}}},
-                               {"raster", {{"resolution_mm", 1.0}, {"coverage", "binary"}, {"supersample", 4}}}});
+  auto r = parse_plan_request(
+      {{"object", {{"polygon", disc_polygon()}}},
+       {"raster", {{"resolution_mm", 1.0}, {"coverage", "binary"}, {"supersample", 4}}}});
   ASSERT_TRUE(r.ok()) << to_json(r.problem()).dump();
   EXPECT_EQ(r->params.raster.resolution_mm, 1.0);
   EXPECT_EQ(r->params.raster.coverage, Coverage::kBinary);
@@ -117,9 +122,8 @@ TEST(ParsePlanRequest, UnitsScaleThePolygonToMillimetres) {
 }
 
 TEST(ParsePlanRequest, UnitsDoNotScaleTheHand) {
-  auto r = parse_plan_request({{"object", {{"polygon", disc_polygon(6.0)}}},
-                               {"units", "cm"},
-                               {"hand", {{"strip_mm", 4}}}});
+  auto r = parse_plan_request(
+      {{"object", {{"polygon", disc_polygon(6.0)}}}, {"units", "cm"}, {"hand", {{"strip_mm", 4}}}});
   ASSERT_TRUE(r.ok()) << to_json(r.problem()).dump();
   EXPECT_EQ(r->params.hand.strip_mm, 4);
   EXPECT_NEAR(r->polygon[0].x, 30.0, 1e-12);
@@ -156,7 +160,8 @@ TEST(ParsePlanRequest, UnknownNestedFieldsAreRejectedToo) {
   ASSERT_EQ(p.errors.size(), 3u) << to_json(p).dump();
   std::vector<std::string> pointers;
   for (const FieldError& e : p.errors) pointers.push_back(e.pointer);
-  EXPECT_NE(std::find(pointers.begin(), pointers.end(), "/hand/link_length_mm/pinky"), pointers.end());
+  EXPECT_NE(std::find(pointers.begin(), pointers.end(), "/hand/link_length_mm/pinky"),
+            pointers.end());
   EXPECT_NE(std::find(pointers.begin(), pointers.end(), "/search/stepdeg"), pointers.end());
   EXPECT_NE(std::find(pointers.begin(), pointers.end(), "/generator/alpah"), pointers.end());
 }
@@ -242,7 +247,8 @@ TEST(ParsePlanRequest, PolygonPointsMustBePairsOfNumbers) {
     const json request = {{"object", {{"polygon", {{0, 0}, {10, 0}, point, {0, 10}}}}}};
     const Problem p = plan_problem(request);
     EXPECT_EQ(p.status, 400) << point.dump();
-    EXPECT_TRUE(p.pointer == "/object/polygon/2" || p.pointer == "/object/polygon/2/0") << p.pointer;
+    EXPECT_TRUE(p.pointer == "/object/polygon/2" || p.pointer == "/object/polygon/2/0")
+        << p.pointer;
   }
 }
 
@@ -296,7 +302,8 @@ TEST(ParsePlanRequest, CoreRangeErrorsPointAtTheField) {
   const std::pair<json, std::string> cases[] = {
       {{{"quality", {{"s_ind", 0}}}}, "/quality/s_ind"},
       {{{"hand", {{"link_length_mm", {{"palm", 1e308}}}}}}, "/hand/link_length_mm/palm"},
-      {{{"hand", {{"joint_limits_deg", {{"thumb_distal", {50, 10}}}}}}}, "/hand/joint_limits_deg/thumb_distal"},
+      {{{"hand", {{"joint_limits_deg", {{"thumb_distal", {50, 10}}}}}}},
+       "/hand/joint_limits_deg/thumb_distal"},
       {{{"hand", {{"strip_mm", 0.01}}}}, "/hand/strip_mm"},
       {{{"generator", {{"beta", 0.1}}}}, "/generator/beta"},
       {{{"generator", {{"max_iterations", 1e12}}}}, "/generator/max_iterations"},
@@ -390,7 +397,7 @@ TEST(ParseJsonText, NestingIsLimited) {
   RequestLimits limits;
   limits.max_depth = 8;
   EXPECT_TRUE(parse_json_text("[[[[[[[[1]]]]]]]]", limits).ok());  // 8 levels
-  auto r = parse_json_text("[[[[[[[[[1]]]]]]]]]", limits);          // 9 levels
+  auto r = parse_json_text("[[[[[[[[[1]]]]]]]]]", limits);         // 9 levels
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.problem().status, 400);
   EXPECT_TRUE(mentions(r.problem().detail, "deeper than 8")) << r.problem().detail;
@@ -402,7 +409,8 @@ TEST(ParseJsonText, RepeatedKeyIsRejected) {
   auto r = parse_json_text(R"({"search": {"step_deg": 1, "step_deg": 2}})");
   ASSERT_FALSE(r.ok());
   EXPECT_TRUE(mentions(r.problem().detail, "\"step_deg\" appears twice")) << r.problem().detail;
-  EXPECT_TRUE(parse_json_text(R"({"a": {"k": 1}, "b": {"k": 2}})").ok());  // same key, other objects
+  EXPECT_TRUE(
+      parse_json_text(R"({"a": {"k": 1}, "b": {"k": 2}})").ok());  // same key, other objects
 }
 
 TEST(ParseJsonText, NumberBeyondDoubleIsRejected) {
@@ -440,7 +448,8 @@ TEST(ParseEvaluateRequest, PoseShapeErrors) {
   EXPECT_EQ(r.problem().status, 400);
   std::vector<std::string> pointers;
   for (const FieldError& e : r.problem().errors) pointers.push_back(e.pointer);
-  EXPECT_EQ(pointers, (std::vector<std::string>{"/poses/0/palm/angle_deg", "/poses/0/joints_deg/thumb"}));
+  EXPECT_EQ(pointers,
+            (std::vector<std::string>{"/poses/0/palm/angle_deg", "/poses/0/joints_deg/thumb"}));
 }
 
 TEST(ParseEvaluateRequest, JointsOutsideTheLimitsAreInvalid) {

@@ -43,9 +43,13 @@ void expect_keys(const json& j, std::initializer_list<const char*> keys, const s
   for (const char* k : keys) EXPECT_TRUE(j.contains(k)) << where << " lacks \"" << k << "\"";
 }
 
-bool is_point(const json& p) { return p.is_array() && p.size() == 2 && p[0].is_number() && p[1].is_number(); }
+bool is_point(const json& p) {
+  return p.is_array() && p.size() == 2 && p[0].is_number() && p[1].is_number();
+}
 
-Vec2 point(const json& p) { return {p[0].get<double>(), p[1].get<double>()}; }
+Vec2 point(const json& p) {
+  return {p[0].get<double>(), p[1].get<double>()};
+}
 
 /// Q from the RESULT JSON alone: eqs (1)-(8) with links' contacts and lengths, the joints and
 /// params.quality.
@@ -68,10 +72,12 @@ Recomputed recompute(const json& g, const json& quality) {
   Recomputed r;
   r.w = {c[0], (c[1] + c[0]) / 2, (c[2] + c[1] + c[0]) / 3, 0, c[4], (c[4] + c[5]) / 2};
   const double s_ind = quality.at("s_ind"), s_th = quality.at("s_th"), s_p = quality.at("s_p");
-  r.xi_index = std::tanh(s_ind * (r.w[0] * index[0].get<double>() + r.w[1] * index[1].get<double>() +
-                                  r.w[2] * index[2].get<double>()));
-  r.xi_thumb = std::tanh(s_th * (r.w[4] * thumb[0].get<double>() + r.w[5] * thumb[1].get<double>()) +
-                         s_p * (lc[4] + lc[5]));
+  r.xi_index =
+      std::tanh(s_ind * (r.w[0] * index[0].get<double>() + r.w[1] * index[1].get<double>() +
+                         r.w[2] * index[2].get<double>()));
+  r.xi_thumb =
+      std::tanh(s_th * (r.w[4] * thumb[0].get<double>() + r.w[5] * thumb[1].get<double>()) +
+                s_p * (lc[4] + lc[5]));
   r.q = r.xi_index * r.xi_thumb;
   return r;
 }
@@ -92,11 +98,13 @@ json* PlanResult::result_ = nullptr;
 
 TEST_F(PlanResult, HasEveryContractField) {
   const json& r = result();
-  expect_keys(r, {"contour_hash", "object", "best", "alternatives", "curve", "params", "timing_ms"}, "RESULT");
+  expect_keys(r, {"contour_hash", "object", "best", "alternatives", "curve", "params", "timing_ms"},
+              "RESULT");
   expect_keys(r["object"], {"vertices", "area_mm2", "centroid", "bbox"}, "object");
   EXPECT_EQ(r["object"]["vertices"], 64);
   // Area of the regular 64-gon; the canonical contour rounds vertices to 1e-6 mm.
-  EXPECT_NEAR(r["object"]["area_mm2"].get<double>(), 0.5 * 64 * 30 * 30 * std::sin(2 * kPi / 64), 1e-3);
+  EXPECT_NEAR(r["object"]["area_mm2"].get<double>(), 0.5 * 64 * 30 * 30 * std::sin(2 * kPi / 64),
+              1e-3);
   EXPECT_TRUE(is_point(r["object"]["centroid"]));
   ASSERT_EQ(r["object"]["bbox"].size(), 4u);
   EXPECT_DOUBLE_EQ(r["object"]["bbox"][0].get<double>(), -30.0);
@@ -112,8 +120,9 @@ TEST_F(PlanResult, EveryGraspHasEveryField) {
   std::vector<json> grasps = {result()["best"]};
   for (const json& g : result()["alternatives"]) grasps.push_back(g);
   for (const json& g : grasps) {
-    expect_keys(g, {"approach_deg", "palm", "joints_deg", "q", "xi_index", "xi_thumb", "feasible",
-                    "iterations", "links", "converged", "w"},
+    expect_keys(g,
+                {"approach_deg", "palm", "joints_deg", "q", "xi_index", "xi_thumb", "feasible",
+                 "iterations", "links", "converged", "w"},
                 "GRASP");
     expect_keys(g["palm"], {"x", "y", "angle_deg"}, "palm");
     EXPECT_EQ(g["palm"]["angle_deg"], g["approach_deg"]);
@@ -144,7 +153,8 @@ TEST_F(PlanResult, CurveHasOnePointPerApproachAngle) {
 TEST_F(PlanResult, LinksAreTheSixStripsInPaperOrder) {
   const json& links = result()["best"]["links"];
   ASSERT_EQ(links.size(), 6u);
-  const char* names[] = {"index_distal", "index_middle", "index_proximal", "palm", "thumb_distal", "thumb_proximal"};
+  const char* names[] = {"index_distal", "index_middle", "index_proximal",
+                         "palm",         "thumb_distal", "thumb_proximal"};
   const json& lengths = result()["params"]["hand"]["link_length_mm"];
   const double h = result()["params"]["hand"]["strip_mm"];
   for (std::size_t n = 0; n < 6; ++n) {
@@ -224,7 +234,8 @@ TEST_F(PlanResult, HashIsSha256Hex) {
 TEST(PlanDeterminism, SameContourAnyOrderAnyThreadsGivesTheSameBytes) {
   const json poly = disc_polygon();
   json reversed_rotated = json::array();
-  for (std::size_t k = 0; k < poly.size(); ++k) reversed_rotated.push_back(poly[(40 + poly.size() - k) % poly.size()]);
+  for (std::size_t k = 0; k < poly.size(); ++k)
+    reversed_rotated.push_back(poly[(40 + poly.size() - k) % poly.size()]);
   const Executor two_threads = [](std::size_t n, const std::function<void(std::size_t)>& body) {
     std::atomic<std::size_t> next{0};
     auto work = [&] {
@@ -319,7 +330,8 @@ TEST(ContourHash, IsTheSameForATranslatedCopy) {
 void expect_translated(const json& a, const json& b, Vec2 t) {
   const json expected = translate_result(a, t);
   ASSERT_EQ(expected.size(), b.size());
-  std::vector<std::pair<std::string, std::pair<const json*, const json*>>> todo = {{"", {&expected, &b}}};
+  std::vector<std::pair<std::string, std::pair<const json*, const json*>>> todo = {
+      {"", {&expected, &b}}};
   int compared = 0;
   while (!todo.empty()) {
     auto [where, pair] = todo.back();
@@ -338,7 +350,8 @@ void expect_translated(const json& a, const json& b, Vec2 t) {
       }
     } else if (x.is_array()) {
       ASSERT_EQ(x.size(), y.size()) << where;
-      for (std::size_t k = 0; k < x.size(); ++k) todo.push_back({where + "/" + std::to_string(k), {&x[k], &y[k]}});
+      for (std::size_t k = 0; k < x.size(); ++k)
+        todo.push_back({where + "/" + std::to_string(k), {&x[k], &y[k]}});
     } else {
       EXPECT_EQ(x, y) << where;
     }
@@ -356,9 +369,12 @@ TEST(Translation, ATranslatedCopyGetsTheSameResultShiftedByTheTranslation) {
   EXPECT_EQ(a["contour_hash"], b["contour_hash"]);
   EXPECT_EQ(a["curve"], b["curve"]);  // bit for bit: the same canonical contour was planned
   EXPECT_EQ(a["best"]["q"], b["best"]["q"]);
-  EXPECT_NEAR(b["best"]["palm"]["x"].get<double>() - a["best"]["palm"]["x"].get<double>(), t.x, 1e-9);
-  EXPECT_NEAR(b["object"]["centroid"][1].get<double>() - a["object"]["centroid"][1].get<double>(), t.y, 1e-9);
-  EXPECT_NEAR(b["object"]["bbox"][2].get<double>() - a["object"]["bbox"][2].get<double>(), t.x, 1e-9);
+  EXPECT_NEAR(b["best"]["palm"]["x"].get<double>() - a["best"]["palm"]["x"].get<double>(), t.x,
+              1e-9);
+  EXPECT_NEAR(b["object"]["centroid"][1].get<double>() - a["object"]["centroid"][1].get<double>(),
+              t.y, 1e-9);
+  EXPECT_NEAR(b["object"]["bbox"][2].get<double>() - a["object"]["bbox"][2].get<double>(), t.x,
+              1e-9);
   expect_translated(a, b, t);
 }
 
@@ -383,19 +399,23 @@ TEST(Translation, MovesEveryPositionAndNothingElse) {
   for (std::size_t n = 0; n < 6; ++n) {
     for (const char* strip : {"inner", "outer"}) {
       for (std::size_t k = 0; k < 4; ++k) {
-        EXPECT_EQ(g["links"][n][strip][k][0].get<double>(), o["links"][n][strip][k][0].get<double>() + 3);
-        EXPECT_EQ(g["links"][n][strip][k][1].get<double>(), o["links"][n][strip][k][1].get<double>() - 4);
+        EXPECT_EQ(g["links"][n][strip][k][0].get<double>(),
+                  o["links"][n][strip][k][0].get<double>() + 3);
+        EXPECT_EQ(g["links"][n][strip][k][1].get<double>(),
+                  o["links"][n][strip][k][1].get<double>() - 4);
       }
     }
     if (o["links"][n]["contact"].is_null()) continue;
     ++contacts;
-    EXPECT_EQ(g["links"][n]["contact"]["center"][0].get<double>(), o["links"][n]["contact"]["center"][0].get<double>() + 3);
+    EXPECT_EQ(g["links"][n]["contact"]["center"][0].get<double>(),
+              o["links"][n]["contact"]["center"][0].get<double>() + 3);
     EXPECT_EQ(g["links"][n]["contact"]["l_mid_mm"], o["links"][n]["contact"]["l_mid_mm"]);
   }
   EXPECT_GT(contacts, 0);
   ASSERT_EQ(m["alternatives"].size(), r["alternatives"].size());
   for (std::size_t k = 0; k < m["alternatives"].size(); ++k) {
-    EXPECT_EQ(m["alternatives"][k]["palm"]["x"].get<double>(), r["alternatives"][k]["palm"]["x"].get<double>() + 3);
+    EXPECT_EQ(m["alternatives"][k]["palm"]["x"].get<double>(),
+              r["alternatives"][k]["palm"]["x"].get<double>() + 3);
   }
 }
 
@@ -403,7 +423,8 @@ TEST(Translation, EvaluateAnswersInTheCallersFrame) {
   // The same disc at two places, the same pose relative to it: the same score, poses as sent.
   const Vec2 t{-500, 42};
   json moved = json::array();
-  for (const json& v : disc_polygon()) moved.push_back({v[0].get<double>() + t.x, v[1].get<double>() + t.y});
+  for (const json& v : disc_polygon())
+    moved.push_back({v[0].get<double>() + t.x, v[1].get<double>() + t.y});
   const json pose = {{"palm", {{"x", 0.1}, {"y", -30.3}, {"angle_deg", 90}}},
                      {"joints_deg", {{"index", {10, 60, 70}}, {"thumb", {55, 80}}}}};
   json moved_pose = pose;
@@ -431,7 +452,8 @@ TEST(CanonicalContour, IsCentredCounterClockwiseFromTheSmallestVertex) {
 // ------------------------------------------------------------------ service errors
 
 TEST(RunPlan, TooFewPointsIsADegenerateObject) {
-  const json polys[] = {json::array(), json{{0, 0}, {10, 0}}, json{{0, 0}, {10, 0}, {10, 0}, {0, 0}}};
+  const json polys[] = {json::array(), json{{0, 0}, {10, 0}},
+                        json{{0, 0}, {10, 0}, {10, 0}, {0, 0}}};
   for (const json& poly : polys) {
     const Problem p = plan_problem(coarse_request(poly));
     EXPECT_EQ(p.status, 422) << poly.dump();
@@ -534,7 +556,10 @@ namespace grasp::api {
 namespace {
 
 json rectangle_polygon(double w, double h, double x = 0, double y = 0) {
-  return json::array({{x - w / 2, y - h / 2}, {x + w / 2, y - h / 2}, {x + w / 2, y + h / 2}, {x - w / 2, y + h / 2}});
+  return json::array({{x - w / 2, y - h / 2},
+                      {x + w / 2, y - h / 2},
+                      {x + w / 2, y + h / 2},
+                      {x - w / 2, y + h / 2}});
 }
 
 TEST(Closure, EveryGraspHasTheMetricsWithTheirKeys) {
@@ -544,14 +569,16 @@ TEST(Closure, EveryGraspHasTheMetricsWithTheirKeys) {
   for (const json& g : grasps) {
     ASSERT_TRUE(g.contains("closure"));
     const json& c = g["closure"];
-    for (const char* key : {"form_closure", "epsilon_frictionless", "epsilon", "mu", "volume", "torque_scale",
-                            "reference", "contacts"}) {
+    for (const char* key : {"form_closure", "epsilon_frictionless", "epsilon", "mu", "volume",
+                            "torque_scale", "reference", "contacts"}) {
       EXPECT_TRUE(c.contains(key)) << key;
     }
     EXPECT_EQ(c["mu"].get<double>(), 0.5);
-    EXPECT_NEAR(c["torque_scale"].get<double>(), 1.0 / r["object"]["max_radius_mm"].get<double>(), 1e-6);
+    EXPECT_NEAR(c["torque_scale"].get<double>(), 1.0 / r["object"]["max_radius_mm"].get<double>(),
+                1e-6);
     for (const json& contact : c["contacts"]) {
-      EXPECT_TRUE(contact.contains("point") && contact.contains("normal") && contact.contains("link"));
+      EXPECT_TRUE(contact.contains("point") && contact.contains("normal") &&
+                  contact.contains("link"));
     }
   }
 }
@@ -581,15 +608,20 @@ TEST(Closure, ATranslatedCopyHasTheSameEpsilonAndShiftedPoints) {
   const json& ca = a["best"]["closure"];
   const json& cb = b["best"]["closure"];
   EXPECT_NEAR(ca["epsilon"].get<double>(), cb["epsilon"].get<double>(), 1e-9);
-  EXPECT_NEAR(ca["epsilon_frictionless"].get<double>(), cb["epsilon_frictionless"].get<double>(), 1e-9);
+  EXPECT_NEAR(ca["epsilon_frictionless"].get<double>(), cb["epsilon_frictionless"].get<double>(),
+              1e-9);
   EXPECT_EQ(ca["form_closure"], cb["form_closure"]);
   EXPECT_NEAR(cb["reference"][0].get<double>() - ca["reference"][0].get<double>(), t.x, 1e-6);
   EXPECT_NEAR(cb["reference"][1].get<double>() - ca["reference"][1].get<double>(), t.y, 1e-6);
   ASSERT_EQ(ca["contacts"].size(), cb["contacts"].size());
   ASSERT_FALSE(ca["contacts"].empty());
   for (std::size_t k = 0; k < ca["contacts"].size(); ++k) {
-    EXPECT_NEAR(cb["contacts"][k]["point"][0].get<double>() - ca["contacts"][k]["point"][0].get<double>(), t.x, 1e-6);
-    EXPECT_NEAR(cb["contacts"][k]["point"][1].get<double>() - ca["contacts"][k]["point"][1].get<double>(), t.y, 1e-6);
+    EXPECT_NEAR(
+        cb["contacts"][k]["point"][0].get<double>() - ca["contacts"][k]["point"][0].get<double>(),
+        t.x, 1e-6);
+    EXPECT_NEAR(
+        cb["contacts"][k]["point"][1].get<double>() - ca["contacts"][k]["point"][1].get<double>(),
+        t.y, 1e-6);
   }
 }
 
@@ -608,15 +640,20 @@ namespace grasp::api {
 namespace {
 
 TEST(RunQuality, MustShowValuesAndDegenerateInputs) {
-  const json four = {{"contacts", {{{"point", {1, 0.5}}, {"normal", {-1, 0}}}, {{"point", {-1, -0.5}}, {"normal", {1, 0}}},
-                                   {{"point", {0.5, 1}}, {"normal", {0, -1}}}, {{"point", {-0.5, -1}}, {"normal", {0, 1}}}}},
+  const json four = {{"contacts",
+                      {{{"point", {1, 0.5}}, {"normal", {-1, 0}}},
+                       {{"point", {-1, -0.5}}, {"normal", {1, 0}}},
+                       {{"point", {0.5, 1}}, {"normal", {0, -1}}},
+                       {{"point", {-0.5, -1}}, {"normal", {0, 1}}}}},
                      {"mu", 0.5}};
   auto r = run_quality(four);
   ASSERT_TRUE(r.ok());
   EXPECT_TRUE((*r)["form_closure"].get<bool>());
   EXPECT_NEAR((*r)["epsilon_frictionless"].get<double>(), 0.35355, 1e-4);
   EXPECT_EQ((*r)["contacts"][0]["link"], -1);
-  const json pinch = {{"contacts", {{{"point", {1, 0}}, {"normal", {-2, 0}}}, {{"point", {-1, 0}}, {"normal", {1, 0}}}}}};
+  const json pinch = {
+      {"contacts",
+       {{{"point", {1, 0}}, {"normal", {-2, 0}}}, {{"point", {-1, 0}}, {"normal", {1, 0}}}}}};
   r = run_quality(pinch);
   ASSERT_TRUE(r.ok());
   EXPECT_NEAR((*r)["epsilon"].get<double>(), 1.0 / 3, 1e-4);
@@ -624,10 +661,12 @@ TEST(RunQuality, MustShowValuesAndDegenerateInputs) {
   auto bad = run_quality_text(R"({"contacts": [{"point": [0, 0], "normal": [1, 0]}]})");
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.problem().status, 422);
-  bad = run_quality_text(R"({"contacts": [{"point": [0, 0], "normal": [0, 0]}, {"point": [1, 0], "normal": [1, 0]}]})");
+  bad = run_quality_text(
+      R"({"contacts": [{"point": [0, 0], "normal": [0, 0]}, {"point": [1, 0], "normal": [1, 0]}]})");
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.problem().status, 422);
-  bad = run_quality_text(R"({"contacts": [{"point": [0, "x"], "normal": [0, 1]}, {"point": [1, 0], "normal": [1, 0]}]})");
+  bad = run_quality_text(
+      R"({"contacts": [{"point": [0, "x"], "normal": [0, 1]}, {"point": [1, 0], "normal": [1, 0]}]})");
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.problem().status, 400);
 }

@@ -24,7 +24,8 @@ TEST(Sha256, TwoBlockMessage448Bits) {
 }
 
 TEST(Sha256, Message896Bits) {
-  EXPECT_EQ(sha256_hex("abcdefghbcdefghicdefghijdefghijkefghijklfghijklmghijklmnhijklmnoijklmnopjklmnopqklmnopqrlmnopqrsmnopqrstnopqrstu"),
+  EXPECT_EQ(sha256_hex("abcdefghbcdefghicdefghijdefghijkefghijklfghijklmghijklmnhijklmnoijklmnopjkl"
+                       "mnopqklmnopqrlmnopqrsmnopqrstnopqrstu"),
             "cf5b16a778af8380036ce59e7b0492370b249b11e8f07a51afac45037afee9d1");
 }
 
@@ -58,7 +59,8 @@ TEST(Sha256, PaddingBoundaries) {
       {119, "31eba51c313a5c08226adf18d4a359cfdfd8d2e816b13f4af952f7ea6584dcfb"},
       {120, "2f3d335432c70b580af0e8e1b3674a7c020d683aa5f73aaaedfdc55af904c21c"},
   };
-  for (const auto& [n, hex] : cases) EXPECT_EQ(sha256_hex(std::string(n, 'a')), hex) << n << " bytes";
+  for (const auto& [n, hex] : cases)
+    EXPECT_EQ(sha256_hex(std::string(n, 'a')), hex) << n << " bytes";
 }
 
 TEST(Sha256, IncrementalEqualsOneShot) {

@@ -9,11 +9,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "grasp/client/executor.h"
 
@@ -30,7 +29,8 @@ json disc_request() {
     const double a = 2 * std::numbers::pi * k / 64;
     poly.push_back({30 * std::cos(a), 30 * std::sin(a)});
   }
-  return {{"object", {{"polygon", poly}}}, {"search", {{"from_deg", 0}, {"to_deg", 350}, {"step_deg", 10}}}};
+  return {{"object", {{"polygon", poly}}},
+          {"search", {{"from_deg", 0}, {"to_deg", 350}, {"step_deg", 10}}}};
 }
 
 struct CliRun {
@@ -50,7 +50,9 @@ CliRun cli(const std::vector<std::string>& args, const std::string& stdin_text =
   return r;
 }
 
-bool has(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
+bool has(const std::string& text, const std::string& what) {
+  return text.find(what) != std::string::npos;
+}
 
 /// A fresh directory for this test, removed afterwards.
 class TempDir {
@@ -108,7 +110,8 @@ TEST(GraspctlPlan, TableShowsTheBestGraspAndAlternatives) {
   EXPECT_TRUE(has(r.out, "xi_ind")) << r.out;
   EXPECT_TRUE(has(r.out, "index_distal")) << r.out;
   EXPECT_TRUE(has(r.out, "thumb_proximal")) << r.out;
-  EXPECT_TRUE(has(r.out, "alternatives (" + std::to_string(result["alternatives"].size()) + ")")) << r.out;
+  EXPECT_TRUE(has(r.out, "alternatives (" + std::to_string(result["alternatives"].size()) + ")"))
+      << r.out;
   EXPECT_TRUE(has(r.out, "  #1  approach")) << r.out;
 }
 
@@ -212,7 +215,7 @@ TEST(GraspctlBatch, LocalFolderJsonLinesAndSummary) {
 }
 
 TEST(GraspctlPlan, UsageErrorsExit2) {
-  EXPECT_EQ(cli({"plan", "--local"}).code, kExitUsage);                  // no file
+  EXPECT_EQ(cli({"plan", "--local"}).code, kExitUsage);  // no file
   EXPECT_EQ(cli({"plan", "--local", "a.json", "b.json"}).code, kExitUsage);
   EXPECT_EQ(cli({"plan", "--local", "--fast", "a.json"}).code, kExitUsage);
   EXPECT_EQ(cli({"plan", "--local", "--threads", "0", "a.json"}).code, kExitUsage);
@@ -270,8 +273,9 @@ TEST(GraspctlHelp, TopLevelDocumentsCommandsExitCodesAndEnvironment) {
   for (const char* flag : {"--help", "-h"}) {
     const CliRun r = cli({flag});
     EXPECT_EQ(r.code, kExitOk);
-    for (const char* text : {"plan", "evaluate", "hand", "Exit codes", "GRASPD_URL", "GRASPD_API_TOKEN",
-                             "  3  invalid request", "  4  I/O error", "  5  no answer", "  6  batch"}) {
+    for (const char* text :
+         {"plan", "evaluate", "hand", "Exit codes", "GRASPD_URL", "GRASPD_API_TOKEN",
+          "  3  invalid request", "  4  I/O error", "  5  no answer", "  6  batch"}) {
       EXPECT_TRUE(has(r.out, text)) << flag << " lacks " << text;
     }
   }
@@ -306,15 +310,17 @@ TEST(ThreadExecutor, RunsEveryIndexExactlyOnce) {
   for (unsigned threads : {1u, 2u, 5u}) {
     std::vector<std::atomic<int>> hits(1000);
     thread_executor(threads)(hits.size(), [&](std::size_t k) { hits[k].fetch_add(1); });
-    for (std::size_t k = 0; k < hits.size(); ++k) ASSERT_EQ(hits[k].load(), 1) << threads << " threads, k " << k;
+    for (std::size_t k = 0; k < hits.size(); ++k)
+      ASSERT_EQ(hits[k].load(), 1) << threads << " threads, k " << k;
   }
   thread_executor(4)(0, [](std::size_t) { FAIL() << "no index to run"; });
 }
 
 TEST(ThreadExecutor, RethrowsTheBodysException) {
-  EXPECT_THROW(thread_executor(3)(100, [](std::size_t k) {
-                 if (k == 42) throw std::runtime_error("boom");
-               }),
+  EXPECT_THROW(thread_executor(3)(100,
+                                  [](std::size_t k) {
+                                    if (k == 42) throw std::runtime_error("boom");
+                                  }),
                std::runtime_error);
 }
 
@@ -359,7 +365,9 @@ TEST(GraspctlProgram, ExitCodesReachTheShell) {
   std::ifstream err(err_file);
   const json problem = json::parse(err);
   EXPECT_EQ(problem["status"], 400);
-  EXPECT_EQ(run_program("plan --local '" + (dir.path() / "missing.json").string() + "' 2>/dev/null").code, 4);
+  EXPECT_EQ(
+      run_program("plan --local '" + (dir.path() / "missing.json").string() + "' 2>/dev/null").code,
+      4);
   EXPECT_EQ(run_program("plan 2>/dev/null").code, 2);
   EXPECT_EQ(run_program("--help").code, 0);
 }
@@ -372,8 +380,11 @@ namespace {
 
 TEST(GraspctlQuality, LocalByDefaultTableJsonAndHelp) {
   unsetenv("GRASPD_URL");
-  const json four = {{"contacts", {{{"point", {1, 0.5}}, {"normal", {-1, 0}}}, {{"point", {-1, -0.5}}, {"normal", {1, 0}}},
-                                   {{"point", {0.5, 1}}, {"normal", {0, -1}}}, {{"point", {-0.5, -1}}, {"normal", {0, 1}}}}},
+  const json four = {{"contacts",
+                      {{{"point", {1, 0.5}}, {"normal", {-1, 0}}},
+                       {{"point", {-1, -0.5}}, {"normal", {1, 0}}},
+                       {{"point", {0.5, 1}}, {"normal", {0, -1}}},
+                       {{"point", {-0.5, -1}}, {"normal", {0, 1}}}}},
                      {"mu", 0}};
   TempDir dir;
   const std::string file = dir.write("four.json", four.dump());
@@ -386,7 +397,8 @@ TEST(GraspctlQuality, LocalByDefaultTableJsonAndHelp) {
   ASSERT_EQ(t.code, kExitOk) << t.err;
   EXPECT_TRUE(has(t.out, "form_closure          true")) << t.out;
   EXPECT_TRUE(has(t.out, "epsilon_frictionless")) << t.out;
-  const CliRun bad = cli({"quality", "-"}, R"({"contacts": [{"point": [0, 0], "normal": [1, 0]}]})");
+  const CliRun bad =
+      cli({"quality", "-"}, R"({"contacts": [{"point": [0, 0], "normal": [1, 0]}]})");
   EXPECT_EQ(bad.code, kExitInvalidRequest);
   EXPECT_TRUE(has(bad.err, "/contacts")) << bad.err;
   const CliRun h = cli({"quality", "--help"});

@@ -2,10 +2,10 @@
 
 #include "grasp/client/client.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <future>
-
-#include <gtest/gtest.h>
 
 #include "graspd_process.h"
 

@@ -2,14 +2,14 @@
 /// The real graspd (GRASPD_PATH) as a child process on an ephemeral loopback port: started with
 /// --port 0, the port read from its "graspd listening on HOST:PORT" line, ended with SIGTERM.
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <csignal>
 #include <cstdio>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "grasp/client/client.h"
 

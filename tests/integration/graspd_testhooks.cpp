@@ -14,9 +14,11 @@ namespace {
 
 grasp::api::ApiResult<grasp::server::DecodedImage> decode(const grasp::server::ImageInput& in) {
   using grasp::api::make_problem;
-  if (in.bytes == "throw") throw std::runtime_error("secret-internal-detail: decoder state 0xdeadbeef");
+  if (in.bytes == "throw")
+    throw std::runtime_error("secret-internal-detail: decoder state 0xdeadbeef");
   constexpr std::string_view kSquare = "square:";
-  if (in.bytes.rfind(kSquare, 0) != 0) return make_problem(422, "invalid-image", "not a test image");
+  if (in.bytes.rfind(kSquare, 0) != 0)
+    return make_problem(422, "invalid-image", "not a test image");
   int side_px = 0;
   const char* begin = in.bytes.data() + kSquare.size();
   const char* end = in.bytes.data() + in.bytes.size();
@@ -25,7 +27,8 @@ grasp::api::ApiResult<grasp::server::DecodedImage> decode(const grasp::server::I
   }
   const auto ppm = in.options.find("pixels_per_mm");
   if (ppm == in.options.end() || !ppm->is_number() || ppm->get<double>() <= 0) {
-    return make_problem(422, "invalid-argument", "pixels_per_mm must be a positive number", "/image/pixels_per_mm");
+    return make_problem(422, "invalid-argument", "pixels_per_mm must be a positive number",
+                        "/image/pixels_per_mm");
   }
   const double s = side_px / ppm->get<double>();
   grasp::server::DecodedImage out;
@@ -36,4 +39,6 @@ grasp::api::ApiResult<grasp::server::DecodedImage> decode(const grasp::server::I
 
 }  // namespace
 
-int main(int argc, char** argv) { return grasp::server::run_graspd(argc, argv, {decode}); }
+int main(int argc, char** argv) {
+  return grasp::server::run_graspd(argc, argv, {decode});
+}

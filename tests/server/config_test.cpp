@@ -34,9 +34,10 @@ TEST(Config, HelpListsEveryFlagWithItsVariableAndDefault) {
   const ParsedConfig p = parse({"--help"});
   EXPECT_FALSE(p.config);
   EXPECT_TRUE(p.error.empty());
-  for (const char* flag : {"--host", "--port", "--workers", "--queue-depth", "--client-sweeps", "--http-threads",
-                           "--http-queue", "--cache-entries", "--cache-bytes", "--max-body-bytes", "--deadline-ms",
-                           "--max-deadline-ms", "--max-poses", "--max-vertices", "--max-image-pixels", "--api-token", "--log-format"}) {
+  for (const char* flag : {"--host", "--port", "--workers", "--queue-depth", "--client-sweeps",
+                           "--http-threads", "--http-queue", "--cache-entries", "--cache-bytes",
+                           "--max-body-bytes", "--deadline-ms", "--max-deadline-ms", "--max-poses",
+                           "--max-vertices", "--max-image-pixels", "--api-token", "--log-format"}) {
     EXPECT_NE(p.output.find(flag), std::string::npos) << flag;
   }
   EXPECT_NE(p.output.find("GRASPD_QUEUE_DEPTH"), std::string::npos);
@@ -47,8 +48,8 @@ TEST(Config, HelpListsEveryFlagWithItsVariableAndDefault) {
 }
 
 TEST(Config, FlagsInBothFormsAndSizeSuffixes) {
-  const ParsedConfig p = parse({"--port", "0", "--workers=3", "--cache-bytes", "64M", "--max-body-bytes=2K",
-                                "--log-format", "json", "--api-token=abc"});
+  const ParsedConfig p = parse({"--port", "0", "--workers=3", "--cache-bytes", "64M",
+                                "--max-body-bytes=2K", "--log-format", "json", "--api-token=abc"});
   ASSERT_TRUE(p.config) << p.error;
   EXPECT_EQ(p.config->port, 0);
   EXPECT_EQ(p.config->workers, 3u);
@@ -60,8 +61,10 @@ TEST(Config, FlagsInBothFormsAndSizeSuffixes) {
 }
 
 TEST(Config, EnvironmentVariablesAndFlagsOverrideThem) {
-  const std::map<std::string, std::string> env = {
-      {"GRASPD_QUEUE_DEPTH", "4"}, {"GRASPD_API_TOKEN", "from-env"}, {"GRASPD_PORT", "9000"}, {"GRASPD_URL", "x"}};
+  const std::map<std::string, std::string> env = {{"GRASPD_QUEUE_DEPTH", "4"},
+                                                  {"GRASPD_API_TOKEN", "from-env"},
+                                                  {"GRASPD_PORT", "9000"},
+                                                  {"GRASPD_URL", "x"}};
   ParsedConfig p = parse({}, env);
   ASSERT_TRUE(p.config) << p.error;
   EXPECT_EQ(p.config->queue_depth, 4u);

@@ -20,7 +20,9 @@ namespace {
 using nlohmann::json;
 using Source = ResultCache::Source;
 
-auto far_future() { return ResultCache::Clock::now() + std::chrono::hours(1); }
+auto far_future() {
+  return ResultCache::Clock::now() + std::chrono::hours(1);
+}
 
 /// A compute that answers {"v": v, "pad": <pad bytes>} and counts its calls.
 struct Counted {
@@ -174,7 +176,8 @@ TEST(ResultCache, AFollowerStopsWaitingAtItsOwnDeadline) {
   std::thread leader([&] { cache.get_or_compute("k", gate.make(json{{"v", 1}}), far_future()); });
   gate.started.wait();
   const auto t0 = ResultCache::Clock::now();
-  auto follower = cache.get_or_compute("k", gate.make(json{{"v", 2}}), t0 + std::chrono::milliseconds(50));
+  auto follower =
+      cache.get_or_compute("k", gate.make(json{{"v", 2}}), t0 + std::chrono::milliseconds(50));
   const auto waited = ResultCache::Clock::now() - t0;
   ASSERT_TRUE(follower.problem);
   EXPECT_EQ(follower.problem->status, 503);
@@ -190,7 +193,8 @@ TEST(ResultCache, AFollowerOfACancelledLeaderComputesItself) {
   Gate gate;
   std::atomic<int> follower_calls{0};
   std::thread leader([&] {
-    cache.get_or_compute("k", gate.make(api::make_problem(503, "cancelled", "leader's deadline")), far_future());
+    cache.get_or_compute("k", gate.make(api::make_problem(503, "cancelled", "leader's deadline")),
+                         far_future());
   });
   gate.started.wait();
   ResultCache::Outcome follower;
@@ -214,7 +218,8 @@ TEST(ResultCache, AFollowerOfACancelledLeaderComputesItself) {
 
 TEST(ResultCache, ExceptionsBecome500ProblemsAndReleaseTheFlight) {
   ResultCache cache(10, 1 << 20);
-  auto out = cache.get_or_compute("k", []() -> api::ApiResult<json> { throw std::runtime_error("x"); }, far_future());
+  auto out = cache.get_or_compute(
+      "k", []() -> api::ApiResult<json> { throw std::runtime_error("x"); }, far_future());
   ASSERT_TRUE(out.problem);
   EXPECT_EQ(out.problem->status, 500);
   Counted c;
@@ -227,8 +232,10 @@ TEST(ResultCache, ATranslatedCopyIsAHitAnsweredInItsOwnFrame) {
   // The key and the stored result are those of the canonical contour; the caller's offset moves
   // the answer.
   auto request = [](double dx, double dy) {
-    json poly = json::array({{0 + dx, 0 + dy}, {70 + dx, 0 + dy}, {70 + dx, 50 + dy}, {0 + dx, 50 + dy}});
-    return json{{"object", {{"polygon", poly}}}, {"search", {{"from_deg", 0}, {"to_deg", 350}, {"step_deg", 10}}}};
+    json poly =
+        json::array({{0 + dx, 0 + dy}, {70 + dx, 0 + dy}, {70 + dx, 50 + dy}, {0 + dx, 50 + dy}});
+    return json{{"object", {{"polygon", poly}}},
+                {"search", {{"from_deg", 0}, {"to_deg", 350}, {"step_deg", 10}}}};
   };
   auto a = api::prepare_plan(request(0, 0));
   auto b = api::prepare_plan(request(250.25, -40.5));
@@ -249,8 +256,10 @@ TEST(ResultCache, ATranslatedCopyIsAHitAnsweredInItsOwnFrame) {
   EXPECT_EQ(sweeps.load(), 1);
   const json ra = api::translate_result(first.value->result, a->canonical.offset);
   const json rb = api::translate_result(second.value->result, b->canonical.offset);
-  EXPECT_NEAR(rb["best"]["palm"]["x"].get<double>() - ra["best"]["palm"]["x"].get<double>(), 250.25, 1e-9);
-  EXPECT_NEAR(rb["best"]["palm"]["y"].get<double>() - ra["best"]["palm"]["y"].get<double>(), -40.5, 1e-9);
+  EXPECT_NEAR(rb["best"]["palm"]["x"].get<double>() - ra["best"]["palm"]["x"].get<double>(), 250.25,
+              1e-9);
+  EXPECT_NEAR(rb["best"]["palm"]["y"].get<double>() - ra["best"]["palm"]["y"].get<double>(), -40.5,
+              1e-9);
   EXPECT_NEAR(rb["object"]["centroid"][0].get<double>(), 35 + 250.25, 1e-9);
   EXPECT_NEAR(ra["object"]["centroid"][1].get<double>(), 25, 1e-9);
   // The same answer as planning the translated copy directly.

@@ -49,7 +49,8 @@ TEST(WorkerPool, ConcurrentCallsEachGetTheirOwnIndices) {
   for (auto& r : runs) r = std::vector<std::atomic<int>>(kN);
   std::vector<std::thread> callers;
   for (std::size_t c = 0; c < kCallers; ++c) {
-    callers.emplace_back([&, c] { pool.parallel_for(kN, [&](std::size_t k) { runs[c][k].fetch_add(1); }); });
+    callers.emplace_back(
+        [&, c] { pool.parallel_for(kN, [&](std::size_t k) { runs[c][k].fetch_add(1); }); });
   }
   for (auto& t : callers) t.join();
   for (std::size_t c = 0; c < kCallers; ++c) {
@@ -71,9 +72,10 @@ TEST(WorkerPool, AnExceptionReachesTheCallerAndSkipsTheRest) {
   EXPECT_EQ(ran.load(), 4);
   // Several workers: the exception still reaches the caller, and the pool works afterwards.
   WorkerPool pool(3);
-  EXPECT_THROW(pool.parallel_for(100, [&](std::size_t k) {
-    if (k == 50) throw std::logic_error("boom");
-  }),
+  EXPECT_THROW(pool.parallel_for(100,
+                                 [&](std::size_t k) {
+                                   if (k == 50) throw std::logic_error("boom");
+                                 }),
                std::logic_error);
   std::atomic<int> after{0};
   pool.parallel_for(50, [&](std::size_t) { after.fetch_add(1); });
@@ -89,7 +91,8 @@ json ellipse_request() {
     const double a = 2 * 3.14159265358979 * k / 72;
     poly.push_back({35 * std::cos(a) + 3, 24 * std::sin(a) - 1});
   }
-  return {{"object", {{"polygon", poly}}}, {"search", {{"from_deg", 0}, {"to_deg", 350}, {"step_deg", 10}}}};
+  return {{"object", {{"polygon", poly}}},
+          {"search", {{"from_deg", 0}, {"to_deg", 350}, {"step_deg", 10}}}};
 }
 
 TEST(WorkerPool, ResultsAreBitIdenticalForOneAndManyWorkers) {

@@ -15,7 +15,8 @@ int main() {
   std::istringstream in(R"({"object": {"polygon": [[0, 0], [70, 0], [70, 50], [0, 50]]},
                             "search": {"step_deg": 30}})");
   std::ostringstream out, err;
-  const int code = grasp::client::run_cli({"graspctl", "plan", "--local", "--json", "-"}, in, out, err);
+  const int code =
+      grasp::client::run_cli({"graspctl", "plan", "--local", "--json", "-"}, in, out, err);
   std::cout << (code == 0 ? "planned" : err.str()) << "\n";
   return code;
 }

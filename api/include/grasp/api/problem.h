@@ -25,13 +25,12 @@
 /// up to a cap)}. "detail" always says what to change.
 
 #include <cstddef>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <variant>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "grasp/core/status.h"
 
@@ -43,7 +42,7 @@ inline constexpr std::string_view kProblemTypeBase = "https://graspd.dev/problem
 struct FieldError {
   std::string pointer;  ///< JSON pointer, e.g. "/search/step_deg"; "" for the whole body
   std::string detail;
-  int status = 400;     ///< 400 (shape) or 422 (value)
+  int status = 400;  ///< 400 (shape) or 422 (value)
 };
 
 struct Problem {
@@ -56,7 +55,8 @@ struct Problem {
 };
 
 /// A problem of the given slug ("invalid-request", ...); title from the slug's fixed table.
-Problem make_problem(int status, std::string_view slug, std::string detail, std::string pointer = {});
+Problem make_problem(int status, std::string_view slug, std::string detail,
+                     std::string pointer = {});
 /// Slug of a problem type URI ("https://graspd.dev/problems/cancelled" -> "cancelled").
 std::string_view problem_slug(const Problem& p);
 
@@ -76,7 +76,7 @@ nlohmann::json to_json(const Problem& p);
 template <typename T>
 class ApiResult {
  public:
-  ApiResult(T value) : v_(std::move(value)) {}        // NOLINT(google-explicit-constructor)
+  ApiResult(T value) : v_(std::move(value)) {}            // NOLINT(google-explicit-constructor)
   ApiResult(Problem problem) : v_(std::move(problem)) {}  // NOLINT(google-explicit-constructor)
   bool ok() const { return std::holds_alternative<T>(v_); }
   explicit operator bool() const { return ok(); }

@@ -16,12 +16,11 @@
 ///  * Parsed requests are validated with the core's rules (422 with a pointer to the field).
 
 #include <cstddef>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "grasp/api/problem.h"
 #include "grasp/core/search.h"
@@ -35,15 +34,15 @@ struct RequestLimits {
 };
 
 struct PlanRequest {
-  Polygon polygon;    ///< mm, caller frame, as sent (not yet cleaned)
-  PlanParams params;  ///< validated
+  Polygon polygon;          ///< mm, caller frame, as sent (not yet cleaned)
+  PlanParams params;        ///< validated
   double closure_mu = 0.5;  ///< "closure": {"mu"}: friction of the wrench-space metrics (>= 0)
 };
 
 struct EvaluateRequest {
-  Polygon polygon;    ///< mm, caller frame, as sent
-  PlanParams params;  ///< validated (search part unused)
-  double closure_mu = 0.5;  ///< "closure": {"mu"}
+  Polygon polygon;              ///< mm, caller frame, as sent
+  PlanParams params;            ///< validated (search part unused)
+  double closure_mu = 0.5;      ///< "closure": {"mu"}
   std::vector<HandPose> poses;  ///< caller frame, mm and degrees, within the joint limits
 };
 

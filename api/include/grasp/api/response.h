@@ -3,10 +3,9 @@
 /// Every length is mm and every angle degrees (from +x toward +y of the caller frame).
 /// Deterministic: the same inputs give the same bytes (timing_ms aside).
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
-
-#include <nlohmann/json.hpp>
 
 #include "grasp/core/closure.h"
 #include "grasp/core/search.h"
@@ -48,7 +47,8 @@ std::string canonical_hash(const Polygon& canonical, const PlanParams& params,
 
 /// A RESULT (or an evaluate answer) moved from the canonical frame into the caller's: offset is
 /// added to every position -- object centroid and bbox; palm x, y, link strips and contact
-/// centres, closure reference and contact points of "best", "alternatives" and "grasps". Angles and lengths are unchanged.
+/// centres, closure reference and contact points of "best", "alternatives" and "grasps". Angles and
+/// lengths are unchanged.
 nlohmann::json translate_result(const nlohmann::json& result_in_canonical_frame, Vec2 offset);
 
 /// Hand dimensions by name: link_length_mm, strip_mm, joint_limits_deg, max/min_object_extent_mm.

@@ -3,18 +3,19 @@
 /// response JSON or a Problem out. No I/O, no threads of their own (the Executor is injected).
 ///
 ///   run_plan      REQUEST  -> RESULT
-///   run_evaluate  EVALUATE -> {"contour_hash", "object", "grasps": [GRASP...], "params", "timing_ms"}
-///   defaults_json          -> every default constant and limit (GET /v1/hand, graspctl hand)
+///   run_evaluate  EVALUATE -> {"contour_hash", "object", "grasps": [GRASP...], "params",
+///   "timing_ms"} defaults_json          -> every default constant and limit (GET /v1/hand,
+///   graspctl hand)
 ///
 /// The object is planned as its canonical contour (response.h), centred at its area centroid,
 /// and the answer is translated back into the caller's frame: equal contour_hash values give
-/// equal results up to that translation. A valid request always gets a RESULT, even when no grasp is feasible
-/// (best.feasible is then false); problems are only for requests that cannot be planned.
+/// equal results up to that translation. A valid request always gets a RESULT, even when no grasp
+/// is feasible (best.feasible is then false); problems are only for requests that cannot be
+/// planned.
 
 #include <chrono>
-#include <string_view>
-
 #include <nlohmann/json.hpp>
+#include <string_view>
 
 #include "grasp/api/problem.h"
 #include "grasp/api/request.h"
@@ -24,17 +25,20 @@
 namespace grasp::api {
 
 ApiResult<nlohmann::json> run_plan(const nlohmann::json& request, const Executor& exec,
-                                   const StopPredicate& stop = {}, const RequestLimits& limits = {});
+                                   const StopPredicate& stop = {},
+                                   const RequestLimits& limits = {});
 /// Poses are independent: exec spreads them (each index exactly once; the answer does not
 /// depend on the executor).
-ApiResult<nlohmann::json> run_evaluate(const nlohmann::json& request, const RequestLimits& limits = {},
+ApiResult<nlohmann::json> run_evaluate(const nlohmann::json& request,
+                                       const RequestLimits& limits = {},
                                        const Executor& exec = serial_executor());
 
 /// The same from JSON text (timing_ms.total then includes parsing).
 ApiResult<nlohmann::json> run_plan_text(std::string_view body, const Executor& exec,
                                         const StopPredicate& stop = {},
                                         const RequestLimits& limits = {});
-ApiResult<nlohmann::json> run_evaluate_text(std::string_view body, const RequestLimits& limits = {});
+ApiResult<nlohmann::json> run_evaluate_text(std::string_view body,
+                                            const RequestLimits& limits = {});
 
 /// POST /v1/quality: {"contacts": [{"point": [x, y], "normal": [nx, ny]}, ...] (at least 2),
 /// "mu" (default 0.5), "reference" (default [0, 0]), "torque_scale" (default 1)} -> the
@@ -53,7 +57,8 @@ struct PreparedPlan {
   std::string contour_hash;    ///< canonical_hash(canonical.contour, params, closure_mu)
   double closure_mu = kDefaultClosureMu;
 };
-ApiResult<PreparedPlan> prepare_plan(const nlohmann::json& request, const RequestLimits& limits = {});
+ApiResult<PreparedPlan> prepare_plan(const nlohmann::json& request,
+                                     const RequestLimits& limits = {});
 /// RESULT in the canonical frame; timing_ms.total covers this call only.
 ApiResult<nlohmann::json> plan_prepared(const PreparedPlan& plan, const Executor& exec,
                                         const StopPredicate& stop = {});

@@ -20,7 +20,9 @@ enum ExitCode : int {
 };
 
 /// argv[0] is the program name. `in` serves "-" (stdin).
-int run_cli(int argc, const char* const* argv, std::istream& in, std::ostream& out, std::ostream& err);
-int run_cli(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err);
+int run_cli(int argc, const char* const* argv, std::istream& in, std::ostream& out,
+            std::ostream& err);
+int run_cli(const std::vector<std::string>& args, std::istream& in, std::ostream& out,
+            std::ostream& err);
 
 }  // namespace grasp::client

@@ -8,12 +8,11 @@
 
 #include <chrono>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <utility>
 #include <variant>
-
-#include <nlohmann/json.hpp>
 
 #include "grasp/api/problem.h"
 
@@ -21,35 +20,35 @@ namespace grasp {
 
 /// Retries of 503/429 answers (and of failed connections when retry_connect_errors).
 struct RetryPolicy {
-  int max_attempts = 4;                                ///< attempts in all, >= 1 (1: no retry)
-  std::chrono::milliseconds initial_backoff{100};      ///< first wait before jitter
-  std::chrono::milliseconds max_backoff{2000};         ///< cap of one wait before Retry-After
-  std::chrono::milliseconds max_total_wait{10000};     ///< the budget: sum of all waits
-  bool retry_connect_errors = false;                   ///< also retry when no answer came
+  int max_attempts = 4;                             ///< attempts in all, >= 1 (1: no retry)
+  std::chrono::milliseconds initial_backoff{100};   ///< first wait before jitter
+  std::chrono::milliseconds max_backoff{2000};      ///< cap of one wait before Retry-After
+  std::chrono::milliseconds max_total_wait{10000};  ///< the budget: sum of all waits
+  bool retry_connect_errors = false;                ///< also retry when no answer came
 };
 
 struct ClientOptions {
-  std::string base_url = "http://127.0.0.1:8080";     ///< http://host[:port]; no path
-  std::string api_token;                                ///< sent as "Authorization: Bearer ..."
+  std::string base_url = "http://127.0.0.1:8080";  ///< http://host[:port]; no path
+  std::string api_token;                           ///< sent as "Authorization: Bearer ..."
   std::chrono::milliseconds connect_timeout{2000};
-  std::chrono::milliseconds timeout{65000};            ///< default read/write timeout of a call
+  std::chrono::milliseconds timeout{65000};  ///< default read/write timeout of a call
   RetryPolicy retry;
-  std::uint64_t jitter_seed = 0;                        ///< 0: seeded from the clock
+  std::uint64_t jitter_seed = 0;  ///< 0: seeded from the clock
 };
 
 /// Per-call overrides.
 struct CallOptions {
-  std::optional<std::chrono::milliseconds> timeout;    ///< read/write timeout of this call
+  std::optional<std::chrono::milliseconds> timeout;  ///< read/write timeout of this call
   std::optional<RetryPolicy> retry;
 };
 
 /// A failed call: graspd's problem details (status >= 400), or status 0 when no HTTP answer
 /// came (connection refused, timeout, bad URL); then `transport` says what happened.
 struct ClientError {
-  api::Problem problem;       ///< status, type (full URI), title, detail, pointer, errors
-  std::string request_id;     ///< the answer's X-Request-Id, if any
-  std::string transport;      ///< non-empty when status is 0
-  int attempts = 1;           ///< how many requests were sent
+  api::Problem problem;              ///< status, type (full URI), title, detail, pointer, errors
+  std::string request_id;            ///< the answer's X-Request-Id, if any
+  std::string transport;             ///< non-empty when status is 0
+  int attempts = 1;                  ///< how many requests were sent
   std::optional<int> retry_after_s;  ///< the last answer's Retry-After, seconds
 
   int status() const { return problem.status; }
@@ -61,7 +60,7 @@ struct ClientError {
 template <typename T>
 class ClientResult {
  public:
-  ClientResult(T value) : v_(std::move(value)) {}    // NOLINT(google-explicit-constructor)
+  ClientResult(T value) : v_(std::move(value)) {}            // NOLINT(google-explicit-constructor)
   ClientResult(ClientError error) : v_(std::move(error)) {}  // NOLINT(google-explicit-constructor)
   bool ok() const { return std::holds_alternative<T>(v_); }
   explicit operator bool() const { return ok(); }
@@ -80,16 +79,16 @@ struct PlanResult {
   nlohmann::json json;
   int attempts = 1;
 
-  double best_q() const;                 ///< best.q
-  bool best_feasible() const;            ///< best.feasible
-  std::string contour_hash() const;      ///< "sha256:..."
-  std::string cache() const;             ///< "hit" or "miss" ("" if absent)
+  double best_q() const;             ///< best.q
+  bool best_feasible() const;        ///< best.feasible
+  std::string contour_hash() const;  ///< "sha256:..."
+  std::string cache() const;         ///< "hit" or "miss" ("" if absent)
 };
 
 /// An image body with its options (docs/api.md "Images").
 struct ImageRequest {
   std::string bytes;
-  std::string content_type = "image/png";  ///< image/png, image/jpeg, image/bmp, ...
+  std::string content_type = "image/png";             ///< image/png, image/jpeg, image/bmp, ...
   nlohmann::json options = nlohmann::json::object();  ///< e.g. {"pixels_per_mm": 4, "step_deg": 5}
   bool multipart = false;  ///< send as multipart/form-data (image + options parts), else raw body
 };
@@ -101,13 +100,17 @@ class Client {
   /// POST /v1/grasps with a request JSON ({"object": {"polygon": ...}, ...}).
   ClientResult<PlanResult> plan(const nlohmann::json& request, const CallOptions& call = {}) const;
   /// POST /v1/grasps with an image: raw body and options as query parameters, or multipart.
-  ClientResult<PlanResult> plan_image(const ImageRequest& image, const CallOptions& call = {}) const;
+  ClientResult<PlanResult> plan_image(const ImageRequest& image,
+                                      const CallOptions& call = {}) const;
   /// POST /v1/grasps/evaluate.
-  ClientResult<nlohmann::json> evaluate(const nlohmann::json& request, const CallOptions& call = {}) const;
+  ClientResult<nlohmann::json> evaluate(const nlohmann::json& request,
+                                        const CallOptions& call = {}) const;
   /// POST /v1/quality: wrench-space metrics of explicit contacts.
-  ClientResult<nlohmann::json> quality(const nlohmann::json& request, const CallOptions& call = {}) const;
+  ClientResult<nlohmann::json> quality(const nlohmann::json& request,
+                                       const CallOptions& call = {}) const;
   /// GET /v1/grasps/{contour_hash}: a cached RESULT (404 when not cached).
-  ClientResult<PlanResult> fetch(const std::string& contour_hash, const CallOptions& call = {}) const;
+  ClientResult<PlanResult> fetch(const std::string& contour_hash,
+                                 const CallOptions& call = {}) const;
   /// GET /v1/hand.
   ClientResult<nlohmann::json> hand(const CallOptions& call = {}) const;
   /// GET /livez.
@@ -119,7 +122,8 @@ class Client {
 
  private:
   struct Request;
-  ClientResult<nlohmann::json> send(const Request& request, const CallOptions& call, int& attempts) const;
+  ClientResult<nlohmann::json> send(const Request& request, const CallOptions& call,
+                                    int& attempts) const;
 
   ClientOptions options_;
 };

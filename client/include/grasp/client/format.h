@@ -2,7 +2,6 @@
 /// Human-readable renderings of graspd responses (the JSON, so remote answers print the same).
 
 #include <iosfwd>
-
 #include <nlohmann/json.hpp>
 
 namespace grasp::client {

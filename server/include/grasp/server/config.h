@@ -15,21 +15,21 @@ enum class LogFormat { kText, kJson };
 
 struct Config {
   std::string host = "127.0.0.1";
-  int port = 8080;                 ///< 0: any free port (logged, and printed on stdout)
-  unsigned workers = 0;            ///< sweep threads; 0: hardware concurrency
-  unsigned queue_depth = 0;        ///< sweeps queued + running; 0: 2 x workers
-  unsigned client_sweeps = 0;      ///< sweeps one client address may hold; 0: no limit (429 past it)
-  unsigned http_threads = 0;       ///< connection threads; 0: max(64, 2 x queue_depth + 8)
-  unsigned http_queue = 256;       ///< accepted connections waiting for a thread
+  int port = 8080;             ///< 0: any free port (logged, and printed on stdout)
+  unsigned workers = 0;        ///< sweep threads; 0: hardware concurrency
+  unsigned queue_depth = 0;    ///< sweeps queued + running; 0: 2 x workers
+  unsigned client_sweeps = 0;  ///< sweeps one client address may hold; 0: no limit (429 past it)
+  unsigned http_threads = 0;   ///< connection threads; 0: max(64, 2 x queue_depth + 8)
+  unsigned http_queue = 256;   ///< accepted connections waiting for a thread
   std::size_t cache_entries = 1024;
   std::size_t cache_bytes = 128u << 20;
   std::size_t max_body_bytes = 8u << 20;
-  long deadline_ms = 10000;        ///< per request, unless it asks for another
-  long max_deadline_ms = 60000;    ///< the most a request may ask for ("deadline_ms")
-  std::size_t max_poses = 1000;    ///< poses of one evaluate request
+  long deadline_ms = 10000;      ///< per request, unless it asks for another
+  long max_deadline_ms = 60000;  ///< the most a request may ask for ("deadline_ms")
+  std::size_t max_poses = 1000;  ///< poses of one evaluate request
   std::size_t max_vertices = 100000;
   std::int64_t max_image_pixels = 16'000'000;  ///< width x height of an image input (413 above)
-  std::string api_token;           ///< bearer token for /v1/*; empty: no auth
+  std::string api_token;                       ///< bearer token for /v1/*; empty: no auth
   LogFormat log_format = LogFormat::kText;
   /// Effective values after defaults that depend on others (workers, queue_depth, http_threads).
   Config resolved() const;

@@ -48,7 +48,8 @@ struct Gauges {
 class Metrics {
  public:
   Metrics();
-  void observe_request(const std::string& route, const std::string& method, int status, double seconds);
+  void observe_request(const std::string& route, const std::string& method, int status,
+                       double seconds);
   /// outcome: "ok", "cancelled", "error".
   void observe_sweep(const std::string& kind, const std::string& outcome, double seconds);
   /// reason: "queue_full", "client_limit", "draining".
@@ -58,9 +59,9 @@ class Metrics {
  private:
   mutable std::mutex mutex_;
   std::map<std::tuple<std::string, std::string, int>, std::uint64_t> requests_;
-  std::map<std::string, Histogram> latency_;  ///< by route
+  std::map<std::string, Histogram> latency_;                             ///< by route
   std::map<std::pair<std::string, std::string>, std::uint64_t> sweeps_;  ///< (kind, outcome)
-  std::map<std::string, Histogram> sweep_seconds_;  ///< by kind
+  std::map<std::string, Histogram> sweep_seconds_;                       ///< by kind
   std::map<std::string, std::uint64_t> rejections_;
 };
 

@@ -14,19 +14,18 @@
 #include <list>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <unordered_map>
-
-#include <nlohmann/json.hpp>
 
 #include "grasp/api/problem.h"
 
 namespace grasp::server {
 
 struct CachedResult {
-  nlohmann::json result;   ///< canonical frame
-  std::size_t bytes = 0;   ///< result.dump().size() + key size: what counts against the bound
+  nlohmann::json result;  ///< canonical frame
+  std::size_t bytes = 0;  ///< result.dump().size() + key size: what counts against the bound
 };
 using CachedPtr = std::shared_ptr<const CachedResult>;
 
@@ -44,8 +43,8 @@ class ResultCache {
   using Clock = std::chrono::steady_clock;
   enum class Source { kHit, kMiss, kShared };
   struct Outcome {
-    CachedPtr value;                     ///< set when ok
-    std::optional<api::Problem> problem; ///< set when not
+    CachedPtr value;                      ///< set when ok
+    std::optional<api::Problem> problem;  ///< set when not
     Source source = Source::kMiss;
   };
   using Compute = std::function<api::ApiResult<nlohmann::json>()>;
@@ -54,7 +53,8 @@ class ResultCache {
 
   /// The stored result for key, or the result of compute() (run on this thread when this call
   /// leads), stored if it fits. Followers wait at most until deadline (then 503 cancelled).
-  Outcome get_or_compute(const std::string& key, const Compute& compute, Clock::time_point deadline);
+  Outcome get_or_compute(const std::string& key, const Compute& compute,
+                         Clock::time_point deadline);
   /// The stored result, or null; touches it as most recently used. Counts nothing.
   CachedPtr find(const std::string& key);
   CacheStats stats() const;

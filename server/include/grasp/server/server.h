@@ -11,9 +11,8 @@
 #include <chrono>
 #include <functional>
 #include <memory>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "grasp/api/problem.h"
 #include "grasp/core/geometry.h"
@@ -24,7 +23,7 @@ namespace grasp::server {
 /// An image to turn into the object's outline.
 struct ImageInput {
   std::string bytes;
-  std::string media_type;   ///< "image/png", ...; "" when the sender did not say (JSON base64)
+  std::string media_type;  ///< "image/png", ...; "" when the sender did not say (JSON base64)
   /// Image options as sent: JSON input {"object": {"image", ...}}: the object's other fields;
   /// multipart: the "options" part's "image" object plus its "pixels_per_mm"; a raw body: the
   /// query parameters pixels_per_mm and fit_mm.
@@ -33,8 +32,8 @@ struct ImageInput {
 
 /// What an image decoder found.
 struct DecodedImage {
-  Polygon polygon_mm;    ///< the object's outline, mm, the image's frame: what is planned
-  nlohmann::json info;   ///< null, or added to the answer as "image" (format, size, warnings...)
+  Polygon polygon_mm;   ///< the object's outline, mm, the image's frame: what is planned
+  nlohmann::json info;  ///< null, or added to the answer as "image" (format, size, warnings...)
 };
 
 /// Image bytes -> the object's outline, or a Problem (400/413/415/422). Runs on an HTTP thread;
