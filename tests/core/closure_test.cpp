@@ -101,6 +101,14 @@ ClosureMetrics grasp_metrics(const Planner& planner, const Polygon& p, const Gra
   return m.ok() ? m.value() : ClosureMetrics{};
 }
 
+Planner coarse_planner(const Polygon& p) {
+  PlanParams pp;
+  pp.search.step_deg = 10;
+  auto planner = Planner::create(p, pp);
+  EXPECT_TRUE(planner.ok());
+  return std::move(planner).value();
+}
+
 std::vector<Grasp> returned_grasps(const Planner& planner) {
   auto r = planner.search(testing::thread_executor(2));
   EXPECT_TRUE(r.ok());
@@ -111,12 +119,9 @@ std::vector<Grasp> returned_grasps(const Planner& planner) {
 
 TEST(Closure, EveryReturnedGraspOfTheRectangleIsInFormClosure) {
   const Polygon p = testing::rectangle(80, 70);
-  PlanParams pp;
-  pp.search.step_deg = 10;
-  auto planner = Planner::create(p, pp);
-  ASSERT_TRUE(planner.ok());
-  for (const Grasp& g : returned_grasps(*planner)) {
-    const ClosureMetrics m = grasp_metrics(*planner, p, g, 0.5);
+  const Planner planner = coarse_planner(p);
+  for (const Grasp& g : returned_grasps(planner)) {
+    const ClosureMetrics m = grasp_metrics(planner, p, g, 0.5);
     EXPECT_TRUE(m.form_closure) << "approach " << g.approach_deg;
     EXPECT_GT(m.epsilon, m.epsilon_frictionless);
   }
@@ -127,12 +132,9 @@ TEST(Closure, EveryReturnedGraspOfTheRectangleIsInFormClosure) {
 // the same grasps hold: ε > 0 at μ = 0.5.
 TEST(Closure, DiscGraspsHoldWithFrictionButBarelyWithout) {
   const Polygon p = testing::disc(60);
-  PlanParams pp;
-  pp.search.step_deg = 10;
-  auto planner = Planner::create(p, pp);
-  ASSERT_TRUE(planner.ok());
-  for (const Grasp& g : returned_grasps(*planner)) {
-    const ClosureMetrics m = grasp_metrics(*planner, p, g, 0.5);
+  const Planner planner = coarse_planner(p);
+  for (const Grasp& g : returned_grasps(planner)) {
+    const ClosureMetrics m = grasp_metrics(planner, p, g, 0.5);
     EXPECT_LT(m.epsilon_frictionless, 0.02) << "approach " << g.approach_deg;
     EXPECT_GT(m.epsilon, 0.05) << "approach " << g.approach_deg;
   }

@@ -17,7 +17,6 @@ import json
 import math
 import os
 import re
-import select
 import signal
 import socket
 import subprocess
@@ -33,6 +32,8 @@ import zlib
 from concurrent.futures import ThreadPoolExecutor
 
 import jsonschema
+
+from graspd_proc import read_listen_port
 
 ARGS = None
 OPENAPI = None  # the OpenApi of the first server started (all serve the same embedded document)
@@ -224,20 +225,11 @@ class Graspd:
             OPENAPI.check("GET", "/openapi.json", served)
 
     def _read_port(self, timeout):
-        deadline = time.monotonic() + timeout
-        line = b""
-        while time.monotonic() < deadline and not line.endswith(b"\n"):
-            r, _, _ = select.select([self.proc.stdout], [], [], 0.1)
-            if r:
-                chunk = os.read(self.proc.stdout.fileno(), 1)
-                if not chunk:
-                    break
-                line += chunk
-        m = re.fullmatch(rb"graspd listening on 127\.0\.0\.1:(\d+)\n", line)
-        if not m:
+        port, line = read_listen_port(self.proc, timeout)
+        if port is None:
             self.proc.kill()
             raise AssertionError(f"no listening line from graspd, got {line!r}; log:\n{self.log_text()}")
-        return int(m.group(1))
+        return port
 
     def log_text(self):
         with open(self.log.name, encoding="utf-8", errors="replace") as f:

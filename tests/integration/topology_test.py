@@ -18,7 +18,6 @@ import http.client
 import json
 import os
 import re
-import select
 import shutil
 import signal
 import socket
@@ -27,6 +26,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from graspd_proc import read_listen_port
 
 NGINX = "/usr/sbin/nginx"
 HERE = Path(__file__).resolve().parent
@@ -67,18 +68,10 @@ class Graspd:
         self.port = self._read_port(20)
 
     def _read_port(self, timeout):
-        deadline, line = time.monotonic() + timeout, b""
-        while time.monotonic() < deadline and not line.endswith(b"\n"):
-            r, _, _ = select.select([self.proc.stdout], [], [], 0.1)
-            if r:
-                chunk = os.read(self.proc.stdout.fileno(), 1)
-                if not chunk:
-                    break
-                line += chunk
-        m = re.fullmatch(rb"graspd listening on 127\.0\.0\.1:(\d+)\n", line)
-        if not m:
+        port, line = read_listen_port(self.proc, timeout)
+        if port is None:
             raise RuntimeError(f"no listening line from graspd, got {line!r}; log:\n{self.log_text()}")
-        return int(m.group(1))
+        return port
 
     def wait_ready(self, timeout=30):
         deadline = time.monotonic() + timeout
