@@ -16,3 +16,9 @@ set_tests_properties(bench_smoke PROPERTIES ENVIRONMENT GRASP_BENCH_SMOKE=1 TIME
 add_executable(mpeg7_validate mpeg7_validate.cpp)
 target_link_libraries(mpeg7_validate PRIVATE grasp::api grasp::client)
 grasp_warnings(mpeg7_validate)
+
+# q_vs_epsilon: Q against the Ferrari-Canny epsilon over the MPEG-7 set (docs/method.md); not a
+# test.
+add_executable(q_vs_epsilon q_vs_epsilon.cpp)
+target_link_libraries(q_vs_epsilon PRIVATE grasp::api grasp::client)
+grasp_warnings(q_vs_epsilon)

@@ -1,10 +1,12 @@
-// SVG pictures: a grasp, the Q curve, the sheet of best grasp and alternatives.
+// SVG pictures: a grasp, the Q curve, the sheet of best grasp and alternatives, the force space.
 
 #include <algorithm>
 #include <cmath>
 #include <string_view>
+#include <vector>
 
 #include "grasp/api/render.h"
+#include "grasp/core/closure.h"
 #include "render_scene.h"
 
 namespace grasp::api {
@@ -286,6 +288,144 @@ std::string mark(const Axis& x, const Axis& y, double angle, double q, const std
          "</g>\n";
 }
 
+// ---------------------------------------------------------------- the force space (Fig. 11)
+
+struct Wrench {
+  Vec2 f;          ///< force (fx, fy)
+  double tau = 0;  ///< λτ
+  int link = -1;
+};
+
+/// The wrenches of a closure object: the contact normals (frictionless), or their cone edges.
+std::vector<Wrench> wrenches_of(const std::vector<WrenchContact>& contacts, Vec2 ref, double lambda,
+                                double mu, bool friction) {
+  std::vector<Wrench> out;
+  for (const WrenchContact& c : contacts) {
+    const Vec2 t = rot90(c.normal);
+    const std::vector<Vec2> forces = friction
+                                         ? std::vector<Vec2>{c.normal + mu * t, c.normal - mu * t}
+                                         : std::vector<Vec2>{c.normal};
+    for (const Vec2& f : forces) out.push_back({f, lambda * cross(c.point - ref, f), c.link});
+  }
+  return out;
+}
+
+/// Convex hull of planar points, counter-clockwise (Andrew's monotone chain); for drawing only,
+/// the metrics come from qhull (closure_metrics).
+std::vector<Vec2> hull2(std::vector<Vec2> p) {
+  std::sort(p.begin(), p.end(),
+            [](Vec2 a, Vec2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  if (p.size() < 3) return p;
+  std::vector<Vec2> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {  // lower chain
+    while (k >= 2 && cross(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, lower = k + 1; i-- > 0;) {  // upper chain
+    while (k >= lower && cross(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+/// The hull of the wrenches cut by the plane λτ = 0: the hull of the wrenches on the plane and
+/// of the points where segments between wrenches on either side cross it (every edge of the
+/// 3-D hull is such a segment, and every such point lies in the hull).
+std::vector<Vec2> section_at_zero_torque(const std::vector<Wrench>& w) {
+  constexpr double kOnPlane = 1e-12;
+  std::vector<Vec2> pts;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    if (std::abs(w[i].tau) <= kOnPlane) pts.push_back(w[i].f);
+    for (std::size_t j = i + 1; j < w.size(); ++j) {
+      if ((w[i].tau > kOnPlane && w[j].tau < -kOnPlane) ||
+          (w[i].tau < -kOnPlane && w[j].tau > kOnPlane)) {
+        const double s = w[i].tau / (w[i].tau - w[j].tau);
+        pts.push_back(w[i].f + s * (w[j].f - w[i].f));
+      }
+    }
+  }
+  return hull2(pts);
+}
+
+struct ForcePanel {
+  std::string id, heading, verdict;
+  std::vector<Wrench> wrenches;
+  double epsilon = 0;
+};
+
+struct ForceFrame {
+  Vec2 origin;       ///< px
+  double scale = 1;  ///< px per force unit
+  bool y_down = true;
+  Vec2 operator()(Vec2 f) const {
+    return {origin.x + scale * f.x, origin.y + (y_down ? 1 : -1) * scale * f.y};
+  }
+};
+
+std::string polygon_svg(const std::string& id, const std::vector<Vec2>& pts, const ForceFrame& m,
+                        std::string_view style) {
+  if (pts.size() < 3) return {};
+  std::vector<Vec2> px;
+  for (const Vec2& p : pts) px.push_back(m(p));
+  return "<polygon id=\"" + id + "\" points=\"" + points_attr(px) + "\" " + std::string(style) +
+         "/>\n";
+}
+
+std::string force_panel_svg(const ForcePanel& p, const ForceFrame& m, double size, double font) {
+  const Rgb hull_stroke{90, 90, 90};
+  std::string out = "<g id=\"" + p.id + "\" data-px-per-unit=\"" + fixed(m.scale, 4) +
+                    "\" data-epsilon=\"" + fixed(p.epsilon, 6) + "\">\n";
+  out += text({0.5 * size, 1.3 * font}, 1.05 * font, p.heading, detail::kText,
+              "font-weight=\"bold\" text-anchor=\"middle\"");
+  // Axes through the origin and the unit circle (|f| = 1: a frictionless contact's force).
+  const double half = 0.5 * (size - 2.0 * font) - 0.2 * font;  // the drawing square
+  const std::string axis = "stroke=\"#bdbdbd\" stroke-width=\"1\"";
+  out += "<g id=\"" + p.id + "-axes\">\n<line x1=\"" + n2(m.origin.x - half) + "\" y1=\"" +
+         n2(m.origin.y) + "\" x2=\"" + n2(m.origin.x + half) + "\" y2=\"" + n2(m.origin.y) + "\" " +
+         axis + "/>\n<line x1=\"" + n2(m.origin.x) + "\" y1=\"" + n2(m.origin.y - half) +
+         "\" x2=\"" + n2(m.origin.x) + "\" y2=\"" + n2(m.origin.y + half) + "\" " + axis + "/>\n";
+  out += "<circle cx=\"" + n2(m.origin.x) + "\" cy=\"" + n2(m.origin.y) + "\" r=\"" + n2(m.scale) +
+         "\" fill=\"none\" stroke=\"#d9d9d9\" stroke-dasharray=\"2 3\"/>\n";
+  out += text({m.origin.x + half - 0.2 * font, m.origin.y - 0.4 * font}, 0.9 * font, "fx",
+              detail::kMuted, "text-anchor=\"end\" font-style=\"italic\"");
+  out += text(
+      {m.origin.x + 0.4 * font, m.origin.y + (m.y_down ? half - 0.3 * font : -half + 0.9 * font)},
+      0.9 * font, "fy", detail::kMuted, "font-style=\"italic\"");
+  out += "</g>\n";
+  std::vector<Vec2> forces;
+  for (const Wrench& w : p.wrenches) forces.push_back(w.f);
+  out += polygon_svg(p.id + "-projection", hull2(forces), m,
+                     "fill=\"#deebf7\" stroke=\"#9ecae1\" stroke-width=\"1\"");
+  out += polygon_svg(p.id + "-section", section_at_zero_torque(p.wrenches), m,
+                     "fill=\"#9ecae1\" fill-opacity=\"0.55\" stroke=\"" + hull_stroke.hex() +
+                         "\" stroke-width=\"1.4\" stroke-linejoin=\"round\"");
+  out += "<g id=\"" + p.id + "-wrenches\">\n";
+  for (const Wrench& w : p.wrenches) {
+    const Rgb c = w.link >= 0 ? detail::link_colours(w.link).outer : detail::kArrow;
+    out += "<g class=\"wrench\"><title>link " + std::to_string(w.link) + ": fx " + fixed(w.f.x, 3) +
+           ", fy " + fixed(w.f.y, 3) + ", \u03BB\u03C4 " + fixed(w.tau, 3) + "</title>\n" +
+           arrow(m.origin, m(w.f), 1.4, c) + "</g>\n";
+  }
+  out += "</g>\n";
+  if (p.epsilon > 0) {
+    out += "<circle id=\"" + p.id + "-epsilon\" cx=\"" + n2(m.origin.x) + "\" cy=\"" +
+           n2(m.origin.y) + "\" r=\"" + fixed(p.epsilon * m.scale, 3) +
+           "\" fill=\"none\" stroke=\"" + detail::kBad.hex() + "\" stroke-width=\"1.8\"/>\n";
+  }
+  out += "<circle id=\"" + p.id + "-origin\" cx=\"" + n2(m.origin.x) + "\" cy=\"" + n2(m.origin.y) +
+         "\" r=\"2.5\" fill=\"" + detail::kText.hex() + "\"/>\n";
+  const double y = size + 1.0 * font;
+  out +=
+      text({0.5 * size, y}, font, p.epsilon > 0 ? "\u03B5 = " + fixed(p.epsilon, 4) : "\u03B5 = 0",
+           detail::kBad, "font-weight=\"bold\" text-anchor=\"middle\"");
+  out += text({0.5 * size, y + detail::kLineHeight * font}, 0.9 * font, p.verdict, detail::kText,
+              "text-anchor=\"middle\"");
+  return out + "</g>\n";
+}
+
 }  // namespace
 
 ApiResult<std::string> render_grasp_svg(const json& result, const Polygon& polygon_mm,
@@ -419,6 +559,124 @@ ApiResult<std::string> render_curve_svg(const json& result, const RenderOptions&
            "\" stroke-width=\"1.2\"/>\n" +
            text({lx + 8.0 * font, ly}, 0.9 * font, "infeasible", detail::kText) + "</g>\n";
     return out + "</svg>\n";
+  });
+}
+
+namespace {
+
+/// The closure object's contacts, μ, λ and reference; a json::exception for what is not one.
+struct ClosureInput {
+  std::vector<WrenchContact> contacts;
+  double mu = 0, lambda = 1;
+  Vec2 reference;
+};
+
+ClosureInput closure_input(const json& c) {
+  ClosureInput in;
+  for (const json& k : c.at("contacts")) {
+    const json& p = k.at("point");
+    const json& n = k.at("normal");
+    in.contacts.push_back({{p.at(0).get<double>(), p.at(1).get<double>()},
+                           {n.at(0).get<double>(), n.at(1).get<double>()},
+                           k.value("link", -1)});
+  }
+  in.mu = c.at("mu").get<double>();
+  in.lambda = c.at("torque_scale").get<double>();
+  const json& r = c.at("reference");
+  in.reference = {r.at(0).get<double>(), r.at(1).get<double>()};
+  return in;
+}
+
+ApiResult<std::string> force_space_svg(const json& closure, const RenderOptions& options,
+                                       const std::string& what) {
+  const ClosureInput in = closure_input(closure);
+  ClosureMetrics m;
+  std::string why_none;
+  if (auto r = closure_metrics(in.contacts, in.reference, in.lambda, in.mu)) {
+    m = std::move(r).value();
+  } else {
+    if (in.contacts.size() >= 2)  // bad numbers, not merely too few contacts
+      return make_problem(422, "invalid-argument", r.error().message, "/closure");
+    why_none = std::to_string(in.contacts.size()) + " contact" +
+               (in.contacts.size() == 1 ? "" : "s") + ": no hull";
+    for (const WrenchContact& c : in.contacts) {  // unit normals, as closure_metrics uses them
+      const double len = norm(c.normal);
+      m.contacts.push_back({c.point, len > 0 ? (1.0 / len) * c.normal : c.normal, c.link});
+    }
+  }
+  ForcePanel free{
+      "frictionless", "frictionless: n",
+      why_none.empty()
+          ? (m.form_closure ? "form closure" : "no form closure: origin not strictly inside")
+          : why_none,
+      wrenches_of(m.contacts, in.reference, in.lambda, in.mu, false), m.epsilon_frictionless};
+  ForcePanel cone{"friction", "with friction \u03BC = " + fixed(in.mu, 2) + ": n \u00B1 \u03BCt",
+                  why_none.empty() ? "hull volume " + fixed(m.volume, 4) : why_none,
+                  wrenches_of(m.contacts, in.reference, in.lambda, in.mu, true), m.epsilon};
+
+  const double w = options.width_px, pw = 0.5 * w;
+  const double font = std::clamp(w / 50.0, 9.0, 18.0);
+  const double th = 2.0 * font;
+  double reach = 1.0;
+  for (const Wrench& x : cone.wrenches) reach = std::max(reach, norm(x.f));
+  ForceFrame frame;
+  frame.y_down = options.y_down;
+  frame.origin = {0.5 * pw, 2.0 * font + 0.5 * (pw - 2.0 * font)};
+  frame.scale = (0.5 * (pw - 2.0 * font) - 0.6 * font) / (1.05 * reach);
+  const double panel_h = pw + 3.0 * font;
+  const std::vector<std::string> notes = {
+      "Wrenches (fx, fy, \u03BB\u03C4) about the centroid, \u03BB = 1/r = " + fixed(in.lambda, 4) +
+          " /mm; arrows: their forces (fx, fy), by link colour.",
+      "Light: the hull's projection on (fx, fy); outlined: its section at \u03BB\u03C4 = 0; "
+      "red: the \u03B5-ball's trace, radius \u03B5.",
+  };
+  std::size_t longest = 0;
+  for (const std::string& s : notes) longest = std::max(longest, s.size());
+  const double note_font = std::min(0.85 * font, 0.94 * w / (0.52 * static_cast<double>(longest)));
+  const double h = th + panel_h + 0.6 * font + 2.0 * detail::kLineHeight * note_font;
+
+  std::string out = svg_open(w, h);
+  const std::string title = "Force space (Fig. 11)" +
+                            (options.title.empty() ? "" : ": " + options.title) +
+                            (what.empty() ? "" : " \u00B7 " + what);
+  out += text({0.03 * w, 1.4 * font}, 1.1 * font, title, detail::kText, "font-weight=\"bold\"");
+  out += "<g transform=\"translate(0 " + n2(th) + ")\">\n" +
+         force_panel_svg(free, frame, pw, font) + "</g>\n";
+  out += "<g transform=\"translate(" + n2(pw) + " " + n2(th) + ")\">\n" +
+         force_panel_svg(cone, frame, pw, font) + "</g>\n";
+  double y = th + panel_h + 0.6 * font;
+  out += "<g id=\"notes\">\n";
+  for (const std::string& s : notes) {
+    out += text({0.03 * w, y}, note_font, s, detail::kMuted);
+    y += detail::kLineHeight * note_font;
+  }
+  return out + "</g>\n</svg>\n";
+}
+
+}  // namespace
+
+ApiResult<std::string> render_closure_svg(const json& closure, const RenderOptions& options) {
+  if (auto p = check_options(options)) return *p;
+  return detail::guard_result(
+      [&]() -> ApiResult<std::string> { return force_space_svg(closure, options, ""); });
+}
+
+ApiResult<std::string> render_wrench_svg(const json& result, const RenderOptions& options) {
+  if (auto p = check_options(options)) return *p;
+  return detail::guard_result([&]() -> ApiResult<std::string> {
+    auto grasp = detail::pick_grasp(result, options.grasp);
+    if (!grasp) return grasp.problem();
+    const auto closure = (*grasp)->find("closure");
+    if (closure == (*grasp)->end() || !closure->is_object()) {
+      return make_problem(422, "invalid-argument",
+                          "the grasp has no \"closure\" object: nothing to draw in force space",
+                          "/closure");
+    }
+    const json& g = **grasp;
+    const std::string what = detail::grasp_label(options.grasp) +
+                             ", Q = " + fixed(g.value("q", 0.0), 3) +
+                             ", \u03B8p = " + fixed(g.value("approach_deg", 0.0), 1) + "\u00B0";
+    return force_space_svg(*closure, options, what);
   });
 }
 

@@ -17,6 +17,10 @@
 ///                       marked, infeasible angles flagged (the paper's Figs 9d, 10d)
 ///   render_sheet_svg    the best grasp and two alternatives side by side with their Q (Table 1)
 ///   render_contact_sheet_png  a grid of grasps of many objects, one caption each
+///   render_wrench_svg   the force space of a grasp (the paper's Fig. 11) from its "closure":
+///                       the wrench hull projected onto (fx, fy), its section at λτ = 0, the
+///                       contact wrenches, the origin and the circle of radius ε; frictionless
+///                       and with friction μ side by side
 /// Every SVG is standalone, well-formed XML (text escaped), UTF-8.
 
 #include <nlohmann/json.hpp>
@@ -53,6 +57,23 @@ ApiResult<std::string> render_curve_svg(const nlohmann::json& result,
 /// options.grasp is ignored: best, then up to two alternatives.
 ApiResult<std::string> render_sheet_svg(const nlohmann::json& result, const Polygon& polygon_mm,
                                         const RenderOptions& options = {});
+
+/// The force-space picture of options.grasp's "closure" (the paper's Fig. 11). Two panels, the
+/// frictionless wrenches (n) and the friction-cone edges (n ± μt), drawn on the same scale. A
+/// wrench is (fx, fy, λτ); the picture shows the plane (fx, fy): the hull's projection onto it
+/// (its shadow, light), the hull's section by the plane λτ = 0 (outlined), each wrench's force
+/// (fx, fy) as an arrow from the origin in its link's colour, and the circle of radius ε, the
+/// ε-ball's trace in that plane, which lies inside both. +fy is drawn down when options.y_down,
+/// as in render_grasp_svg, so forces point the way they push in the grasp picture. ε is
+/// recomputed from the closure's contacts, μ, λ and reference (closure_metrics). Each panel is
+/// <g id="frictionless"> / <g id="friction"> with data-px-per-unit (drawing px per force unit)
+/// and a <circle id="...-epsilon"> when ε > 0. 422 for a grasp without a "closure" object.
+ApiResult<std::string> render_wrench_svg(const nlohmann::json& result,
+                                         const RenderOptions& options = {});
+/// The same picture of a closure object (a GRASP's "closure", or the answer of POST /v1/quality);
+/// options.grasp is ignored.
+ApiResult<std::string> render_closure_svg(const nlohmann::json& closure,
+                                          const RenderOptions& options = {});
 
 /// One picture of a contact sheet: the best grasp of `result`.
 struct ContactSheetTile {
