@@ -29,6 +29,7 @@ class FastCounter final : public OverlapCounter {
   void count_forces(const std::array<LinkFrame, kLinkCount>& links, Histogram& h) const override {
     h.fill(0);
     const double res = object_.resolution_mm;
+    const double inv = 1.0 / res;
     const int j0 = object_.window.j0, j1 = object_.window.j0 + object_.window.height - 1;
     const int i0 = object_.window.i0, i1 = object_.window.i0 + object_.window.width - 1;
     const double x0 = lattice_center(object_.window.i0, res);
@@ -39,10 +40,18 @@ class FastCounter final : public OverlapCounter {
       if (qx1 < x0 || qx0 > x1) return sum;  // left or right of O's window
       const auto [qy0, qy1] = std::minmax({quad[0].y, quad[1].y, quad[2].y, quad[3].y});
       if (object_.box_empty(qx0, qx1, qy0, qy1)) return sum;  // no object near the strip
-      for_each_run(
+      // Blocks of lines whose bounding box holds no object add nothing: skipped.
+      for_each_run_skipping(
           quad, res,
           [&](int line, int lo, int hi, bool by_columns) {
             sum += by_columns ? object_.col_sum(line, lo, hi) : object_.row_sum(line, lo, hi);
+          },
+          [&](int a, int b, double lo_mm, double hi_mm, bool by_columns) {
+            const int lo = first_at_or_above(lo_mm, res, inv);
+            const int hi = last_at_or_below(hi_mm, res, inv);
+            if (lo > hi) return true;
+            return (by_columns ? object_.box_sum(a, b, lo, hi) : object_.box_sum(lo, hi, a, b)) ==
+                   0;
           },
           j0, j1, i0, i1);
       return sum;

@@ -26,6 +26,7 @@ Problem GeneratorParams::validate() const {
       {"max_step_fraction", max_step_fraction, 1e-3, 10},
       {"contact_step_fraction", contact_step_fraction, 1e-3, 10},
       {"approach_fraction", approach_fraction, 0, 10},
+      {"free_speedup", free_speedup, 1, 100},
       {"stop_threshold", stop_threshold, 1e-9, 10},
       {"decay_rate", decay_rate, 0.5, 1},
       {"gain_recovery", gain_recovery, 1, 2},
@@ -157,17 +158,23 @@ void limit_travel(const HandModel& hand, const GeneratorParams& p, const Forces&
     return std::clamp(p.approach_fraction * chain_clearance(map, links, chain, h), touch_cap,
                       free_cap);
   };
+  // The factor applied to a part's travel: down to its cap, or up to it (at most free_speedup)
+  // while the part touches nothing.
+  auto scale = [&](double travel, double room, bool touching) {
+    if (travel <= 0) return 1.0;
+    if (travel > room) return room / travel;
+    return touching ? 1.0 : std::min(p.free_speedup, room / travel);
+  };
   const double palm = norm(s.palm);
-  const double palm_cap = cap(f.palm_touching, {kPalm});
-  const double kp = palm > palm_cap ? palm_cap / palm : 1.0;
+  const double kp = scale(palm, cap(f.palm_touching, {kPalm}), f.palm_touching);
   s.palm = kp * s.palm;
   auto limit_finger = [&](std::initializer_list<int> chain, bool touching) {
     double travel = 0;
     for (int n : chain)
       travel += std::abs(s.joint[static_cast<size_t>(n)]) * kDegToRad * joint_reach_mm(hand, n);
     const double room = std::max(0.0, cap(touching, chain) - kp * palm);
-    if (travel > room) {
-      const double k = room / travel;
+    const double k = scale(travel, room, touching);
+    if (k != 1.0) {
       for (int n : chain) s.joint[static_cast<size_t>(n)] *= k;
     }
   };
@@ -182,7 +189,12 @@ GraspGenerator::GraspGenerator(const ObjectImage& object, double object_radius_m
                                const QualityParams& quality)
     : object_(object), radius_(object_radius_mm), hand_(hand), params_(params), quality_(quality) {
   counter_ = make_counter(params_.implementation, object_, canvas_half_mm());
-  clearance_ = std::make_shared<const ClearanceMap>(object_, 4.0 * hand_.strip_mm);
+  // The map reaches as far as a clearance can still shrink a free part's cap.
+  const double margin = params_.approach_fraction > 0
+                            ? params_.max_step_fraction * hand_.strip_mm / params_.approach_fraction
+                            : 0.0;
+  clearance_ =
+      std::make_shared<const ClearanceMap>(object_, std::max(4.0 * hand_.strip_mm, margin));
 }
 
 double GraspGenerator::start_distance_mm() const {
@@ -223,8 +235,7 @@ struct Loop {
   /// Runs up to max_iter iterations from pose. Outward-only when feasibility is set: stops as
   /// soon as no outer strip holds object. Returns iterations used; sets done when the stopping
   /// rule (or feasibility) was met.
-  int run(HandPose& pose, int max_iter, bool feasibility, bool& done) const {
-    Gains g;
+  int run(HandPose& pose, int max_iter, bool feasibility, bool& done, Gains& g) const {
     Step prev;
     Histogram h;
     const double alpha = feasibility ? 0.0 : p.alpha;
@@ -298,17 +309,23 @@ Grasp GraspGenerator::run(double approach_deg) const {
   return run_from(start_pose(approach_deg));
 }
 
-Grasp GraspGenerator::run_from(const HandPose& start) const {
+Grasp GraspGenerator::run_from(const HandPose& start,
+                               const std::array<double, kLinkCount + 1>& gains) const {
   HandPose pose = start;
+  Gains g;
+  auto gain = [](double x) { return std::isfinite(x) && x > 0 ? std::min(1.0, x) : 1.0; };
+  for (size_t k = 0; k < g.joint.size(); ++k) g.joint[k] = gain(gains[k]);
+  g.palm = gain(gains[kLinkCount]);
   const double approach_deg = start.palm_angle_deg;
   const Loop loop{
       hand_, params_, *counter_, *clearance_, object_.resolution_mm, start_distance_mm()};
-  Grasp g;
-  g.approach_deg = approach_deg;
   bool converged = false, feasible = false;
-  const int main = loop.run(pose, params_.max_iterations, false, converged);
-  const int extra = loop.run(pose, params_.feasibility_iterations + 1, true, feasible);
+  const int main = loop.run(pose, params_.max_iterations, false, converged, g);
+  Gains fresh;
+  const int extra = loop.run(pose, params_.feasibility_iterations + 1, true, feasible, fresh);
   Grasp scored = evaluate(pose);
+  for (size_t k = 0; k < g.joint.size(); ++k) scored.gains[k] = g.joint[k];
+  scored.gains[kLinkCount] = g.palm;
   scored.approach_deg = approach_deg;
   scored.converged = converged;
   scored.iterations = main + extra;

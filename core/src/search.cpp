@@ -52,6 +52,9 @@ Problem SearchParams::validate() const {
     return Error{ErrorCode::kInvalidArgument,
                  "search.warm_chunk must be within [1, " + std::to_string(max_angles) + "]"};
   }
+  if (!std::isfinite(warm_gain_floor) || warm_gain_floor <= 0 || warm_gain_floor > 1) {
+    return Error{ErrorCode::kInvalidArgument, "search.warm_gain_floor must be within (0, 1]"};
+  }
   if (!std::isfinite(alternative_separation_deg) || alternative_separation_deg < 0 ||
       alternative_separation_deg > 180) {
     return Error{ErrorCode::kInvalidArgument,
@@ -190,7 +193,9 @@ Result<SearchResult> Planner::search(const Executor& exec, const StopPredicate& 
         HandPose start = all[k - 1].pose;  // the neighbour's grasp, turned about the centroid
         start.palm = rotate(start.palm, unit_deg(angle - all[k - 1].approach_deg));
         start.palm_angle_deg = angle;
-        all[k] = generator_->run_from(start);
+        std::array<double, kLinkCount + 1> gains = all[k - 1].gains;
+        for (double& g : gains) g = std::max(g, sp.warm_gain_floor);
+        all[k] = generator_->run_from(start, gains);
       }
     }
   });

@@ -53,6 +53,15 @@ TEST(Generator, FastCountsEqualLiteralHistogramOn500RandomPoses) {
           ASSERT_EQ(hf[static_cast<size_t>(m)], hl[static_cast<size_t>(m)])
               << "pose " << poses << " bin " << m;
         }
+        // The generator's path (object pixels only, empty blocks of lines skipped) agrees too.
+        Histogram hforces;
+        fast->count_forces(links, hforces);
+        for (int n = 0; n < kLinkCount; ++n) {
+          for (int m : {label_inner(n) + 1, label_outer(n) + 1}) {
+            ASSERT_EQ(hforces[static_cast<size_t>(m)], hl[static_cast<size_t>(m)])
+                << "pose " << poses << " bin " << m;
+          }
+        }
         for (int n = 0; n < kLinkCount; ++n) {
           if (hf[static_cast<size_t>(label_inner(n) + 1)] > 0) {
             ++touching;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "shapes.h"
@@ -75,6 +76,66 @@ bool inside_quad(const std::array<Vec2, 4>& q, Vec2 p) {
     if (c * sign < 0) return false;
   }
   return true;
+}
+
+// The estimate-plus-fix-up rounding to the lattice gives the exact answer, also for values on
+// and next to pixel centres, where the fast path must hand over to the exact comparisons.
+TEST(Raster, LatticeRoundingIsExactOnAndNearPixelCentres) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-500, 500);
+  std::uniform_int_distribution<int> pick(-2000, 2000);
+  for (double res : {0.5, 0.25, 0.1, 1.0 / 3.0}) {
+    const double inv = 1.0 / res;
+    for (int trial = 0; trial < 20000; ++trial) {
+      double v = u(rng);
+      if (trial % 2 == 1) {  // on a centre, or one ulp either side of it
+        v = lattice_center(pick(rng), res);
+        if (trial % 3 == 0) v = std::nextafter(v, 1e9);
+        if (trial % 3 == 1) v = std::nextafter(v, -1e9);
+      }
+      const int a = first_at_or_above(v, res, inv);
+      ASSERT_GE(lattice_center(a, res), v) << v;
+      ASSERT_LT(lattice_center(a - 1, res), v) << v;
+      const int b = last_at_or_below(v, res, inv);
+      ASSERT_LE(lattice_center(b, res), v) << v;
+      ASSERT_GT(lattice_center(b + 1, res), v) << v;
+    }
+  }
+}
+
+// Skipping blocks of lines whose box holds no object leaves every sum as it was.
+TEST(Raster, SkippingEmptyBlocksKeepsStripSums) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-40, 40), ang(0, 360);
+  auto img = rasterize(disc(50), {});
+  ASSERT_TRUE(img.ok());
+  const double res = img->resolution_mm, inv = 1.0 / res;
+  int skipped_any = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Vec2 base{u(rng), u(rng)};
+    const Vec2 d = unit_deg(ang(rng)), n = rot90(d);
+    const double len = 10 + std::abs(u(rng)), h = 3;
+    const std::array<Vec2, 4> q = {base, base + len * d, base + len * d + h * n, base + h * n};
+    int64_t all = 0, some = 0;
+    auto sum = [&](int64_t& into) {
+      return [&](int line, int lo, int hi, bool cols) {
+        into += cols ? img->col_sum(line, lo, hi) : img->row_sum(line, lo, hi);
+      };
+    };
+    for_each_run(q, res, sum(all));
+    bool skipped = false;
+    for_each_run_skipping(
+        q, res, sum(some), [&](int a, int b, double lo_mm, double hi_mm, bool cols) {
+          const int lo = first_at_or_above(lo_mm, res, inv), hi = last_at_or_below(hi_mm, res, inv);
+          const bool empty =
+              lo > hi || (cols ? img->box_sum(a, b, lo, hi) : img->box_sum(lo, hi, a, b)) == 0;
+          skipped = skipped || empty;
+          return empty;
+        });
+    ASSERT_EQ(some, all) << trial;
+    skipped_any += skipped;
+  }
+  EXPECT_GT(skipped_any, 200);  // the test exercises skipping
 }
 
 TEST(Raster, QuadSpansHoldExactlyThePixelCentresInside) {

@@ -62,6 +62,9 @@ struct GeneratorParams {
   double max_step_fraction = 0.5;      ///< cap on any hand point's travel per iteration, in h
   double contact_step_fraction = 0.2;  ///< the cap of a part (palm, finger) touching the object
   double approach_fraction = 0.2;      ///< a free part moves at most this share of its clearance
+  /// A part that touches nothing may move up to this many times its eq. (10)-(12) step, within
+  /// its clearance cap: free links close faster along the same direction (1 = off).
+  double free_speedup = 1.0;
   double stop_threshold = 0.02;  ///< stop when Σ|Δθ| (deg) + |Δx| + |Δy| (mm) falls below
   int min_iterations = 10;
   int max_iterations = 1000;         ///< cap of the main loop
@@ -82,6 +85,9 @@ struct Grasp {
   bool feasible = false;   ///< no object in any outer strip B_n
   bool converged = false;  ///< the main loop met the stopping rule before its cap
   int iterations = 0;      ///< main loop + feasibility pass
+  /// Step-control gains where the main loop ended (joints by number, then the palm), in (0, 1]:
+  /// what a warm start from this grasp carries on.
+  std::array<double, kLinkCount + 1> gains = {1, 1, 1, 1, 1, 1, 1};
 };
 
 /// Algorithm 1 for one object image; reusable across approach angles and threads (const).
@@ -93,8 +99,10 @@ class GraspGenerator {
   /// Runs Algorithm 1 at approach angle θp (degrees) from start_pose(θp).
   Grasp run(double approach_deg) const;
   /// Runs Algorithm 1 from a given pose (its palm angle is the approach angle), e.g. a warm start
-  /// from a neighbouring angle's grasp.
-  Grasp run_from(const HandPose& start) const;
+  /// from a neighbouring angle's grasp, with step-control gains to start from (Grasp::gains;
+  /// each clamped to (0, 1], all 1 by default).
+  Grasp run_from(const HandPose& start,
+                 const std::array<double, kLinkCount + 1>& gains = {1, 1, 1, 1, 1, 1, 1}) const;
   /// Scores a pose as given (no motion): contacts, Q, feasibility.
   Grasp evaluate(const HandPose& pose) const;
   /// H for a pose (tests compare implementations with it).

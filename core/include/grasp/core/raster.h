@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "grasp/core/geometry.h"
@@ -55,14 +56,31 @@ inline int lattice_ceil_int(double t) {
   const int k = static_cast<int>(t);
   return k < t ? k + 1 : k;
 }
+/// Fast path of both: t = v / res - 0.5 (estimated) far enough from an integer that rounding
+/// errors (a few ulps) cannot change the answer; the exact comparisons decide the rest.
+inline constexpr double kLatticeSlack = 1e-9;
 inline int first_at_or_above(double v, double res, double inv_res) {
-  int k = lattice_ceil_int(v * inv_res - 0.5);
+  const double t = v * inv_res - 0.5;
+  if (t > -1e6 && t < 1e6) {
+    const int k = static_cast<int>(t);  // truncation toward 0
+    const double d = t - k;             // (-1, 1)
+    if (d > kLatticeSlack && d < 1 - kLatticeSlack) return k + 1;
+    if (d < -kLatticeSlack && d > kLatticeSlack - 1) return k;
+  }
+  int k = lattice_ceil_int(t);
   while (lattice_center(k, res) < v) ++k;
   while (lattice_center(k - 1, res) >= v) --k;
   return k;
 }
 inline int last_at_or_below(double v, double res, double inv_res) {
-  int k = lattice_ceil_int(v * inv_res - 0.5) - 1;
+  const double t = v * inv_res - 0.5;
+  if (t > -1e6 && t < 1e6) {
+    const int k = static_cast<int>(t);
+    const double d = t - k;
+    if (d > kLatticeSlack && d < 1 - kLatticeSlack) return k;
+    if (d < -kLatticeSlack && d > kLatticeSlack - 1) return k - 1;
+  }
+  int k = lattice_ceil_int(t) - 1;
   while (lattice_center(k + 1, res) <= v) ++k;
   while (lattice_center(k, res) > v) --k;
   return k;
@@ -96,9 +114,20 @@ void quad_row_span(const PreparedQuad& quad, double res, int j, int& lo, int& hi
 /// (same membership as quad_spans, without allocating). Rows strictly between two vertex heights
 /// are bounded by the same two edges, so they are walked band by band with two edges each;
 /// rows through a vertex take the general path. Same values either way.
-template <typename F>
-void for_each_span(const std::array<Vec2, 4>& quad, double res, F&& f, int row_min = -(1 << 30),
-                   int row_max = (1 << 30)) {
+/// Never skips: for_each_span's default.
+struct NoSkip {
+  bool operator()(int, int, double, double) const { return false; }
+};
+
+/// for_each_span with a skip test: before walking a block of up to kSpanBlock consecutive rows
+/// [ja, jb] of one band, calls skip(ja, jb, x_lo, x_hi) with x bounds that hold every span of
+/// those rows (the bounding edges are linear in y, and floating-point evaluation is monotone);
+/// when it returns true the block's rows are not visited. A caller that only sums the object
+/// under the quad skips blocks whose bounding box holds no object: the same sums, fewer rows.
+inline constexpr int kSpanBlock = 8;
+template <typename F, typename Skip>
+void for_each_span_skipping(const std::array<Vec2, 4>& quad, double res, F&& f, Skip&& skip,
+                            int row_min = -(1 << 30), int row_max = (1 << 30)) {
   const PreparedQuad q(quad);
   const double inv = 1.0 / res;
   int j, j_end;
@@ -140,15 +169,35 @@ void for_each_span(const std::array<Vec2, 4>& quad, double res, F&& f, int row_m
     const auto ka = static_cast<size_t>(ea), kb = static_cast<size_t>(eb);
     const Vec2 pa = q.p[ka], pb = q.p[kb];
     const double sa = q.slope[ka], sb = q.slope[kb];
-    for (; j <= last; ++j) {
-      const double yj = lattice_center(j, res);
-      const double xa = pa.x + (yj - pa.y) * sa;
-      const double xb = pb.x + (yj - pb.y) * sb;
-      lo = first_at_or_above(xa < xb ? xa : xb, res, inv);
-      hi = last_at_or_below(xa < xb ? xb : xa, res, inv);
-      if (lo <= hi) f(j, lo, hi);
+    while (j <= last) {
+      const int jb = last - j >= kSpanBlock ? j + kSpanBlock - 1 : last;
+      if (jb - j >= 2) {
+        const double y0 = lattice_center(j, res), y1 = lattice_center(jb, res);
+        const double a0 = pa.x + (y0 - pa.y) * sa, a1 = pa.x + (y1 - pa.y) * sa;
+        const double b0 = pb.x + (y0 - pb.y) * sb, b1 = pb.x + (y1 - pb.y) * sb;
+        const double x_lo = std::min(std::min(a0, a1), std::min(b0, b1));
+        const double x_hi = std::max(std::max(a0, a1), std::max(b0, b1));
+        if (skip(j, jb, x_lo, x_hi)) {
+          j = jb + 1;
+          continue;
+        }
+      }
+      for (; j <= jb; ++j) {
+        const double yj = lattice_center(j, res);
+        const double xa = pa.x + (yj - pa.y) * sa;
+        const double xb = pb.x + (yj - pb.y) * sb;
+        lo = first_at_or_above(xa < xb ? xa : xb, res, inv);
+        hi = last_at_or_below(xa < xb ? xb : xa, res, inv);
+        if (lo <= hi) f(j, lo, hi);
+      }
     }
   }
+}
+
+template <typename F>
+void for_each_span(const std::array<Vec2, 4>& quad, double res, F&& f, int row_min = -(1 << 30),
+                   int row_max = (1 << 30)) {
+  for_each_span_skipping(quad, res, std::forward<F>(f), NoSkip{}, row_min, row_max);
 }
 
 /// A strip whose long side (quad[0] -> quad[1]) runs closer to the y axis is walked column by
@@ -164,18 +213,30 @@ inline std::array<Vec2, 4> transposed(const std::array<Vec2, 4>& q) {
 }
 
 /// Calls f(i, j) for the runs of pixels of a quad: f(line, lo, hi, by_columns) where a run is
-/// row `line`, columns [lo, hi] (by_columns false) or column `line`, rows [lo, hi].
+/// row `line`, columns [lo, hi] (by_columns false) or column `line`, rows [lo, hi]. skip(line_a,
+/// line_b, lo, hi, by_columns) as in for_each_span_skipping, with lo/hi in mm across the lines.
+template <typename F, typename Skip>
+void for_each_run_skipping(const std::array<Vec2, 4>& quad, double res, F&& f, Skip&& skip,
+                           int row_min = -(1 << 30), int row_max = (1 << 30),
+                           int col_min = -(1 << 30), int col_max = (1 << 30)) {
+  if (walk_by_columns(quad)) {
+    for_each_span_skipping(
+        transposed(quad), res, [&](int i, int lo, int hi) { f(i, lo, hi, true); },
+        [&](int a, int b, double lo, double hi) { return skip(a, b, lo, hi, true); }, col_min,
+        col_max);
+  } else {
+    for_each_span_skipping(
+        quad, res, [&](int j, int lo, int hi) { f(j, lo, hi, false); },
+        [&](int a, int b, double lo, double hi) { return skip(a, b, lo, hi, false); }, row_min,
+        row_max);
+  }
+}
 template <typename F>
 void for_each_run(const std::array<Vec2, 4>& quad, double res, F&& f, int row_min = -(1 << 30),
                   int row_max = (1 << 30), int col_min = -(1 << 30), int col_max = (1 << 30)) {
-  if (walk_by_columns(quad)) {
-    for_each_span(
-        transposed(quad), res, [&](int i, int lo, int hi) { f(i, lo, hi, true); }, col_min,
-        col_max);
-  } else {
-    for_each_span(
-        quad, res, [&](int j, int lo, int hi) { f(j, lo, hi, false); }, row_min, row_max);
-  }
+  for_each_run_skipping(
+      quad, res, std::forward<F>(f), [](int, int, double, double, bool) { return false; }, row_min,
+      row_max, col_min, col_max);
 }
 
 /// O: the object rasterised on a lattice window that covers it with a margin of 1 px.

@@ -21,6 +21,9 @@ struct SearchParams {
   /// the thread count. Off by default: every angle starts from the paper-style open hand.
   bool warm_start = false;
   int warm_chunk = 15;
+  /// A warm start carries the neighbour's step-control gains on, raised to at least this (1:
+  /// every warm start begins with full gains).
+  double warm_gain_floor = 1.0;
   int max_angles = 36000;
   int max_alternatives = 32;
   int angle_count() const;
