@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cmath>
 #include <string>
 
 #include "api_fixtures.h"
@@ -479,6 +481,97 @@ TEST(ParseEvaluateRequest, SearchIsUnknownToEvaluate) {
   auto r = parse_evaluate_request(request);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.problem().pointer, "/search");
+}
+
+// ------------------------------------------------------------------ simple polygons
+
+json polygon_request(const json& polygon) {
+  return {{"object", {{"polygon", polygon}}}};
+}
+
+TEST(ParsePlanRequest, ABowTieIsRefusedNamingTheCrossingEdges) {
+  const Problem p = plan_problem(polygon_request({{0, 0}, {70, 50}, {70, 0}, {0, 60}}));
+  EXPECT_EQ(p.status, 422);
+  EXPECT_EQ(slug(p), "degenerate-object");
+  EXPECT_EQ(p.pointer, "/object/polygon");
+  EXPECT_TRUE(
+      mentions(p.detail, "edge 0 (vertex 0 -> 1) crosses or touches edge 2 (vertex 2 -> 3)"))
+      << p.detail;
+}
+
+TEST(ParsePlanRequest, ARepeatedVertexIsRefusedNamingBoth) {
+  // A figure eight: two squares meeting at (40, 40), vertices 2 and 6.
+  const Problem p = plan_problem(polygon_request(
+      {{0, 0}, {40, 0}, {40, 40}, {80, 40}, {80, 80}, {40, 80}, {40, 40}, {0, 40}}));
+  EXPECT_EQ(slug(p), "degenerate-object");
+  EXPECT_TRUE(mentions(p.detail, "vertex 2 and vertex 6")) << p.detail;
+}
+
+TEST(ParsePlanRequest, AVertexOnAnotherEdgeIsRefused) {
+  // Vertex 4 (20, 0) lies on edge 0.
+  const Problem p =
+      plan_problem(polygon_request({{0, 0}, {40, 0}, {40, 40}, {30, 40}, {20, 0}, {0, 40}}));
+  EXPECT_EQ(slug(p), "degenerate-object");
+  EXPECT_TRUE(mentions(p.detail, "edge 0 (vertex 0 -> 1)")) << p.detail;
+}
+
+TEST(ParsePlanRequest, ASpikeThatFoldsBackIsRefused) {
+  const Problem p = plan_problem(polygon_request({{0, 0}, {60, 0}, {30, 0}, {30, 40}}));
+  EXPECT_EQ(slug(p), "degenerate-object");
+  EXPECT_TRUE(mentions(p.detail, "crosses or touches")) << p.detail;
+}
+
+TEST(ParsePlanRequest, TheClosingEdgeIsNamedWithItsVertices) {
+  // Edge 4 (vertex 4 -> 0, x = 30 from y = 40 down to -10) crosses edge 1 only.
+  const Problem p = plan_problem(polygon_request({{30, -10}, {0, 0}, {40, 0}, {40, 40}, {30, 40}}));
+  EXPECT_TRUE(
+      mentions(p.detail, "edge 1 (vertex 1 -> 2) crosses or touches edge 4 (vertex 4 -> 0)"))
+      << p.detail;
+}
+
+TEST(ParsePlanRequest, SimplePolygonsPassTheCheck) {
+  // Consecutive repeats, a closing repeat, collinear vertices, vertical edges and a concave
+  // comb are all simple.
+  const json ok[] = {
+      {{0, 0}, {0, 0}, {70, 0}, {70, 50}, {0, 50}, {0, 0}},
+      {{0, 0}, {35, 0}, {70, 0}, {70, 50}, {0, 50}},
+      {{0, 0},
+       {60, 0},
+       {60, 40},
+       {50, 40},
+       {50, 10},
+       {40, 10},
+       {40, 40},
+       {30, 40},
+       {30, 10},
+       {20, 10},
+       {20, 40},
+       {0, 40}},
+  };
+  for (const json& polygon : ok) {
+    EXPECT_TRUE(parse_plan_request(polygon_request(polygon), {}).ok()) << polygon.dump();
+  }
+  EXPECT_TRUE(parse_plan_request(polygon_request(disc_polygon(60, 4096)), {}).ok());
+}
+
+TEST(ParsePlanRequest, TheCheckIsFastOnTheVertexLimit) {
+  // 100000 vertices of a disc, and a 100000-vertex star whose spikes all cross the middle.
+  const RequestLimits limits;
+  json disc = json::array(), star = json::array();
+  const std::size_t n = limits.max_vertices;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double a = 2 * 3.14159265358979323846 * static_cast<double>(k) / static_cast<double>(n);
+    disc.push_back({50 * std::cos(a), 50 * std::sin(a)});
+    const double r = k % 2 == 0 ? 50.0 : 1.0;
+    const double b = 3.14159265358979323846 * static_cast<double>(k) / 2.0;  // spikes every 90°
+    star.push_back({r * std::cos(a + b), r * std::sin(a + b)});
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_TRUE(parse_plan_request(polygon_request(disc), limits).ok());
+  const auto star_result = parse_plan_request(polygon_request(star), limits);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_FALSE(star_result.ok());
+  EXPECT_LT(s, 5.0);
 }
 
 // ------------------------------------------------------------------ problem details
