@@ -34,6 +34,7 @@ grasp_add_library(grasp_server ALIAS grasp::server
     src/event_log.cpp
     src/http_util.cpp
     src/metrics.cpp
+    src/peer_watch.cpp
     src/result_cache.cpp
     src/routes.cpp
     src/server.cpp

@@ -130,6 +130,11 @@ void Metrics::count_rejection(const std::string& reason) {
   ++rejections_[reason];
 }
 
+void Metrics::count_connection_cut(const std::string& phase) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  ++connections_cut_[phase];
+}
+
 std::string Metrics::render(const Gauges& g) const {
   std::string out;
   out.reserve(16384);
@@ -174,6 +179,13 @@ std::string Metrics::render(const Gauges& g) const {
          "Sweeps refused at admission (503 queue_full or draining, 429 client_limit), by reason.");
     for (const auto& [reason, n] : rejections_) {
       sample(out, "graspd_sweeps_rejected_total", "reason=\"" + label_value(reason) + "\"",
+             static_cast<double>(n));
+    }
+    head(out, "graspd_connections_cut_total", "counter",
+         "Connections shut down for sending a request too slowly (headers past 10 s, header bytes "
+         "past the limit, body past 60 s), by phase.");
+    for (const auto& [phase, n] : connections_cut_) {
+      sample(out, "graspd_connections_cut_total", "phase=\"" + label_value(phase) + "\"",
              static_cast<double>(n));
     }
   }

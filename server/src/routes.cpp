@@ -264,27 +264,46 @@ std::optional<api::Problem> Server::Impl::admit(const std::string& client,
           "Retry-After seconds");
 }
 
-StopPredicate Server::Impl::stop_at(Clock::time_point deadline) const {
-  return [this, deadline] {
-    return cancel_all.load(std::memory_order_relaxed) || Clock::now() >= deadline;
+StopPredicate Server::Impl::stop_at(Clock::time_point deadline, const std::string& key,
+                                    std::shared_ptr<const detail::PeerWatch> peer,
+                                    std::shared_ptr<std::atomic<bool>> abandoned) const {
+  return [this, deadline, key, peer = std::move(peer), abandoned = std::move(abandoned)] {
+    if (cancel_all.load(std::memory_order_relaxed) || Clock::now() >= deadline) return true;
+    // The leader's client left: stop unless another request waits for this sweep's result.
+    if (peer && peer->gone() && waiters.count(key) <= 1) {
+      abandoned->store(true);
+      return true;
+    }
+    return false;
   };
 }
 
 api::ApiResult<json> Server::Impl::sweep_plan(const api::PreparedPlan& plan,
-                                              const std::string& client,
-                                              Clock::time_point deadline) {
+                                              const std::string& client, Clock::time_point deadline,
+                                              std::shared_ptr<const detail::PeerWatch> peer) {
   Admission::Ticket ticket;
   if (auto p = admit(client, ticket)) return *p;
   const auto t0 = Clock::now();
-  auto r = api::plan_prepared(plan, pool.executor(), stop_at(deadline));
+  auto abandoned = std::make_shared<std::atomic<bool>>(false);
+  auto r = api::plan_prepared(plan, pool.executor(),
+                              stop_at(deadline, plan.contour_hash, std::move(peer), abandoned));
   if (r.ok() && r->contains("object") && r.value()["object"].is_object()) {
     // The canonical contour, kept with the cached RESULT for the render routes (never answered).
     json points = json::array();
     for (const Vec2& v : plan.canonical.contour) points.push_back({v.x, v.y});
     r.value()["object"]["polygon"] = std::move(points);
   }
-  metrics.observe_sweep("plan", outcome_label(r),
+  const bool gone = !r.ok() && abandoned->load();
+  metrics.observe_sweep("plan", gone ? "abandoned" : outcome_label(r),
                         std::chrono::duration<double>(Clock::now() - t0).count());
+  if (gone) {
+    log.info("sweep_abandoned", {{"request_id", detail::context().id},
+                                 {"contour_hash", plan.contour_hash},
+                                 {"ms", std::round(ms_since(t0) * 100) / 100}});
+    return api::make_problem(503, "cancelled",
+                             "the client closed its connection before the sweep finished: the "
+                             "sweep was stopped (nothing waited for it)");
+  }
   if (!r.ok() && api::problem_slug(r.problem()) == "cancelled") {
     return api::make_problem(
         503, "cancelled",
@@ -310,8 +329,16 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
   if (not_modified(req, res, etag)) return;
   const auto deadline = ctx.start + std::chrono::milliseconds(input->deadline_ms);
   const std::string client = req.remote_addr;  // never a client-sent header
+  const auto waiting = waiters.join(plan->contour_hash);
   auto outcome = cache.get_or_compute(
-      plan->contour_hash, [&] { return sweep_plan(*plan, client, deadline); }, deadline);
+      plan->contour_hash,
+      [&] {
+        // Only a leader looks for its socket: one scan of the descriptors per sweep.
+        return sweep_plan(
+            *plan, client, deadline,
+            detail::PeerWatch::find(req.remote_addr, req.remote_port, req.local_port));
+      },
+      deadline);
   ctx.cache = outcome.source == ResultCache::Source::kHit ? "hit" : "miss";
   if (!outcome.value) return problem(res, *outcome.problem);
   json out = api::translate_result(outcome.value->result, offset);

@@ -23,6 +23,12 @@ constexpr time_t kReadTimeoutSec = 5;
 constexpr time_t kWriteTimeoutSec = 5;
 constexpr time_t kKeepAliveTimeoutSec = 2;
 constexpr std::size_t kKeepAliveMaxCount = 100;
+/// A request's headers must arrive within this (slowloris), its body within kBodyDeadline.
+constexpr std::chrono::milliseconds kHeaderDeadline{10000};
+constexpr std::chrono::milliseconds kBodyDeadline{60000};
+/// Header fields a request may have (cpp-httplib 0.11.4 bounds each line to 8 KiB, not their
+/// number; it adds REMOTE_ADDR, REMOTE_PORT, LOCAL_ADDR and LOCAL_PORT of its own).
+constexpr std::size_t kMaxHeaderFields = 100;
 
 /// Titles of the problems graspd adds to the api's (which has no HTTP-level ones).
 const char* server_title(std::string_view slug) {
@@ -152,6 +158,17 @@ Server::Impl::Impl(Config c, Hooks h)
   install();
 }
 
+detail::ConnectionWatchdog::Limits Server::Impl::watchdog_limits() const {
+  // Header bytes: what the kernel may hold of a body not yet read, plus generous headers.
+  return {kHeaderDeadline, kBodyDeadline, config.max_body_bytes + (1u << 20),
+          std::chrono::milliseconds(250)};
+}
+
+void Server::Impl::on_cut(const std::string& peer, const char* phase) {
+  metrics.count_connection_cut(phase);
+  log.warn("connection_cut", {{"remote", peer}, {"phase", phase}});
+}
+
 void Server::Impl::install() {
   http.new_task_queue = [this] {
     return new detail::BoundedTaskQueue(config.http_threads, config.http_queue, http_queued);
@@ -179,7 +196,10 @@ void Server::Impl::install() {
   http.set_logger([this](const Request& req, const Response& res) { on_logged(req, res); });
 
   const auto route = [this](void (Impl::*handler)(const Request&, Response&)) {
-    return [this, handler](const Request& req, Response& res) { (this->*handler)(req, res); };
+    return [this, handler](const Request& req, Response& res) {
+      watchdog.handling(req.remote_addr, req.remote_port);
+      (this->*handler)(req, res);
+    };
   };
   http.Get("/", route(&Impl::handle_root));
   http.Get("/livez", route(&Impl::handle_livez));
@@ -319,6 +339,15 @@ HandlerResponse Server::Impl::pre_route(const Request& req, Response& res) {
   res.set_header("X-Request-Id", ctx.id);
   const detail::RouteInfo& r = ctx.route;
   const bool close = body_may_follow(req);
+  if (req.headers.size() > kMaxHeaderFields + 4) {
+    problem(
+        res,
+        api::make_problem(400, "bad-request",
+                          "the request has " + std::to_string(req.headers.size() - 4) +
+                              " header fields; send at most " + std::to_string(kMaxHeaderFields)),
+        true);
+    return HandlerResponse::Handled;
+  }
   if (r.id == detail::RouteId::kNone) {
     problem(res,
             api::make_problem(404, "not-found",
@@ -348,6 +377,7 @@ HandlerResponse Server::Impl::pre_route(const Request& req, Response& res) {
       return HandlerResponse::Handled;
     }
   }
+  watchdog.body_phase(req.remote_addr, req.remote_port);
   return HandlerResponse::Unhandled;
 }
 
@@ -469,6 +499,7 @@ void Server::Impl::on_logged(const Request& req, const Response& res) {
                                  {"cache", ctx.cache.empty() ? "-" : ctx.cache},
                                  {"remote", req.remote_addr}};
   log.info("access", line);
+  watchdog.answered(req.remote_addr, req.remote_port);
   ctx = {};
 }
 
@@ -504,13 +535,18 @@ Server::~Server() {
 
 int Server::bind() {
   const Config& c = impl_->config;
-  if (c.port == 0) return impl_->http.bind_to_any_port(c.host);
-  return impl_->http.bind_to_port(c.host, c.port) ? c.port : -1;
+  impl_->bound_port = c.port == 0 ? impl_->http.bind_to_any_port(c.host)
+                                  : (impl_->http.bind_to_port(c.host, c.port) ? c.port : -1);
+  return impl_->bound_port;
 }
 
 bool Server::listen() {
   impl_->warm_up_thread = std::thread([this] { impl_->warm_up(); });
+  impl_->watchdog.start(
+      impl_->bound_port, impl_->watchdog_limits(),
+      [this](const std::string& peer, const char* phase) { impl_->on_cut(peer, phase); });
   const bool ok = impl_->http.listen_after_bind();
+  impl_->watchdog.stop();
   impl_->warm_up_thread.join();
   return ok;
 }

@@ -20,6 +20,7 @@
 #include "grasp/server/result_cache.h"
 #include "grasp/server/server.h"
 #include "grasp/server/worker_pool.h"
+#include "peer_watch.h"
 
 namespace grasp::server {
 
@@ -93,6 +94,8 @@ struct Server::Impl {
   void json_answer(httplib::Response& res, int status, const nlohmann::json& body) const;
   Gauges gauges() const;
   bool overloaded() const;
+  detail::ConnectionWatchdog::Limits watchdog_limits() const;
+  void on_cut(const std::string& peer, const char* phase);  ///< the watchdog cut a connection
 
   // ---- endpoints (routes.cpp)
   void handle_root(const httplib::Request& req, httplib::Response& res);
@@ -128,13 +131,20 @@ struct Server::Impl {
   std::optional<api::Problem> decode_into(nlohmann::json& request, const ImageInput& image,
                                           nlohmann::json* info) const;
   api::ApiResult<long> take_deadline(nlohmann::json& request) const;
+  /// peer: the leader's connection (null: not found); the sweep stops once it is gone and no
+  /// other request waits for the same contour_hash.
   api::ApiResult<nlohmann::json> sweep_plan(const api::PreparedPlan& plan,
-                                            const std::string& client, Clock::time_point deadline);
+                                            const std::string& client, Clock::time_point deadline,
+                                            std::shared_ptr<const detail::PeerWatch> peer);
 
   /// A sweep's admission: 503 draining / queue full, 429 past the client's share; nullopt
   /// with the ticket when admitted.
   std::optional<api::Problem> admit(const std::string& client, Admission::Ticket& ticket);
-  StopPredicate stop_at(Clock::time_point deadline) const;
+  /// Stops at the deadline, on cancel_all, or (sets *abandoned) when peer is gone and nobody
+  /// else waits for key.
+  StopPredicate stop_at(Clock::time_point deadline, const std::string& key,
+                        std::shared_ptr<const detail::PeerWatch> peer,
+                        std::shared_ptr<std::atomic<bool>> abandoned) const;
 
   Config config;  ///< resolved
   Hooks hooks;
@@ -144,6 +154,9 @@ struct Server::Impl {
   Admission admission;
   ResultCache cache;
   Metrics metrics;
+  detail::Waiters waiters;  ///< requests per contour_hash in get_or_compute (peer_watch.h)
+  detail::ConnectionWatchdog watchdog;  ///< cuts slow-header / slow-body connections
+  int bound_port = -1;
   httplib::Server http;
   std::atomic<std::size_t> http_queued{0};
   std::atomic<bool> warmed{false};

@@ -33,3 +33,23 @@ add_test(NAME graspd_topology
     --examples ${PROJECT_SOURCE_DIR}/examples --openapi ${PROJECT_SOURCE_DIR}/server/openapi.json
     --nginx-conf ${PROJECT_SOURCE_DIR}/docker/nginx.conf)
 set_tests_properties(graspd_topology PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+
+# The bad-input suite (issue 9): 70+ malformed, hostile and abandoned requests through real HTTP,
+# each with its documented status and problem type; slowloris and mid-sweep disconnects beside
+# valid traffic (docs/security.md lists the cases).
+add_test(NAME graspd_bad_input
+  COMMAND ${GRASP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.py
+    --graspd $<TARGET_FILE:graspd> --openapi ${PROJECT_SOURCE_DIR}/server/openapi.json)
+set_tests_properties(graspd_bad_input PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
+# A 20 s soak (wrk, 64 connections, hits and misses; the 2-minute run is
+# `tests/integration/soak_test.py --group soak`, bench/README.md) and the SIGTERM / SIGKILL faults.
+add_test(NAME graspd_soak
+  COMMAND ${GRASP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/soak_test.py
+    --graspd $<TARGET_FILE:graspd> --openapi ${PROJECT_SOURCE_DIR}/server/openapi.json
+    --group soak --duration 20)
+set_tests_properties(graspd_soak PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+add_test(NAME graspd_faults
+  COMMAND ${GRASP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/soak_test.py
+    --graspd $<TARGET_FILE:graspd> --openapi ${PROJECT_SOURCE_DIR}/server/openapi.json --group faults)
+set_tests_properties(graspd_faults PROPERTIES TIMEOUT 180)

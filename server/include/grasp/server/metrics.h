@@ -54,6 +54,8 @@ class Metrics {
   void observe_sweep(const std::string& kind, const std::string& outcome, double seconds);
   /// reason: "queue_full", "client_limit", "draining".
   void count_rejection(const std::string& reason);
+  /// phase: "headers", "header_bytes", "body" (connections the watchdog cut).
+  void count_connection_cut(const std::string& phase);
   std::string render(const Gauges& g) const;
 
  private:
@@ -63,6 +65,7 @@ class Metrics {
   std::map<std::pair<std::string, std::string>, std::uint64_t> sweeps_;  ///< (kind, outcome)
   std::map<std::string, Histogram> sweep_seconds_;                       ///< by kind
   std::map<std::string, std::uint64_t> rejections_;
+  std::map<std::string, std::uint64_t> connections_cut_;  ///< by phase
 };
 
 /// A Prometheus label value, escaped (backslash, double quote, newline).
