@@ -16,6 +16,9 @@ Python 3 standard library plus python3-jsonschema (through graspd_test).
 import argparse
 import base64
 import json
+import os
+import signal
+import subprocess
 import socket
 import struct
 import sys
@@ -26,6 +29,7 @@ import zlib
 from pathlib import Path
 
 import graspd_test as gt
+from graspd_proc import read_listen_port
 from graspd_test import disc, rectangle, plan_request, metric, wait_until, problem_slug
 
 ARGS = None
@@ -402,6 +406,49 @@ class BadInput(unittest.TestCase):
                          metric(before, "graspd_sweeps_total", kind="plan", outcome="abandoned"))
 
 
+class Security(unittest.TestCase):
+    """docs/security.md: the token is required on /v1/*, never logged or echoed; loopback bind."""
+
+    TOKEN = "tok-7f3a9c-never-in-logs"
+    WRONG = "wrong-token-5d1e-never-in-logs"
+
+    def test_token_required_on_v1_and_never_logged_or_echoed(self):
+        g = gt.Graspd("--workers", "1", env={"GRASPD_API_TOKEN": self.TOKEN})
+        try:
+            for headers in ({}, {"Authorization": "Bearer " + self.WRONG}, {"Authorization": "Basic " + self.TOKEN},
+                            {"Authorization": "Bearer " + self.TOKEN + "x"}, {"Authorization": "Bearer"}):
+                for method, path, body in (("GET", "/v1/hand", None), ("POST", "/v1/grasps", VALID)):
+                    r = g.request(method, path, body, headers=dict(headers), auth=False)
+                    self.assertEqual(r.status, 401, (headers, r))
+                    self.assertEqual(problem_slug(r), "unauthorized")
+                    self.assertNotIn(self.TOKEN.encode(), r.body)
+                    self.assertNotIn(self.WRONG.encode(), r.body)
+            ok = g.request("POST", "/v1/grasps", VALID, headers={"Authorization": "Bearer " + self.TOKEN}, auth=False)
+            self.assertEqual(ok.status, 200, ok)
+            for path in ("/metrics", "/readyz", "/openapi.json", "/"):
+                r = g.request("GET", path, auth=False)
+                self.assertEqual(r.status, 200, path)
+                self.assertNotIn(self.TOKEN.encode(), r.body, path)
+        finally:
+            code = g.stop()
+        log = open(g.log.name, encoding="utf-8", errors="replace").read()
+        self.assertEqual(code, 0, log[-2000:])
+        self.assertIn("auth=bearer", log)
+        self.assertNotIn(self.TOKEN, log)
+        self.assertNotIn(self.WRONG, log)
+
+    def test_graspd_binds_loopback_by_default(self):
+        p = subprocess.Popen([ARGS.graspd, "--port", "0", "--workers", "1"], stdout=subprocess.PIPE,
+                             stderr=subprocess.DEVNULL, env={k: v for k, v in os.environ.items()
+                                                             if not k.startswith("GRASPD_")})
+        try:
+            port, line = read_listen_port(p, 20)
+            self.assertIsNotNone(port, f"not on 127.0.0.1 by default: {line!r}")
+        finally:
+            p.send_signal(signal.SIGTERM)
+            self.assertEqual(p.wait(timeout=30), 0)
+
+
 def main():
     global ARGS
     parser = argparse.ArgumentParser(description=__doc__)
@@ -410,9 +457,11 @@ def main():
     parser.add_argument("unittest_args", nargs="*")
     ARGS = parser.parse_args()
     gt.ARGS = ARGS
-    suite = unittest.TestLoader().loadTestsFromTestCase(BadInput)
+    loader = unittest.TestLoader()
+    suite = unittest.TestSuite([loader.loadTestsFromTestCase(BadInput), loader.loadTestsFromTestCase(Security)])
     if ARGS.unittest_args:
-        suite = unittest.TestSuite(t for t in suite if any(a in t.id() for a in ARGS.unittest_args))
+        suite = unittest.TestSuite(t for group in suite for t in group
+                                   if any(a in t.id() for a in ARGS.unittest_args))
     result = unittest.TextTestRunner(verbosity=2).run(suite)
     checked = gt.OPENAPI.checked if gt.OPENAPI else 0
     print(f"{checked} responses validated against the served OpenAPI document", file=sys.stderr)
