@@ -7,10 +7,11 @@
 #   DURATION=30s COLD=50 bench/load.sh
 #   GRASPD_WORKERS=4 bench/load.sh   any GRASPD_* variable reaches graspd
 #   HTTP_THREADS=16 bench/load.sh    graspd --http-threads (default: max(64, 2 x queue depth + 8))
+#   PRESET=h-redis bench/load.sh     another build folder; GRASPD_BIN=path/to/graspd any binary
 set -euo pipefail
 cd "$(dirname "$0")/.."
 preset=${PRESET:-release}
-graspd=build/$preset/server/graspd
+graspd=${GRASPD_BIN:-build/$preset/server/graspd}
 duration=${DURATION:-10s}
 cold=${COLD:-20}
 for tool in wrk curl python3; do

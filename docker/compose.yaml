@@ -1,7 +1,8 @@
-# Two graspd replicas behind nginx, and the end-to-end suite through nginx:
+# Two graspd replicas sharing results through redis, behind nginx, and the end-to-end suite
+# through nginx:
 #   docker compose -f docker/compose.yaml up --build --exit-code-from integration
 # Just the service on localhost:8080:
-#   docker compose -f docker/compose.yaml up --build graspd-a graspd-b nginx
+#   docker compose -f docker/compose.yaml up --build redis graspd-a graspd-b nginx
 # tests/integration/topology_test.py runs the same topology on loopback without a Docker engine.
 name: graspd
 
@@ -13,6 +14,10 @@ x-graspd: &graspd
   environment:
     GRASPD_WORKERS: "2"
     GRASPD_LOG_FORMAT: json
+    # The shared second cache level; graspd serves without it while it is down (docs/operations.md).
+    GRASPD_REDIS: redis://redis:6379/0
+  depends_on:
+    redis: {condition: service_started}
   stop_grace_period: 65s   # --max-deadline-ms (60 s) + 1 s drain, and some margin
   restart: unless-stopped
   healthcheck:
@@ -23,6 +28,18 @@ x-graspd: &graspd
     retries: 3
 
 services:
+  redis:
+    image: redis:7.0   # the version Debian 12 ships
+    # A cache, not a store: no persistence; evicts least recently used keys past 256 MB.
+    command: ["redis-server", "--save", "", "--appendonly", "no", "--maxmemory", "256mb",
+              "--maxmemory-policy", "allkeys-lru"]
+    healthcheck:
+      test: ["CMD", "redis-cli", "ping"]
+      interval: 5s
+      timeout: 3s
+      retries: 3
+    restart: unless-stopped
+
   graspd-a: *graspd
   graspd-b: *graspd   # same build: the second one comes from the layer cache
 

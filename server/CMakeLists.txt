@@ -1,6 +1,8 @@
 # grasp::server -- graspd, the HTTP service: routes, worker pool, results cache, metrics, config.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# The shared second cache level (--redis): Debian's libhiredis-dev (0.14.1).
+pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
 find_package(spdlog REQUIRED)
 
 # server/openapi.json, embedded at build time (GET /openapi.json serves it byte for byte).
@@ -35,6 +37,7 @@ grasp_add_library(grasp_server ALIAS grasp::server
     src/http_util.cpp
     src/metrics.cpp
     src/peer_watch.cpp
+    src/redis_cache.cpp
     src/result_cache.cpp
     src/routes.cpp
     src/server.cpp
@@ -43,7 +46,7 @@ grasp_add_library(grasp_server ALIAS grasp::server
     ${GRASP_OPENAPI_CPP}
     ${GRASP_UI_CPP}
   PUBLIC_DEPS grasp::api
-  PRIVATE_DEPS PkgConfig::HTTPLIB spdlog::spdlog Threads::Threads)
+  PRIVATE_DEPS PkgConfig::HTTPLIB PkgConfig::HIREDIS spdlog::spdlog Threads::Threads)
 target_include_directories(grasp_server PRIVATE src)
 target_compile_definitions(grasp_server PRIVATE GRASPD_VERSION="${PROJECT_VERSION}")
 

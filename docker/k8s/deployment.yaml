@@ -35,6 +35,8 @@ spec:
             - {name: GRASPD_WORKERS, value: "2"}
             - {name: GRASPD_CACHE_BYTES, value: "128M"}
             - {name: GRASPD_LOG_FORMAT, value: json}
+            # The shared second cache level (redis.yaml); optional: graspd serves without it.
+            - {name: GRASPD_REDIS, value: "redis://graspd-redis:6379/0"}
             # - name: GRASPD_API_TOKEN
             #   valueFrom: {secretKeyRef: {name: graspd, key: api-token}}
           resources:

@@ -9,6 +9,8 @@
 #include <sstream>
 #include <thread>
 
+#include "redis_cache.h"
+
 extern char** environ;
 
 namespace grasp::server {
@@ -151,6 +153,29 @@ const std::vector<Option>& options() {
          }
          return {};
        }},
+      {"redis",
+       "redis://host[:port][/db]: share results with other replicas through Redis, a second "
+       "level behind the local cache",
+       "none: local cache only",
+       [](Config& c, const std::string& v) -> std::string {
+         std::string error;
+         if (!v.empty() && !parse_redis_url(v, &error)) return error;
+         c.redis = v;
+         return {};
+       }},
+      {"redis-ttl", "seconds a result lives in Redis", "86400 (1 day)",
+       [](Config& c, const std::string& v) {
+         return parse_uint(v, 1L, 365L * 86400, c.redis_ttl_s);
+       }},
+      {"redis-max-value-bytes", "largest result written to Redis (K, M, G suffixes)", "1M",
+       [](Config& c, const std::string& v) {
+         return parse_bytes(v, 1024, std::size_t{512} << 20, c.redis_max_value_bytes);
+       }},
+      {"redis-timeout-ms",
+       "timeout of every Redis connect and command (ms); past it the request goes on without "
+       "Redis",
+       "50",
+       [](Config& c, const std::string& v) { return parse_uint(v, 1L, 50L, c.redis_timeout_ms); }},
   };
   return table;
 }

@@ -67,6 +67,31 @@ void counter(std::string& out, const char* name, const char* help, double v) {
   sample(out, name, "", v);
 }
 
+/// The shared second level (--redis); graspd_redis_enabled 0 and nothing else without it.
+void render_redis(std::string& out, const RedisStats& r) {
+  gauge(out, "graspd_redis_enabled", "1 when a Redis second cache level is configured (--redis).",
+        r.enabled ? 1 : 0);
+  if (!r.enabled) return;
+  gauge(out, "graspd_redis_up",
+        "1 while Redis answers; 0 while it is down (requests skip it, reconnects back off).",
+        r.up ? 1 : 0);
+  const auto n = [](std::uint64_t v) { return static_cast<double>(v); };
+  counter(out, "graspd_redis_hits_total", "Local misses found in Redis.", n(r.hits));
+  counter(out, "graspd_redis_misses_total", "Local misses not in Redis either.", n(r.misses));
+  counter(out, "graspd_redis_errors_total",
+          "Redis connects or commands that failed or timed out, and unusable values.", n(r.errors));
+  counter(out, "graspd_redis_skipped_total", "Reads and writes not tried because Redis was down.",
+          n(r.skipped));
+  counter(out, "graspd_redis_writes_total", "Results written to Redis.", n(r.writes));
+  counter(out, "graspd_redis_writes_dropped_total", "Writes dropped because the queue was full.",
+          n(r.writes_dropped));
+  counter(out, "graspd_redis_too_large_total",
+          "Results not written because they exceed --redis-max-value-bytes.", n(r.too_large));
+  counter(out, "graspd_redis_outages_total", "Times Redis was found down.", n(r.outages));
+  gauge(out, "graspd_redis_write_queue", "Writes waiting for the background writer.",
+        n(r.write_queue));
+}
+
 }  // namespace
 
 std::string label_value(const std::string& v) {
@@ -217,6 +242,7 @@ std::string Metrics::render(const Gauges& g) const {
         static_cast<double>(g.cache_max_entries));
   gauge(out, "graspd_cache_max_bytes", "Bound on bytes in the cache (--cache-bytes).",
         static_cast<double>(g.cache_max_bytes));
+  render_redis(out, g.cache.redis);
   return out;
 }
 

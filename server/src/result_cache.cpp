@@ -4,7 +4,58 @@
 #include <exception>
 #include <utility>
 
+#include "grasp/api/response.h"
+#include "redis_cache.h"
+
 namespace grasp::server {
+namespace {
+
+using nlohmann::json;
+
+std::string dump(const json& j) {
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+}  // namespace
+
+CachedResult::CachedResult(json r, std::string t, std::size_t key_size)
+    : result(std::move(r)), text(std::make_shared<const std::string>(std::move(t))) {
+  bytes = text->size() + key_size;
+}
+
+std::shared_ptr<const std::string> CachedResult::answer_body(Vec2 offset) const {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (last_body_ && last_offset_.x == offset.x && last_offset_.y == offset.y) return last_body_;
+  }
+  json out = api::translate_result(result, offset);
+  if (const auto o = out.find("object"); o != out.end() && o->is_object()) o->erase("polygon");
+  out.erase("timing_ms");
+  auto body = std::make_shared<const std::string>(dump(out));
+  const std::lock_guard<std::mutex> lock(mutex_);
+  last_offset_ = offset;
+  last_body_ = body;
+  return body;
+}
+
+std::string plan_answer_text(const CachedResult& entry, Vec2 offset, double total_ms,
+                             double sweep_ms, std::string_view cache, std::string_view request_id) {
+  const auto body = entry.answer_body(offset);
+  std::string out;
+  out.reserve(body->size() + 128 + request_id.size());
+  out.append(*body, 0, body->size() - 1);  // all but the closing brace
+  if (body->size() > 2) out += ',';
+  out += "\"timing_ms\":{\"total\":";
+  out += json(total_ms).dump();
+  out += ",\"sweep\":";
+  out += json(sweep_ms).dump();
+  out += "},\"cache\":\"";
+  out += cache;
+  out += "\",\"request_id\":\"";
+  out += request_id;
+  out += "\"}";
+  return out;
+}
 
 struct ResultCache::Flight {
   std::mutex mutex;
@@ -16,6 +67,32 @@ struct ResultCache::Flight {
 
 ResultCache::ResultCache(std::size_t max_entries, std::size_t max_bytes)
     : max_entries_(max_entries), max_bytes_(max_bytes) {}
+
+ResultCache::ResultCache(std::size_t max_entries, std::size_t max_bytes,
+                         std::unique_ptr<RedisCache> redis)
+    : max_entries_(max_entries), max_bytes_(max_bytes), redis_(std::move(redis)) {}
+
+ResultCache::~ResultCache() = default;
+
+CachedPtr ResultCache::from_redis(const std::string& key) {
+  if (!redis_) return nullptr;
+  auto text = redis_->get(key);
+  if (!text) return nullptr;
+  json parsed = json::parse(*text, nullptr, false);
+  if (!parsed.is_object() || !parsed.contains("best")) {
+    redis_->count_bad_value();
+    return nullptr;
+  }
+  auto value =
+      std::make_shared<const CachedResult>(std::move(parsed), std::move(*text), key.size());
+  const std::lock_guard<std::mutex> lock(mutex_);
+  insert_locked(key, value);
+  return value;
+}
+
+bool ResultCache::wait_redis_written(std::chrono::milliseconds timeout) {
+  return !redis_ || redis_->wait_written(timeout);
+}
 
 CachedPtr ResultCache::lookup_locked(const std::string& key) {
   const auto it = entries_.find(key);
@@ -44,15 +121,38 @@ void ResultCache::evict_locked() {
 }
 
 CachedPtr ResultCache::find(const std::string& key) {
-  const std::lock_guard<std::mutex> lock(mutex_);
-  return lookup_locked(key);
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (CachedPtr hit = lookup_locked(key)) return hit;
+  }
+  return from_redis(key);
 }
 
 CacheStats ResultCache::stats() const {
   const std::lock_guard<std::mutex> lock(mutex_);
   CacheStats s = stats_;
   s.entries = entries_.size();
+  if (redis_) s.redis = redis_->stats();
   return s;
+}
+
+void ResultCache::compute_into(const std::string& key, const Compute& compute, Outcome& out) {
+  try {
+    auto r = compute();
+    if (!r.ok()) {
+      out.problem = r.problem();
+      return;
+    }
+    std::string text = dump(*r);
+    out.value =
+        std::make_shared<const CachedResult>(std::move(r).value(), std::move(text), key.size());
+    if (redis_) redis_->put(key, out.value->text);
+  } catch (const std::exception& e) {
+    out.problem =
+        api::make_problem(500, "internal-error", std::string("internal error: ") + e.what());
+  } catch (...) {
+    out.problem = api::make_problem(500, "internal-error", "internal error: unknown exception");
+  }
 }
 
 ResultCache::Outcome ResultCache::get_or_compute(const std::string& key, const Compute& compute,
@@ -70,7 +170,6 @@ ResultCache::Outcome ResultCache::get_or_compute(const std::string& key, const C
       if (!slot) {
         slot = std::make_shared<Flight>();
         leader = true;
-        ++stats_.misses;
       } else {
         ++stats_.shared;
       }
@@ -81,24 +180,22 @@ ResultCache::Outcome ResultCache::get_or_compute(const std::string& key, const C
       Outcome out;
       out.source = Source::kMiss;
       try {
-        auto r = compute();
-        if (r.ok()) {
-          auto value = std::make_shared<CachedResult>();
-          value->bytes = r->dump().size() + key.size();
-          value->result = std::move(r).value();
-          out.value = std::move(value);
-        } else {
-          out.problem = r.problem();
+        out.value = from_redis(key);  // inserted locally when found
+      } catch (const std::exception&) {
+        out.value = nullptr;  // e.g. out of memory parsing it: compute instead
+      }
+      if (out.value) {
+        out.source = Source::kHit;
+      } else {
+        {
+          const std::lock_guard<std::mutex> lock(mutex_);
+          ++stats_.misses;
         }
-      } catch (const std::exception& e) {
-        out.problem =
-            api::make_problem(500, "internal-error", std::string("internal error: ") + e.what());
-      } catch (...) {
-        out.problem = api::make_problem(500, "internal-error", "internal error: unknown exception");
+        compute_into(key, compute, out);
       }
       {
         const std::lock_guard<std::mutex> lock(mutex_);
-        if (out.value) insert_locked(key, out.value);
+        if (out.value && out.source == Source::kMiss) insert_locked(key, out.value);
         flights_.erase(key);
       }
       {
@@ -125,6 +222,35 @@ ResultCache::Outcome ResultCache::get_or_compute(const std::string& key, const C
     if (leader_cancelled && Clock::now() < deadline) continue;  // lead a new attempt
     return {nullptr, flight->problem, Source::kShared};
   }
+}
+
+PreparedPlans::PreparedPlans(std::size_t max_entries, std::size_t max_body_bytes)
+    : max_entries_(max_entries), max_body_bytes_(max_body_bytes) {}
+
+PreparedPlans::EntryPtr PreparedPlans::find(const std::string& body) {
+  if (body.size() > max_body_bytes_) return nullptr;
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = map_.find(body);
+  if (it == map_.end()) return nullptr;
+  lru_.splice(lru_.begin(), lru_, it->second.second);
+  return it->second.first;
+}
+
+void PreparedPlans::put(const std::string& body, EntryPtr entry) {
+  if (body.size() > max_body_bytes_ || max_entries_ == 0) return;
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (map_.count(body)) return;
+  lru_.push_front(body);
+  map_.emplace(body, std::make_pair(std::move(entry), lru_.begin()));
+  while (map_.size() > max_entries_) {
+    map_.erase(lru_.back());
+    lru_.pop_back();
+  }
+}
+
+std::size_t PreparedPlans::size() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return map_.size();
 }
 
 }  // namespace grasp::server

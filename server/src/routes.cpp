@@ -320,14 +320,26 @@ api::ApiResult<json> Server::Impl::sweep_plan(const api::PreparedPlan& plan,
 
 void Server::Impl::handle_plan(const Request& req, Response& res) {
   detail::RequestContext& ctx = detail::context();
-  auto input = read_plan_input(req);
-  if (!input) return problem(res, input.problem());
-  auto plan = api::prepare_plan(input->request, limits);
-  if (!plan) return problem(res, plan.problem());
+  // A byte-identical JSON body prepared before: no parse, canonicalisation or hash again.
+  const bool json_body =
+      detail::media_type(req.get_header_value("Content-Type")) == "application/json";
+  PreparedPlans::EntryPtr prepared = json_body ? prepared_plans.find(req.body) : nullptr;
+  json image_info;  // the image decoder's info; null for a polygon
+  if (!prepared) {
+    auto input = read_plan_input(req);
+    if (!input) return problem(res, input.problem());
+    auto made = api::prepare_plan(input->request, limits);
+    if (!made) return problem(res, made.problem());
+    prepared = std::make_shared<const PreparedPlans::Entry>(
+        PreparedPlans::Entry{std::move(made).value(), input->deadline_ms});
+    if (json_body && input->image.is_null()) prepared_plans.put(req.body, prepared);
+    image_info = std::move(input->image);
+  }
+  const api::PreparedPlan* plan = &prepared->plan;
   const Vec2 offset = plan->canonical.offset;
   const std::string etag = detail::make_etag(plan->contour_hash, offset);
   if (not_modified(req, res, etag)) return;
-  const auto deadline = ctx.start + std::chrono::milliseconds(input->deadline_ms);
+  const auto deadline = ctx.start + std::chrono::milliseconds(prepared->deadline_ms);
   const std::string client = req.remote_addr;  // never a client-sent header
   const auto waiting = waiters.join(plan->contour_hash);
   auto outcome = cache.get_or_compute(
@@ -341,24 +353,34 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
       deadline);
   ctx.cache = outcome.source == ResultCache::Source::kHit ? "hit" : "miss";
   if (!outcome.value) return problem(res, *outcome.problem);
-  json out = api::translate_result(outcome.value->result, offset);
-  out["object"].erase("polygon");
   const double sweep_ms = outcome.source == ResultCache::Source::kMiss
                               ? outcome.value->result["timing_ms"]["sweep"].get<double>()
                               : 0.0;
+  if (image_info.is_null()) {
+    // The stored bytes of this offset's answer, with the per-request fields spliced in.
+    res.set_header("ETag", etag);
+    res.status = 200;
+    ctx.answered = true;
+    res.set_content(
+        plan_answer_text(*outcome.value, offset, ms_since(ctx.start), sweep_ms, ctx.cache, ctx.id),
+        "application/json");
+    return;
+  }
+  json out = api::translate_result(outcome.value->result, offset);
+  out["object"].erase("polygon");
   out["timing_ms"] = {{"total", ms_since(ctx.start)}, {"sweep", sweep_ms}};
   out["cache"] = ctx.cache;
   out["request_id"] = ctx.id;
-  if (!input->image.is_null()) {
+  if (!image_info.is_null()) {
     // The answer is in the image's frame (mm): palm positions in pixels too, warnings on top.
-    if (const auto ppm = input->image.find("pixels_per_mm");
-        ppm != input->image.end() && ppm->is_number()) {
+    if (const auto ppm = image_info.find("pixels_per_mm");
+        ppm != image_info.end() && ppm->is_number()) {
       api::add_palm_px(out, ppm->get<double>());
     }
-    if (const auto w = input->image.find("warnings"); w != input->image.end() && w->is_array()) {
+    if (const auto w = image_info.find("warnings"); w != image_info.end() && w->is_array()) {
       out["warnings"] = *w;
     }
-    out["image"] = input->image;
+    out["image"] = image_info;
   }
   res.set_header("ETag", etag);
   json_answer(res, 200, out);
@@ -547,13 +569,20 @@ void Server::Impl::handle_readyz(const Request&, Response& res) {
   }
   if (!why.empty()) return problem(res, api::make_problem(503, "not-ready", why));
   const Gauges g = gauges();
+  json redis = {{"enabled", g.cache.redis.enabled}};
+  if (g.cache.redis.enabled) {
+    // Ready either way: without Redis graspd answers from its own cache and computes.
+    redis["up"] = g.cache.redis.up;
+    redis["url"] = config.redis;
+  }
   json_answer(res, 200,
               {{"status", "ready"},
                {"workers", g.workers},
                {"sweeps",
                 {{"queued", g.sweeps_queued},
                  {"in_flight", g.sweeps_in_flight},
-                 {"capacity", g.queue_capacity}}}});
+                 {"capacity", g.queue_capacity}}},
+               {"redis", std::move(redis)}});
 }
 
 void Server::Impl::handle_metrics(const Request&, Response& res) {

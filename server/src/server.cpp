@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "http_util.h"
+#include "redis_cache.h"
 #include "server_impl.h"
 #include "task_queue.h"
 
@@ -154,7 +155,11 @@ Server::Impl::Impl(Config c, Hooks h)
       log(config.log_format, spdlog::default_logger()),
       pool(config.workers),
       admission(config.queue_depth, config.client_sweeps),
-      cache(config.cache_entries, config.cache_bytes) {
+      cache(config.cache_entries, config.cache_bytes,
+            make_redis_cache(config, [this](bool up, const std::string& detail) {
+              if (up) return log.info("redis_up", {{"redis", detail}});
+              log.warn("redis_down", {{"detail", detail}, {"action", "serving without Redis"}});
+            })) {
   install();
 }
 

@@ -153,6 +153,7 @@ struct Server::Impl {
   WorkerPool pool;
   Admission admission;
   ResultCache cache;
+  PreparedPlans prepared_plans{1024, 4096};  ///< JSON plan bodies of up to 4 KB, prepared
   Metrics metrics;
   detail::Waiters waiters;  ///< requests per contour_hash in get_or_compute (peer_watch.h)
   detail::ConnectionWatchdog watchdog;  ///< cuts slow-header / slow-body connections

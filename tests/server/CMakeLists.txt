@@ -1,6 +1,16 @@
+# The Redis tests start Debian's /usr/bin/redis-server on a free loopback port (skipped without
+# it); plan_answer_test runs graspd in-process and speaks HTTP to it.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
+
 grasp_add_test(grasp_server_test
   SOURCES
     config_test.cpp
+    plan_answer_test.cpp
+    redis_cache_test.cpp
     result_cache_test.cpp
     worker_pool_test.cpp
-  DEPS grasp::server Threads::Threads)
+  DEPS grasp::server PkgConfig::HTTPLIB PkgConfig::HIREDIS Threads::Threads)
+# redis_cache.h is a private header of grasp::server.
+target_include_directories(grasp_server_test PRIVATE ${PROJECT_SOURCE_DIR}/server/src)

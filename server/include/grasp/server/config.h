@@ -31,6 +31,10 @@ struct Config {
   std::int64_t max_image_pixels = 16'000'000;  ///< width x height of an image input (413 above)
   std::string api_token;                       ///< bearer token for /v1/*; empty: no auth
   LogFormat log_format = LogFormat::kText;
+  std::string redis;  ///< redis://host[:port][/db]: the shared second cache level; empty: none
+  long redis_ttl_s = 86400;                      ///< lifetime of a result in Redis (SET ... EX)
+  std::size_t redis_max_value_bytes = 1u << 20;  ///< larger results are not written to Redis
+  long redis_timeout_ms = 50;                    ///< every Redis connect and command
   /// Effective values after defaults that depend on others (workers, queue_depth, http_threads).
   Config resolved() const;
 };

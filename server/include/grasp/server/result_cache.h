@@ -6,6 +6,11 @@
 ///
 /// Failures are not cached. A follower whose leader was cancelled (503: the leader's deadline)
 /// tries again, as the new leader, while its own deadline allows.
+///
+/// With a RedisCache (--redis) a local miss asks Redis (inside the single flight, so one GET per
+/// key) before computing, and a computed result is queued for Redis in the background. Each
+/// entry keeps its canonical RESULT serialized once (the Redis value) and the answer body of
+/// the most recent caller offset, so a repeated request answers from stored bytes.
 
 #include <chrono>
 #include <cstddef>
@@ -17,17 +22,55 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <unordered_map>
 
 #include "grasp/api/problem.h"
+#include "grasp/api/service.h"
+#include "grasp/core/geometry.h"
 
 namespace grasp::server {
 
+class RedisCache;
+
+/// The shared level's counters since start (RedisCache); enabled false without --redis.
+struct RedisStats {
+  bool enabled = false;
+  bool up = false;
+  std::uint64_t hits = 0;            ///< GET found a value
+  std::uint64_t misses = 0;          ///< GET found none
+  std::uint64_t errors = 0;          ///< a connect or command failed or timed out, or a bad value
+  std::uint64_t skipped = 0;         ///< reads and writes not tried because Redis was down
+  std::uint64_t writes = 0;          ///< SETs that succeeded
+  std::uint64_t writes_dropped = 0;  ///< the write queue was full
+  std::uint64_t too_large = 0;       ///< values over --redis-max-value-bytes, not written
+  std::uint64_t outages = 0;         ///< times Redis was found down (at start, or after up)
+  std::size_t write_queue = 0;       ///< writes waiting now
+};
+
 struct CachedResult {
-  nlohmann::json result;  ///< canonical frame
-  std::size_t bytes = 0;  ///< result.dump().size() + key size: what counts against the bound
+  /// Stores result (canonical frame) with its text: result.dump(), serialized once.
+  CachedResult(nlohmann::json result, std::string text, std::size_t key_size);
+  nlohmann::json result;                    ///< canonical frame
+  std::shared_ptr<const std::string> text;  ///< result.dump(): the Redis value
+  std::size_t bytes = 0;                    ///< text size + key size: what counts against the bound
+
+  /// The answer body in the frame of a caller whose contour sits at offset:
+  /// api::translate_result(result, offset) without object.polygon and timing_ms, serialized.
+  /// The body of the most recent offset is kept, so a repeated request costs a copy.
+  std::shared_ptr<const std::string> answer_body(Vec2 offset) const;
+
+ private:
+  mutable std::mutex mutex_;
+  mutable Vec2 last_offset_{};
+  mutable std::shared_ptr<const std::string> last_body_;
 };
 using CachedPtr = std::shared_ptr<const CachedResult>;
+
+/// A plan's answer text: entry.answer_body(offset) with "timing_ms" {total, sweep}, "cache" and
+/// "request_id" spliced in. request_id must need no JSON escaping ([A-Za-z0-9._-]).
+std::string plan_answer_text(const CachedResult& entry, Vec2 offset, double total_ms,
+                             double sweep_ms, std::string_view cache, std::string_view request_id);
 
 struct CacheStats {
   std::uint64_t hits = 0;       ///< found stored
@@ -36,6 +79,7 @@ struct CacheStats {
   std::uint64_t evictions = 0;  ///< entries dropped to stay within the bounds
   std::size_t entries = 0;
   std::size_t bytes = 0;
+  RedisStats redis;
 };
 
 class ResultCache {
@@ -50,14 +94,22 @@ class ResultCache {
   using Compute = std::function<api::ApiResult<nlohmann::json>()>;
 
   ResultCache(std::size_t max_entries, std::size_t max_bytes);
+  /// redis: the shared second level, or null (local only).
+  ResultCache(std::size_t max_entries, std::size_t max_bytes, std::unique_ptr<RedisCache> redis);
+  ~ResultCache();
+  ResultCache(const ResultCache&) = delete;
+  ResultCache& operator=(const ResultCache&) = delete;
 
   /// The stored result for key, or the result of compute() (run on this thread when this call
   /// leads), stored if it fits. Followers wait at most until deadline (then 503 cancelled).
   Outcome get_or_compute(const std::string& key, const Compute& compute,
                          Clock::time_point deadline);
-  /// The stored result, or null; touches it as most recently used. Counts nothing.
+  /// The stored result (locally, else in Redis), or null; touches it as most recently used.
+  /// Counts nothing locally.
   CachedPtr find(const std::string& key);
   CacheStats stats() const;
+  /// Waits until the queued Redis writes are done, at most timeout (tests); true without Redis.
+  bool wait_redis_written(std::chrono::milliseconds timeout);
 
  private:
   struct Entry {
@@ -69,6 +121,10 @@ class ResultCache {
   CachedPtr lookup_locked(const std::string& key);
   void insert_locked(const std::string& key, CachedPtr value);
   void evict_locked();
+  /// The result Redis holds for key, inserted locally; null when absent or unusable.
+  CachedPtr from_redis(const std::string& key);
+  /// Runs compute (the leader's sweep) into out, queues the result for Redis.
+  void compute_into(const std::string& key, const Compute& compute, Outcome& out);
 
   const std::size_t max_entries_;
   const std::size_t max_bytes_;
@@ -77,6 +133,32 @@ class ResultCache {
   std::unordered_map<std::string, Entry> entries_;
   std::unordered_map<std::string, std::shared_ptr<Flight>> flights_;
   CacheStats stats_;
+  std::unique_ptr<RedisCache> redis_;  ///< after the maps: its thread stops first
+};
+
+/// Byte-identical JSON plan bodies -> what preparing them gave (api::prepare_plan is
+/// deterministic), so a repeated request skips the JSON parse, the canonicalisation and the
+/// contour hash, which cost most of a cache hit. LRU, bounded in entries; bodies over
+/// max_body_bytes are not kept. Thread-safe.
+class PreparedPlans {
+ public:
+  struct Entry {
+    api::PreparedPlan plan;
+    long deadline_ms = 0;  ///< the request's deadline (its own deadline_ms, or the default)
+  };
+  using EntryPtr = std::shared_ptr<const Entry>;
+
+  PreparedPlans(std::size_t max_entries, std::size_t max_body_bytes);
+  EntryPtr find(const std::string& body);
+  void put(const std::string& body, EntryPtr entry);
+  std::size_t size() const;
+
+ private:
+  const std::size_t max_entries_;
+  const std::size_t max_body_bytes_;
+  mutable std::mutex mutex_;
+  std::list<std::string> lru_;  ///< most recent first
+  std::unordered_map<std::string, std::pair<EntryPtr, std::list<std::string>::iterator>> map_;
 };
 
 }  // namespace grasp::server
