@@ -3,11 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <cctype>
+#include <cmath>
+#include <limits>
 #include <numbers>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -371,6 +374,157 @@ TEST(RenderImage, PlanImageResultCarriesItsPolygon) {
   const std::string svg = ok(render_grasp_svg(*r, *poly));
   EXPECT_TRUE(WellFormed(svg));
   EXPECT_EQ(count(svg, "id=\"link-"), 6u);
+}
+
+// ---------------------------------------------------------------- force space (Fig. 11)
+
+/// The tag that carries id="<id>" (from '<' to '>'); "" when absent.
+std::string tag_with_id(const std::string& svg, const std::string& id) {
+  const auto at = svg.find(" id=\"" + id + "\"");
+  if (at == std::string::npos) return {};
+  const auto open = svg.rfind('<', at), close = svg.find('>', at);
+  return svg.substr(open, close - open + 1);
+}
+
+/// A numeric attribute of a tag; NaN when absent.
+double attr(const std::string& tag, const std::string& name) {
+  const auto at = tag.find(" " + name + "=\"");
+  if (at == std::string::npos) return std::nan("");
+  return std::stod(tag.substr(at + name.size() + 3));
+}
+
+std::vector<Vec2> points_of(const std::string& tag) {
+  std::vector<Vec2> out;
+  const auto at = tag.find(" points=\"");
+  if (at == std::string::npos) return out;
+  std::istringstream in(tag.substr(at + 9, tag.find('"', at + 9) - at - 9));
+  double x = 0, y = 0;
+  char comma = 0;
+  while (in >> x >> comma >> y) out.push_back({x, y});
+  return out;
+}
+
+/// Smallest distance from p to the edges of a convex polygon, negative when p is outside it.
+double inside_margin(const std::vector<Vec2>& poly, Vec2 p) {
+  double margin = std::numeric_limits<double>::infinity();
+  const double orient = signed_area(poly) >= 0 ? 1.0 : -1.0;
+  for (std::size_t k = 0; k < poly.size(); ++k) {
+    const Vec2 a = poly[k], b = poly[(k + 1) % poly.size()];
+    margin = std::min(margin, orient * cross(b - a, p - a) / norm(b - a));
+  }
+  return margin;
+}
+
+json closure_of(const json& contacts, double mu) {
+  auto r = run_quality({{"contacts", contacts}, {"mu", mu}});
+  EXPECT_TRUE(r.ok());
+  return r.ok() ? *r : json::object();
+}
+
+// The issue's four frictionless contacts (ε = 0.35355) and the square pinched by two antipodal
+// contacts (no form closure; ε = 1/3 with μ = 0.5).
+const json kFour = {{{"point", {1, 0.5}}, {"normal", {-1, 0}}},
+                    {{"point", {-1, -0.5}}, {"normal", {1, 0}}},
+                    {{"point", {0.5, 1}}, {"normal", {0, -1}}},
+                    {{"point", {-0.5, -1}}, {"normal", {0, 1}}}};
+const json kPinch = {{{"point", {1, 0}}, {"normal", {-1, 0}}},
+                     {{"point", {-1, 0}}, {"normal", {1, 0}}}};
+
+TEST(RenderWrench, SvgIsWellFormedWithBothPanelsAndEveryWrench) {
+  const std::string svg = ok(render_wrench_svg(result()));
+  EXPECT_TRUE(WellFormed(svg));
+  const std::size_t contacts = result()["best"]["closure"]["contacts"].size();
+  ASSERT_GE(contacts, 2u);
+  EXPECT_EQ(count(svg, "class=\"wrench\""), 3 * contacts);  // n, and n ± μt
+  for (const std::string panel : {"frictionless", "friction"}) {
+    EXPECT_EQ(count(svg, "id=\"" + panel + "\""), 1u) << panel;
+    EXPECT_EQ(count(svg, "id=\"" + panel + "-origin\""), 1u) << panel;
+    EXPECT_EQ(count(svg, "id=\"" + panel + "-projection\""), 1u) << panel;
+    EXPECT_EQ(count(svg, "id=\"" + panel + "-section\""), 1u) << panel;
+  }
+  EXPECT_NE(svg.find("Force space (Fig. 11)"), std::string::npos);
+  EXPECT_NE(svg.find("best grasp, Q = "), std::string::npos);
+  for (int k = 1; k <= 3; ++k) {
+    RenderOptions o;
+    o.grasp = k;
+    EXPECT_TRUE(WellFormed(ok(render_wrench_svg(result(), o)))) << k;
+  }
+}
+
+TEST(RenderWrench, CircleRadiusIsEpsilonInDrawingUnits) {
+  // The issue's four contacts: ε = 0.35355 frictionless, known independently of the drawing.
+  const std::string four = ok(render_closure_svg(closure_of(kFour, 0.0)));
+  const double scale = attr(tag_with_id(four, "frictionless"), "data-px-per-unit");
+  ASSERT_GT(scale, 10.0);
+  EXPECT_NEAR(attr(tag_with_id(four, "frictionless-epsilon"), "r") / scale, 0.35355, 1e-4);
+  // A planned grasp: both circles are the RESULT's ε, on the same scale in both panels.
+  const std::string svg = ok(render_wrench_svg(result()));
+  const json& closure = result()["best"]["closure"];
+  for (const auto& [panel, key] :
+       {std::pair{"frictionless", "epsilon_frictionless"}, std::pair{"friction", "epsilon"}}) {
+    const double eps = closure[key].get<double>(),
+                 s = attr(tag_with_id(svg, panel), "data-px-per-unit");
+    if (eps == 0) {
+      EXPECT_EQ(count(svg, std::string("id=\"") + panel + "-epsilon\""), 0u) << panel;
+      continue;
+    }
+    EXPECT_NEAR(attr(tag_with_id(svg, std::string(panel) + "-epsilon"), "r"), eps * s, 2e-3)
+        << panel;
+  }
+  EXPECT_EQ(attr(tag_with_id(svg, "frictionless"), "data-px-per-unit"),
+            attr(tag_with_id(svg, "friction"), "data-px-per-unit"));
+}
+
+TEST(RenderWrench, CircleLiesInsideTheHullsSectionAndProjection) {
+  for (const std::string& svg :
+       {ok(render_closure_svg(closure_of(kFour, 0.5))),
+        ok(render_closure_svg(closure_of(kPinch, 0.5))), ok(render_wrench_svg(result()))}) {
+    for (const std::string panel : {"frictionless", "friction"}) {
+      const std::string circle = tag_with_id(svg, panel + "-epsilon");
+      if (circle.empty()) continue;
+      const Vec2 centre{attr(circle, "cx"), attr(circle, "cy")};
+      const double r = attr(circle, "r");
+      for (const std::string hull : {"-section", "-projection"}) {
+        const auto poly = points_of(tag_with_id(svg, panel + hull));
+        ASSERT_GE(poly.size(), 3u) << panel << hull;
+        EXPECT_GE(inside_margin(poly, centre), r - 0.02) << panel << hull;
+      }
+    }
+  }
+}
+
+TEST(RenderWrench, AntipodalPinchHasACircleOnlyWithFriction) {
+  const std::string svg = ok(render_closure_svg(closure_of(kPinch, 0.5)));
+  EXPECT_TRUE(WellFormed(svg));
+  EXPECT_EQ(count(svg, "id=\"frictionless-epsilon\""), 0u);
+  EXPECT_NE(svg.find("no form closure"), std::string::npos);
+  const double scale = attr(tag_with_id(svg, "friction"), "data-px-per-unit");
+  EXPECT_NEAR(attr(tag_with_id(svg, "friction-epsilon"), "r") / scale, 1.0 / 3.0, 1e-4);
+  // Frictionless, the two forces are opposite: a segment, so no projection polygon either.
+  EXPECT_EQ(count(svg, "id=\"frictionless-projection\""), 0u);
+}
+
+TEST(RenderWrench, GraspWithoutClosureOrMissingIs422) {
+  json stripped = result();
+  stripped["best"].erase("closure");
+  auto r = render_wrench_svg(stripped);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.problem().status, 422);
+  RenderOptions missing;
+  missing.grasp = 4;
+  auto m = render_wrench_svg(result(), missing);
+  ASSERT_FALSE(m.ok());
+  EXPECT_EQ(m.problem().status, 422);
+  auto bad = render_closure_svg(json{{"contacts", 3}});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.problem().status, 422);
+  // One contact: drawn, with no hull and ε = 0.
+  json one = closure_of(kPinch, 0.5);
+  one["contacts"].erase(1);
+  const std::string svg = ok(render_closure_svg(one));
+  EXPECT_TRUE(WellFormed(svg));
+  EXPECT_EQ(count(svg, "-epsilon\""), 0u);
+  EXPECT_NE(svg.find("1 contact: no hull"), std::string::npos);
 }
 
 }  // namespace
