@@ -26,7 +26,7 @@ inline constexpr std::array<DoubleField<QualityParams>, 3> kQualityFields = {{
     {"s_p", &QualityParams::s_p},
 }};
 
-inline constexpr std::array<DoubleField<GeneratorParams>, 11> kGeneratorDoubles = {{
+inline constexpr std::array<DoubleField<GeneratorParams>, 13> kGeneratorDoubles = {{
     {"alpha", &GeneratorParams::alpha},
     {"beta", &GeneratorParams::beta},
     {"lambda", &GeneratorParams::lambda},
@@ -34,6 +34,8 @@ inline constexpr std::array<DoubleField<GeneratorParams>, 11> kGeneratorDoubles 
     {"gamma", &GeneratorParams::gamma},
     {"max_step_fraction", &GeneratorParams::max_step_fraction},
     {"contact_step_fraction", &GeneratorParams::contact_step_fraction},
+    {"approach_fraction", &GeneratorParams::approach_fraction},
+    {"free_speedup", &GeneratorParams::free_speedup},
     {"stop_threshold", &GeneratorParams::stop_threshold},
     {"decay_rate", &GeneratorParams::decay_rate},
     {"gain_recovery", &GeneratorParams::gain_recovery},

@@ -126,9 +126,10 @@ double finger_step(const std::array<int, 3>& chain, int count, const Forces& f,
 }
 
 /// Lower bound of the distance (mm) from a chain of links to the object: their long edges
-/// sampled every 2 mm or less.
+/// sampled every 2 mm or less. Stops early once the bound is at or below `enough` (the caller
+/// clamps it there anyway), so the answer is exact whenever it is above.
 double chain_clearance(const ClearanceMap& map, const std::array<LinkFrame, kLinkCount>& links,
-                       std::initializer_list<int> chain, double h) {
+                       std::initializer_list<int> chain, double h, double enough) {
   double c = std::numeric_limits<double>::infinity();
   for (int n : chain) {
     const LinkFrame& f = links[static_cast<size_t>(n)];
@@ -136,8 +137,10 @@ double chain_clearance(const ClearanceMap& map, const std::array<LinkFrame, kLin
     const double spacing = f.length_mm / k;
     for (const double side : {h, -h}) {
       const Vec2 a = f.base + side * f.normal;
-      for (int s = 0; s <= k; ++s)
+      for (int s = 0; s <= k; ++s) {
         c = std::min(c, map.at(a + (s * spacing) * f.dir) - 0.5 * spacing);
+        if (c <= enough) return std::max(0.0, c);
+      }
     }
   }
   return std::max(0.0, c);
@@ -155,8 +158,11 @@ void limit_travel(const HandModel& hand, const GeneratorParams& p, const Forces&
   const double free_cap = p.max_step_fraction * h, touch_cap = p.contact_step_fraction * h;
   auto cap = [&](bool touching, std::initializer_list<int> chain) {
     if (touching) return touch_cap;
-    return std::clamp(p.approach_fraction * chain_clearance(map, links, chain, h), touch_cap,
-                      free_cap);
+    // Below touch_cap / approach_fraction the cap is touch_cap whatever the exact clearance.
+    const double enough = p.approach_fraction > 0 ? touch_cap / p.approach_fraction
+                                                  : std::numeric_limits<double>::infinity();
+    return std::clamp(p.approach_fraction * chain_clearance(map, links, chain, h, enough),
+                      touch_cap, free_cap);
   };
   // The factor applied to a part's travel: down to its cap, or up to it (at most free_speedup)
   // while the part touches nothing.

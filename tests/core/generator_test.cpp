@@ -194,6 +194,7 @@ GeneratorParams one_raw_step() {
   gp.min_iterations = 0;
   gp.feasibility_iterations = 0;
   gp.max_step_fraction = gp.contact_step_fraction = gp.approach_fraction = 10;
+  gp.free_speedup = 1;
   return gp;
 }
 

@@ -59,12 +59,12 @@ struct GeneratorParams {
   double lambda = 0.25;                ///< λ, mm per force unit (eq. 12)
   double mu = 10.0;                    ///< μ, mm per force unit (eq. 12), λ << μ
   double gamma = 0.4;                  ///< γ, mm of palm travel per degree of residual (eq. 12)
-  double max_step_fraction = 0.5;      ///< cap on any hand point's travel per iteration, in h
+  double max_step_fraction = 2.0;      ///< cap on any hand point's travel per iteration, in h
   double contact_step_fraction = 0.2;  ///< the cap of a part (palm, finger) touching the object
   double approach_fraction = 0.2;      ///< a free part moves at most this share of its clearance
   /// A part that touches nothing may move up to this many times its eq. (10)-(12) step, within
   /// its clearance cap: free links close faster along the same direction (1 = off).
-  double free_speedup = 1.0;
+  double free_speedup = 4.0;
   double stop_threshold = 0.02;  ///< stop when Σ|Δθ| (deg) + |Δx| + |Δy| (mm) falls below
   int min_iterations = 10;
   int max_iterations = 1000;         ///< cap of the main loop
