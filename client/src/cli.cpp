@@ -49,7 +49,7 @@ Commands:
   plan       plan a grasp for an object contour        REQUEST.json  -> RESULT
   evaluate   score given hand poses, without moving    EVALUATE.json -> {"grasps": [...]}
   hand       print the default hand and every default constant and limit
-  render     plan and draw the grasp: SVG, PNG, Q curve, sheet of alternatives
+  render     plan and draw the grasp: SVG, PNG, Q curve, sheet of alternatives, force space
   batch      plan many request files (or a folder) in parallel: JSON Lines + a summary table
   health     ask a graspd whether it is alive and ready (remote only)
   quality    form closure and Ferrari-Canny epsilon of contacts  QUALITY.json -> metrics (local by default)
@@ -163,7 +163,7 @@ Any of them may be overridden in a request under the same names.
 )";
 
 constexpr std::string_view kRenderHelp =
-    R"(Usage: graspctl render [--server URL | --local] REQUEST.json|- (--out DIR | --svg F --png F --curve F --sheet F)
+    R"(Usage: graspctl render [--server URL | --local] REQUEST.json|- (--out DIR | --svg F --png F --curve F --sheet F --wrench F)
        graspctl render [--server URL | --local] --image FILE (--pixels-per-mm X | --fit-mm X) [REQUEST.json] --out DIR
 
 Plans as `graspctl plan` does (with --server graspd plans, the drawing is made here), then
@@ -173,12 +173,16 @@ draws the result:
   grasp.png   the same picture as PNG
   curve.svg   Q against the approach angle, best and worst angles marked
   sheet.svg   the best grasp and two alternatives with their Q
+  wrench.svg  the grasp's force space (the paper's Fig. 11): the wrench hull projected onto
+              (fx, fy) and its section at torque 0, the contact forces, the origin and the
+              circle of radius epsilon, frictionless and with friction
   result.json the RESULT (with --out only)
 
   --out DIR        write all of them into DIR (created if missing)
-  --svg FILE       write just the grasp SVG (likewise --png, --curve, --sheet); combine freely
+  --svg FILE       write just the grasp SVG (likewise --png, --curve, --sheet, --wrench);
+                   combine freely
   --grasp K        draw alternative K instead of the best grasp (0, the default, is the best)
-  --width N        picture width in px (default 640; the sheet 960)
+  --width N        picture width in px (default 640; the sheet 960, the force space 800)
   --y-up           draw +y upward (default: +y down, as in images)
   --threads N      worker threads, as for plan
   --image FILE, --pixels-per-mm, --fit-mm, --polarity, --threshold, --min-speck-px: as for plan
@@ -226,7 +230,7 @@ struct Options {
   std::string image;
   nlohmann::json image_options = nlohmann::json::object();
   // Pictures (render).
-  std::string out_dir, svg, png, curve, sheet;
+  std::string out_dir, svg, png, curve, sheet, wrench;
   int width = 0;  // 0: default
   int grasp = 0;
   bool y_up = false;
@@ -343,6 +347,8 @@ std::optional<int> parse_picture_option(const std::vector<std::string>& args, st
     if (!code) o.curve = v;
   } else if (option_value(args, k, "--sheet", v, code, o, err)) {
     if (!code) o.sheet = v;
+  } else if (option_value(args, k, "--wrench", v, code, o, err)) {
+    if (!code) o.wrench = v;
   } else if (option_value(args, k, "--width", v, code, o, err)) {
     if (!code) code = parse_count("--width", v, o, err, o.width);
   } else if (option_value(args, k, "--grasp", v, code, o, err)) {
@@ -724,7 +730,8 @@ int run_render(const Options& o, std::istream& in, std::ostream& out, std::ostre
                            : "with --image, give at most one request file",
                        o.command);
   }
-  std::string svg = o.svg, png = o.png, curve = o.curve, sheet = o.sheet, result_path;
+  std::string svg = o.svg, png = o.png, curve = o.curve, sheet = o.sheet, wrench = o.wrench;
+  std::string result_path;
   if (!o.out_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(o.out_dir, ec);
@@ -740,11 +747,13 @@ int run_render(const Options& o, std::istream& in, std::ostream& out, std::ostre
     in_dir(png, "grasp.png");
     in_dir(curve, "curve.svg");
     in_dir(sheet, "sheet.svg");
+    in_dir(wrench, "wrench.svg");
     result_path = (dir / "result.json").string();
   }
-  if (svg.empty() && png.empty() && curve.empty() && sheet.empty()) {
-    return usage_error(err, "say where to write: --out DIR, or --svg, --png, --curve, --sheet FILE",
-                       o.command);
+  if (svg.empty() && png.empty() && curve.empty() && sheet.empty() && wrench.empty()) {
+    return usage_error(
+        err, "say where to write: --out DIR, or --svg, --png, --curve, --sheet, --wrench FILE",
+        o.command);
   }
   auto outcome = plan_for_render(o, in);
   if (const auto* failed = std::get_if<Outcome>(&outcome)) return report(*failed, err);
@@ -756,6 +765,8 @@ int run_render(const Options& o, std::istream& in, std::ostream& out, std::ostre
   if (!o.image.empty()) ro.title = std::filesystem::path(o.image).filename().string();
   api::RenderOptions sheet_ro = ro;
   sheet_ro.width_px = o.width ? o.width : 960;
+  api::RenderOptions wrench_ro = ro;
+  wrench_ro.width_px = o.width ? o.width : 800;
   struct Job {
     const std::string& path;
     std::function<api::ApiResult<std::string>()> draw;
@@ -767,6 +778,7 @@ int run_render(const Options& o, std::istream& in, std::ostream& out, std::ostre
       {png, [&] { return api::render_grasp_png(r, poly, ro); }},
       {curve, [&] { return api::render_curve_svg(r, ro); }},
       {sheet, [&] { return api::render_sheet_svg(r, poly, sheet_ro); }},
+      {wrench, [&] { return api::render_wrench_svg(r, wrench_ro); }},
       {result_path,
        [&]() -> api::ApiResult<std::string> {
          return r.dump(2, ' ', false, json::error_handler_t::replace) + "\n";

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
@@ -405,6 +406,29 @@ TEST(GraspctlQuality, LocalByDefaultTableJsonAndHelp) {
   EXPECT_EQ(h.code, kExitOk);
   EXPECT_TRUE(has(h.out, "Usage: graspctl quality")) << h.out;
   EXPECT_TRUE(has(cli({"--help"}).out, "quality"));
+}
+
+TEST(GraspctlRender, WrenchWritesTheForceSpaceAndOutDirHasIt) {
+  TempDir dir;
+  const std::string file = dir.write("disc.json", disc_request().dump());
+  const std::string wrench = (dir.path() / "w.svg").string();
+  const CliRun r = cli({"render", "--local", file, "--wrench", wrench, "--width", "700"});
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  EXPECT_EQ(r.out, wrench + "\n");  // only the file asked for
+  std::ifstream in(wrench);
+  const std::string svg((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_TRUE(has(svg, "<svg")) << svg.substr(0, 200);
+  EXPECT_TRUE(has(svg, "width=\"700.00\""));
+  EXPECT_TRUE(has(svg, "id=\"frictionless\""));
+  EXPECT_TRUE(has(svg, "id=\"friction\""));
+  EXPECT_TRUE(has(svg, "Force space (Fig. 11)"));
+  // --out writes it as wrench.svg beside the others.
+  const fs::path out = dir.path() / "out";
+  const CliRun all = cli({"render", "--local", file, "--out", out.string()});
+  ASSERT_EQ(all.code, kExitOk) << all.err;
+  EXPECT_TRUE(has(all.out, (out / "wrench.svg").string())) << all.out;
+  EXPECT_TRUE(fs::exists(out / "wrench.svg"));
+  EXPECT_TRUE(has(cli({"render", "--help"}).out, "--wrench"));
 }
 
 }  // namespace
