@@ -131,7 +131,8 @@ class Graspctl(unittest.TestCase):
                          "--out", d)
             self.assertEqual(r.returncode, 0, r.stderr)
             names = sorted(Path(p).name for p in r.stdout.split())
-            self.assertEqual(names, ["curve.svg", "grasp.png", "grasp.svg", "result.json", "sheet.svg"])
+            self.assertEqual(names, ["curve.svg", "grasp.png", "grasp.svg", "result.json", "sheet.svg",
+                                     "wrench.svg"])
             self.assertEqual(Path(d, "grasp.png").read_bytes()[:8], b"\x89PNG\r\n\x1a\n")
             self.assertIn("<svg", Path(d, "grasp.svg").read_text())
             self.assertGreater(json.loads(Path(d, "result.json").read_text())["best"]["q"], 0)
