@@ -550,7 +550,10 @@ bool Server::listen() {
   impl_->watchdog.start(
       impl_->bound_port, impl_->watchdog_limits(),
       [this](const std::string& peer, const char* phase) { impl_->on_cut(peer, phase); });
-  const bool ok = impl_->http.listen_after_bind();
+  impl_->in_listen.store(true);
+  // A stop() that came before (a signal right after start) must not be lost.
+  const bool ok = impl_->stop_requested.load() || impl_->http.listen_after_bind();
+  impl_->in_listen.store(false);
   impl_->watchdog.stop();
   impl_->warm_up_thread.join();
   return ok;
@@ -569,6 +572,12 @@ void Server::cancel_sweeps() {
 }
 
 void Server::stop() {
+  impl_->stop_requested.store(true);
+  // cpp-httplib's stop() does nothing before its accept loop runs: while listen() is on its way
+  // there, wait for it (a SIGTERM in the first milliseconds would otherwise never stop graspd).
+  while (impl_->in_listen.load() && !impl_->http.is_running()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   impl_->http.stop();
 }
 

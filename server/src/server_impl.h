@@ -163,6 +163,8 @@ struct Server::Impl {
   std::atomic<bool> warmed{false};
   std::atomic<bool> draining{false};
   std::atomic<bool> cancel_all{false};
+  std::atomic<bool> in_listen{false};       ///< Server::listen() is on its way to / in the loop
+  std::atomic<bool> stop_requested{false};  ///< Server::stop() was called
   const Clock::time_point started = Clock::now();
   std::thread warm_up_thread;
 };

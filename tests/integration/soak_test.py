@@ -11,7 +11,7 @@ is small (--cache-entries 128) and filled before the run. Prints p50/p99 (wrk --
 requests/s, statuses and RSS.
 
 --group faults: SIGTERM drains (in-flight sweeps finish and answer 200, new ones get 503
-shutting-down, exit 0); SIGKILL loses only the in-flight work (its client sees the connection
+shutting-down, exit 0), also when it comes right after start; SIGKILL loses only the in-flight work (its client sees the connection
 end without an answer) and graspd restarted on the same port answers at once (its in-memory
 cache starts empty: the next plan is a miss).
 
@@ -209,6 +209,23 @@ class Faults(unittest.TestCase):
         self.assertEqual(g.proc.wait(timeout=30), 0, g.log_text())
         with self.assertRaises(OSError):
             socket.create_connection(("127.0.0.1", g.port), timeout=2).close()
+
+    def test_sigterm_right_after_start_exits_0(self):
+        # The signal may come before cpp-httplib's accept loop runs (a stop() there used to be
+        # lost: graspd then ran on). Ten starts, each signalled as soon as it prints its port.
+        env = {k: v for k, v in os.environ.items() if not k.startswith("GRASPD_")}
+        for _ in range(10):
+            p = subprocess.Popen([ARGS.graspd, "--host", "127.0.0.1", "--port", "0", "--workers", "1"],
+                                 stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, env=env)
+            try:
+                port, line = read_listen_port(p, 20)
+                self.assertIsNotNone(port, line)
+                p.send_signal(signal.SIGTERM)
+                self.assertEqual(p.wait(timeout=30), 0)
+            finally:
+                if p.poll() is None:
+                    p.kill()
+                    p.wait()
 
     def test_sigkill_loses_only_in_flight_work_and_a_restart_answers(self):
         g = gt.Graspd("--workers", "2")
