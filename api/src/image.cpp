@@ -173,8 +173,10 @@ Vec2 unit(Vec2 v) {
 }
 
 /// A contour through pixel centres (pixel indices), simplified and moved half a pixel outward
-/// onto the pixel edges: a filled w x h px rectangle becomes exactly w x h. Pixel units.
-Polygon region_outline(const std::vector<cv::Point>& contour) {
+/// onto the pixel edges: a filled w x h px rectangle becomes exactly w x h. Pixel units, within
+/// the image: a miter at an acute corner on the border would otherwise leave it (found by
+/// tests/fuzz/fuzz_image).
+Polygon region_outline(const std::vector<cv::Point>& contour, cv::Size image) {
   std::vector<cv::Point> simple;
   cv::approxPolyDP(contour, simple, 0.5, true);
   Polygon centres;
@@ -196,7 +198,9 @@ Polygon region_outline(const std::vector<cv::Point>& contour) {
     const double denom = 1.0 + dot(n1, n2);
     Vec2 miter = denom > 1e-9 ? (1.0 / denom) * sum : e1;
     if (norm(miter) > 2.0) miter = 2.0 * (norm(sum) > 1e-9 ? unit(sum) : e1);  // miter limit
-    out[k] = cur + 0.5 * miter;
+    const Vec2 edge = cur + 0.5 * miter;
+    out[k] = {std::clamp(edge.x, 0.0, static_cast<double>(image.width)),
+              std::clamp(edge.y, 0.0, static_cast<double>(image.height))};
   }
   return out;
 }
@@ -213,7 +217,7 @@ std::vector<Region> regions_of(const cv::Mat& mask) {
   std::vector<Region> out;
   for (const auto& c : contours) {
     Region r;
-    r.outline = region_outline(c);
+    r.outline = region_outline(c, mask.size());
     r.area = std::abs(shoelace(r.outline));
     r.box = cv::boundingRect(c);
     out.push_back(std::move(r));

@@ -277,6 +277,26 @@ TEST(ImageExtract, ObjectTouchingTheBorderIsWarned) {
   EXPECT_TRUE(mentions(o.warnings, "touches the image border (left)")) << o.warnings[0];
 }
 
+// Found by tests/fuzz/fuzz_image (corpus crash-outline-outside-image.pgm): a one-pixel spur
+// reaching the border makes acute outline corners whose miter pushed a vertex half a pixel
+// outside the image (x = -0.5). The outline stays within [0, w] x [0, h].
+TEST(ImageExtract, OutlineOfASpurAtTheBorderStaysInsideTheImage) {
+  cv::Mat img = canvas(20, 16);
+  cv::rectangle(img, cv::Rect(2, 2, 8, 12), cv::Scalar(0), cv::FILLED);
+  cv::rectangle(img, cv::Rect(0, 4, 2, 1), cv::Scalar(0), cv::FILLED);  // the spur, 2 x 1 px
+  ImageOptions o = at_ppm(1);
+  o.min_speck_px = 0;
+  const ImageObject obj = extract_ok(encode(img), o);
+  ASSERT_GE(obj.polygon_px.size(), 3u);
+  for (const Vec2& v : obj.polygon_px) {
+    EXPECT_GE(v.x, 0);
+    EXPECT_LE(v.x, 20);
+    EXPECT_GE(v.y, 0);
+    EXPECT_LE(v.y, 16);
+  }
+  EXPECT_TRUE(mentions(obj.warnings, "touches the image border (left)"));
+}
+
 TEST(ImageExtract, AlphaChannelIsTheMask) {
   cv::Mat img(200, 200, CV_8UC4, cv::Scalar(0, 0, 0, 0));  // transparent black
   cv::circle(img, cv::Point(100, 100), 60, cv::Scalar(0, 0, 0, 255), cv::FILLED);  // opaque black
