@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "grasp/core/search.h"
@@ -117,24 +118,39 @@ std::vector<Grasp> returned_grasps(const Planner& planner) {
   return grasps;
 }
 
-TEST(Closure, EveryReturnedGraspOfTheRectangleIsInFormClosure) {
-  const Polygon p = testing::rectangle(80, 70);
-  const Planner planner = coarse_planner(p);
-  for (const Grasp& g : returned_grasps(planner)) {
-    const ClosureMetrics m = grasp_metrics(planner, p, g, 0.5);
-    EXPECT_TRUE(m.form_closure) << "approach " << g.approach_deg;
-    EXPECT_GT(m.epsilon, m.epsilon_frictionless);
+// Best grasp and every alternative, of the tests' rectangle fixture (80 x 70) and the README's
+// (70 x 50): frictionless form closure, and friction only widens the hull.
+TEST(Closure, EveryReturnedGraspOfTheRectanglesIsInFormClosure) {
+  for (const Polygon& p : {testing::rectangle(80, 70), testing::rectangle(70, 50)}) {
+    const Planner planner = coarse_planner(p);
+    const std::vector<Grasp> grasps = returned_grasps(planner);
+    ASSERT_GE(grasps.size(), 2u);  // the best and at least one alternative
+    for (const Grasp& g : grasps) {
+      const ClosureMetrics m = grasp_metrics(planner, p, g, 0.5);
+      EXPECT_TRUE(m.form_closure) << "approach " << g.approach_deg;
+      EXPECT_GT(m.epsilon_frictionless, 0.0) << "approach " << g.approach_deg;
+      EXPECT_GT(m.epsilon, m.epsilon_frictionless) << "approach " << g.approach_deg;
+    }
   }
 }
 
-// A disc has no first-order form closure: every frictionless contact force passes (up to the
-// polygon's facets) through its centre, so nothing resists a rotation about it. With friction
-// the same grasps hold: ε > 0 at μ = 0.5.
-TEST(Closure, DiscGraspsHoldWithFrictionButBarelyWithout) {
+// A disc has no first-order form closure: every frictionless contact force passes through its
+// centre, so the wrenches have no torque (rank 2) and nothing resists a rotation about it. The
+// fixture is a 256-gon, so a contact at the end of a facet gets the torque of its offset from
+// the facet's midpoint, at most half a facet: λ|τ| <= λ · 0.37 mm, and ε without friction can
+// be no larger. With friction the same grasps hold: ε > 0 at μ = 0.5.
+TEST(Closure, DiscGraspsAreRankDeficientWithoutFrictionAndHoldWithIt) {
   const Polygon p = testing::disc(60);
+  const double half_facet = 0.5 * norm(p[1] - p[0]);
   const Planner planner = coarse_planner(p);
   for (const Grasp& g : returned_grasps(planner)) {
     const ClosureMetrics m = grasp_metrics(planner, p, g, 0.5);
+    double max_torque = 0;
+    for (const WrenchContact& c : m.contacts)
+      max_torque =
+          std::max(max_torque, std::abs(m.torque_scale * cross(c.point - m.reference, c.normal)));
+    EXPECT_LE(max_torque, m.torque_scale * half_facet + 1e-9) << "approach " << g.approach_deg;
+    EXPECT_LE(m.epsilon_frictionless, max_torque) << "approach " << g.approach_deg;
     EXPECT_LT(m.epsilon_frictionless, 0.02) << "approach " << g.approach_deg;
     EXPECT_GT(m.epsilon, 0.05) << "approach " << g.approach_deg;
   }
