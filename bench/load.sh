@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # HTTP load on loopback: starts graspd on a free 127.0.0.1 port, measures cold-plan latency (every
 # request a new contour: a full sweep) with curl, then drives cache hits with wrk at 16 and 64
-# connections, and stops graspd with SIGTERM. Bounded: a few fixed-length runs, loopback only.
+# connections, and stops graspd with SIGTERM. Also prints graspd's resident memory before and after
+# the cold plans (each leaves one cached result). Bounded: a few fixed-length runs, loopback only.
 #
 #   bench/load.sh                    defaults: 10 s per wrk run, 20 cold plans
 #   DURATION=30s COLD=50 bench/load.sh
@@ -40,6 +41,8 @@ local f = io.open("$work/hit.json"); wrk.body = f:read("*a"); f:close()
 LUA
 
 # Cold plans: a new contour each time (widths 60.0, 60.5, ... mm), full search, one at a time.
+rss() { sed -n 's/^VmRSS:[[:space:]]*\([0-9]*\) kB$/\1/p' "/proc/$pid/status"; }
+rss0=$(rss)
 : >"$work/cold.txt"
 for k in $(seq 0 $((cold - 1))); do
   w=$(python3 -c "print(60 + 0.5 * $k)")
@@ -47,6 +50,7 @@ for k in $(seq 0 $((cold - 1))); do
   curl -s -o "$work/cold.out" -w '%{http_code} %{time_total}\n' -H 'Content-Type: application/json' \
     -d "$body" "$url/v1/grasps" >>"$work/cold.txt"
 done
+rss1=$(rss)
 size=$(curl -s -o "$work/hit.out" -w '%{size_download}' -H 'Content-Type: application/json' \
   --data-binary @"$work/hit.json" "$url/v1/grasps")
 first=$(python3 -c "import json; print(json.load(open('$work/hit.out'))['cache'])")
@@ -57,9 +61,10 @@ run_wrk() {
 run_wrk 16
 run_wrk 64
 
-python3 - "$work" "$size" "$first" "$duration" <<'PY'
+python3 - "$work" "$size" "$first" "$duration" "$rss0" "$rss1" <<'PY'
 import re, statistics, sys
 work, size, first, duration = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
+rss0, rss1 = int(sys.argv[5]), int(sys.argv[6])
 cold = [line.split() for line in open(f"{work}/cold.txt")]
 bad = [c for c in cold if c[0] != "200"]
 ms = sorted(float(t) * 1000 for _, t in cold)
@@ -74,7 +79,9 @@ def wrk(c):
     return lat["50"], lat["99"], rps, errors.group(1) if errors else "0", sockerr.group(1) if sockerr else "none"
 print(f"\ncold plans (new contour, 360 angles, one at a time, curl): n={len(ms)}, "
       f"p50 {pct(ms, 50):.1f} ms, p99 {pct(ms, 99):.1f} ms, mean {statistics.mean(ms):.1f} ms, non-200: {len(bad)}")
-print(f"cache-hit answer: {size} bytes; the first repeat was a {first}\n")
+print(f"cache-hit answer: {size} bytes; the first repeat was a {first}")
+print(f"resident memory: {rss0 / 1024:.1f} MiB before the cold plans, {rss1 / 1024:.1f} MiB after: "
+      f"{(rss1 - rss0) / max(1, len(ms)):.0f} KiB per cached result\n")
 print(f"| connections | p50 | p99 | requests/s | non-2xx | socket errors |  (wrk -t2, {duration})")
 print("|---|---|---|---|---|---|")
 for c in (16, 64):

@@ -34,6 +34,9 @@ spec:
             # One sweep worker per CPU of the limit below.
             - {name: GRASPD_WORKERS, value: "2"}
             - {name: GRASPD_CACHE_BYTES, value: "128M"}
+            # About 0.5 MiB resident per cached result (docs/operations.md, capacity): 512 fit
+            # the 512Mi limit with room for the sweeps.
+            - {name: GRASPD_CACHE_ENTRIES, value: "512"}
             - {name: GRASPD_LOG_FORMAT, value: json}
             # The shared second cache level (redis.yaml); optional: graspd serves without it.
             - {name: GRASPD_REDIS, value: "redis://graspd-redis:6379/0"}
