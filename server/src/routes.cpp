@@ -501,7 +501,7 @@ void Server::Impl::handle_render(const Request& req, Response& res) {
       o != result.end() && o->is_object() && o->contains("polygon")) {
     polygon = api::polygon_from_json((*o)["polygon"]);
   }
-  if (!polygon && picture != "curve.svg") {
+  if (!polygon && picture != "curve.svg" && picture != "wrench.svg") {
     return problem(res,
                    api::make_problem(500, "internal-error", "the cached result has no polygon"));
   }
@@ -514,6 +514,8 @@ void Server::Impl::handle_render(const Request& req, Response& res) {
     drawn = api::render_curve_svg(result, options);
   } else if (picture == "sheet.svg") {
     drawn = api::render_sheet_svg(result, *polygon, options);
+  } else if (picture == "wrench.svg") {
+    drawn = api::render_wrench_svg(result, options);
   }
   if (!drawn) return problem(res, drawn.problem());
   res.set_header("Cache-Control", "no-cache");

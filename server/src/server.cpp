@@ -134,6 +134,8 @@ RouteInfo match_route(std::string_view path) {
         return {RouteId::kRender, "/v1/grasps/{contour_hash}/curve.svg", "GET, HEAD", true};
       if (picture == "sheet.svg")
         return {RouteId::kRender, "/v1/grasps/{contour_hash}/sheet.svg", "GET, HEAD", true};
+      if (picture == "wrench.svg")
+        return {RouteId::kRender, "/v1/grasps/{contour_hash}/wrench.svg", "GET, HEAD", true};
     }
   }
   return {};
@@ -217,7 +219,7 @@ void Server::Impl::install() {
   http.Post("/v1/grasps/evaluate", route(&Impl::handle_evaluate));
   http.Post("/v1/quality", route(&Impl::handle_quality));
   http.Get(R"(/v1/grasps/([^/]+))", route(&Impl::handle_result));
-  http.Get(R"(/v1/grasps/([^/]+)/(render\.svg|render\.png|curve\.svg|sheet\.svg))",
+  http.Get(R"(/v1/grasps/([^/]+)/(render\.svg|render\.png|curve\.svg|sheet\.svg|wrench\.svg))",
            route(&Impl::handle_render));
 }
 

@@ -825,6 +825,7 @@ class Images(ServerCase):
                            headers={"Content-Type": "image/png"})
         self.assertEqual(r.status, 200, r)
         h = r.json()["contour_hash"]
+        r_plan = r.json()
         svg = self.g.request("GET", f"/v1/grasps/{h}/render.svg")
         self.assertEqual(svg.status, 200, svg)
         self.assertEqual(svg.header("content-type").split(";")[0], "image/svg+xml")
@@ -845,6 +846,19 @@ class Images(ServerCase):
             r = self.g.request("GET", f"/v1/grasps/{h}/{name}")
             self.assertEqual(r.status, 200, (name, r))
             self.assertTrue(ET.fromstring(r.body).tag.endswith("svg"), name)
+        # The force space (Fig. 11): the circle's radius is the grasp's epsilon in drawing units.
+        closure = r_plan["best"]["closure"]
+        w = self.g.request("GET", f"/v1/grasps/{h}/wrench.svg")
+        self.assertEqual(w.status, 200, w)
+        self.assertEqual(w.header("content-type").split(";")[0], "image/svg+xml")
+        by_id = {e.get("id"): e for e in ET.fromstring(w.body).iter() if e.get("id")}
+        for panel, key in (("frictionless", "epsilon_frictionless"), ("friction", "epsilon")):
+            self.assertIn(panel, by_id)
+            if closure[key] > 0:
+                scale = float(by_id[panel].get("data-px-per-unit"))
+                self.assertAlmostEqual(float(by_id[panel + "-epsilon"].get("r")) / scale,
+                                       closure[key], places=3)
+        self.assertEqual(self.g.request("GET", f"/v1/grasps/{h}/wrench.svg?grasp=9").status, 422)
         # A polygon's result draws too; the RESULT answered carries no polygon of its own.
         p = self.g.request("POST", "/v1/grasps", plan_request(rectangle(70, 50), step=30))
         self.assertNotIn("polygon", p.json()["object"])
@@ -853,7 +867,7 @@ class Images(ServerCase):
         self.assertNotIn("polygon", cached.json()["object"])
 
     def test_unknown_hash_is_404(self):
-        for name in ("render.svg", "render.png", "curve.svg", "sheet.svg"):
+        for name in ("render.svg", "render.png", "curve.svg", "sheet.svg", "wrench.svg"):
             r = self.g.request("GET", "/v1/grasps/sha256:" + "0" * 64 + "/" + name)
             self.assertEqual(r.status, 404, name)
             self.assertEqual(problem_slug(r), "not-found")
