@@ -1,10 +1,13 @@
 # graspd: the two commands of the README.
 #   make run   install what is missing, build (release), start graspd with embedded defaults
-#   make test  the same set-up, then every test through ctest
+#   make test  the same set-up, then every test through ctest, then a short fuzzing run
+# docs/testing.md: make fuzz-smoke, make fuzz, make asan, make tsan, make sanitize.
 JOBS ?= $(shell nproc)
 PRESET ?= release
+FUZZ_SMOKE_SECONDS ?= 20
+FUZZ_SECONDS ?= 600
 
-.PHONY: run test deps build bench load asan clean
+.PHONY: run test suite deps build bench load fuzz-build fuzz-smoke fuzz asan tsan sanitize clean
 
 deps:
 	@scripts/install-deps
@@ -16,8 +19,12 @@ build: deps
 run: build
 	@scripts/run
 
-test: build
+# The ctest suite of one preset.
+suite: build
 	ctest --preset $(PRESET) -j $(JOBS)
+
+test: suite
+	$(MAKE) fuzz-smoke
 
 # Benchmarks with the measured table in bench/README.md.
 bench: build
@@ -27,8 +34,50 @@ bench: build
 load: build
 	bench/load.sh
 
+# libFuzzer targets (tests/fuzz, clang, ASan + UBSan) in build/fuzz; the committed corpora are
+# replayed once, then each target runs FUZZ_SMOKE_SECONDS (fuzz-smoke) or FUZZ_SECONDS (fuzz).
+fuzz-build: deps
+	cmake --preset fuzz >/dev/null
+	cmake --build --preset fuzz -j $(JOBS)
+	ctest --preset fuzz -j $(JOBS)
+
+fuzz-smoke: fuzz-build
+	tests/fuzz/run.sh build/fuzz $(FUZZ_SMOKE_SECONDS)
+
+fuzz: fuzz-build
+	tests/fuzz/run.sh build/fuzz $(FUZZ_SECONDS)
+
+# Sanitizers: every report is fatal (-fno-sanitize-recover=all, halt_on_error) and written to
+# build/<preset>/sanitizer-logs/, which must stay empty: a report from a graspd child process
+# whose exit status a test ignores still fails the run.
+SAN_LOGS = $(CURDIR)/build/$(1)/sanitizer-logs
+SAN_CHECK = @if ls $(call SAN_LOGS,$(1))/* >/dev/null 2>&1; then \
+	  echo "sanitizer reports in build/$(1)/sanitizer-logs:"; cat $(call SAN_LOGS,$(1))/*; exit 1; \
+	else echo "$(1): no sanitizer reports"; fi
+
+# The whole ctest suite under ASan + UBSan (leak checks on).
 asan: deps
-	$(MAKE) test PRESET=asan
+	cmake --preset asan >/dev/null
+	cmake --build --preset asan -j $(JOBS)
+	rm -rf $(call SAN_LOGS,asan) && mkdir -p $(call SAN_LOGS,asan)
+	ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:log_path=$(call SAN_LOGS,asan)/asan \
+	UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:log_path=$(call SAN_LOGS,asan)/ubsan \
+	ctest --preset asan -j $(JOBS)
+	$(call SAN_CHECK,asan)
+
+# The server, cache and pool tests under TSan: grasp_server_test (result cache, worker pool,
+# config) and grasp_client_http_test (the TSan graspd over HTTP).
+TSAN_TARGETS = grasp_server_test grasp_client_http_test graspd
+TSAN_TESTS = ^(ResultCache|WorkerPool|Admission|Config|PlanAnswer|ClientTest|ClientRetry|ClientAuth)\.
+tsan: deps
+	cmake --preset tsan >/dev/null
+	cmake --build --preset tsan -j $(JOBS) --target $(TSAN_TARGETS)
+	rm -rf $(call SAN_LOGS,tsan) && mkdir -p $(call SAN_LOGS,tsan)
+	TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:log_path=$(call SAN_LOGS,tsan)/tsan \
+	ctest --preset tsan -j $(JOBS) -R '$(TSAN_TESTS)'
+	$(call SAN_CHECK,tsan)
+
+sanitize: asan tsan
 
 clean:
 	rm -rf build
