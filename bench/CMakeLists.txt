@@ -12,6 +12,15 @@ add_test(NAME bench_smoke
   COMMAND grasp_bench --benchmark_min_time=0 "--benchmark_filter=-^BM_Sweep/literal/threads:2/")
 set_tests_properties(bench_smoke PROPERTIES ENVIRONMENT GRASP_BENCH_SMOKE=1 TIMEOUT 300)
 
+# api_bench: request decoding, RESULT encoding and cache hits (the per-request work of a hit).
+add_executable(api_bench api_bench.cpp)
+target_include_directories(api_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+target_link_libraries(api_bench PRIVATE grasp::api grasp::server benchmark::benchmark
+                                        Threads::Threads)
+grasp_warnings(api_bench)
+add_test(NAME api_bench_smoke COMMAND api_bench --benchmark_min_time=0)
+set_tests_properties(api_bench_smoke PROPERTIES ENVIRONMENT GRASP_BENCH_SMOKE=1 TIMEOUT 120)
+
 # mpeg7_validate: every MPEG-7 silhouette through plan_image (docs/validation.md); not a test.
 add_executable(mpeg7_validate mpeg7_validate.cpp)
 target_link_libraries(mpeg7_validate PRIVATE grasp::api grasp::client)

@@ -141,24 +141,47 @@ void BM_GeneratorRun(benchmark::State& state, const std::string& name, Implement
   state.counters["feasible"] = g.feasible ? 1 : 0;
 }
 
+/// GraspGenerator::evaluate: contacts (eqs 1-3) and Q (eqs 4-8) of the grasp run(30) finds on the
+/// 60 mm disc, the hand unmoved.
+void BM_Quality(benchmark::State& state, const std::string& name) {
+  const grasp::Planner planner =
+      make_planner(grasp::testing::disc(kDiscMm), params_for(Implementation::kFast));
+  const grasp::GraspGenerator& gen = planner.generator();
+  const grasp::HandPose pose = gen.run(kCountAngleDeg).pose;
+  grasp::Grasp g;
+  timed_loop(state, name, [&] {
+    g = gen.evaluate(pose);
+    benchmark::DoNotOptimize(g);
+  });
+  state.counters["q"] = g.quality.q;
+}
+
 /// Planner::search (Algorithm 2) over params.search with `threads` std::threads.
 void BM_Sweep(benchmark::State& state, const std::string& name, const grasp::Polygon& shape,
               const grasp::PlanParams& params, int threads) {
   const grasp::Planner planner = make_planner(shape, params);
   const grasp::Executor exec = grasp::testing::thread_executor(threads);
   double best_q = 0;
+  int64_t iterations = 0;
   bool ok = true;
   timed_loop(state, name, [&] {
     auto r = planner.search(exec);
     benchmark::DoNotOptimize(r);
     ok = r.ok();
-    if (ok) best_q = r->best.quality.q;
+    if (ok) {
+      best_q = r->best.quality.q;
+      iterations = 0;
+      for (const auto& c : r->curve) iterations += c.iterations;
+    }
   });
   if (!ok) state.SkipWithError("search failed");
   const double angles = params.search.angle_count();
   state.counters["angles"] = angles;
   state.counters["angles/s"] = benchmark::Counter(angles, benchmark::Counter::kIsRate);
   state.counters["best_q"] = best_q;
+  state.counters["iterations"] = static_cast<double>(iterations);
+  state.counters["pixels"] = static_cast<double>(planner.image().window.width) *
+                             static_cast<double>(planner.image().window.height);
 }
 
 // ---- registration -------------------------------------------------------------------------------
@@ -192,6 +215,8 @@ SweepNames register_all() {
       BM_GeneratorRun(st, n, impl);
     })->Unit(benchmark::kMillisecond);
   }
+
+  add("BM_Quality", BM_Quality)->Unit(benchmark::kMicrosecond);
 
   const grasp::Polygon disc = grasp::testing::disc(kDiscMm);
   const grasp::PlanParams fast = params_for(Implementation::kFast);  // 0..359 step 1
@@ -232,6 +257,22 @@ SweepNames register_all() {
       [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, half, fast, 2); })
       ->Unit(benchmark::kMillisecond)
       ->UseRealTime();
+
+  // How cost grows: resolution (pixels) at 1 degree, and angle step at 0.5 mm/px; the 60 mm disc,
+  // 2 threads. The smoke run sweeps 0..35 degrees only.
+  auto growth = [&](double res, double step) {
+    grasp::PlanParams p = fast;
+    p.raster.resolution_mm = res;
+    p.search.step_deg = step;
+    if (g_smoke) p.search.to_deg = 35;
+    char name[96];
+    std::snprintf(name, sizeof name, "BM_SweepGrowth/res:%g/step:%g", res, step);
+    add(name, [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, disc, p, 2); })
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+  };
+  for (double res : {1.0, 0.5, 0.25}) growth(res, 1.0);
+  for (double step : {0.5, 0.1}) growth(0.5, step);
   return names;
 }
 
