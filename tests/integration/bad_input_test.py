@@ -386,7 +386,7 @@ class BadInput(unittest.TestCase):
         self.still_serves("a client that left mid-sweep")
 
     def test_a_shared_sweep_goes_on_while_another_request_waits_for_it(self):
-        slow = plan_request(disc(150, n=128, cx=7.5), step=0.25, deadline_ms=60000)
+        slow = plan_request(disc(150, n=128, cx=7.5), step=0.1, deadline_ms=60000)  # seconds
         body = json.dumps(slow).encode()
         s = socket.create_connection(("127.0.0.1", self.g.port), timeout=30)
         s.sendall(b"POST /v1/grasps HTTP/1.1\r\nHost: t\r\nContent-Type: application/json\r\n"

@@ -179,9 +179,9 @@ class Soak(unittest.TestCase):
 
 
 def slow_plan(k):
-    """A sweep of about a second or more on two workers (a disc of 150 - 2k mm, 0.25 degree steps);
-    another k, another contour."""
-    return plan_request(disc(150 - 2 * k, n=128), step=0.25, deadline_ms=60000)
+    """A sweep of seconds on two workers (a disc of 150 - 2k mm, 0.1 degree steps); another k,
+    another contour."""
+    return plan_request(disc(150 - 2 * k, n=128), step=0.1, deadline_ms=60000)
 
 
 class Faults(unittest.TestCase):
