@@ -51,9 +51,10 @@ fuzz: fuzz-build
 # build/<preset>/sanitizer-logs/, which must stay empty: a report from a graspd child process
 # whose exit status a test ignores still fails the run.
 SAN_LOGS = $(CURDIR)/build/$(1)/sanitizer-logs
-SAN_CHECK = @if ls $(call SAN_LOGS,$(1))/* >/dev/null 2>&1; then \
-	  echo "sanitizer reports in build/$(1)/sanitizer-logs:"; cat $(call SAN_LOGS,$(1))/*; exit 1; \
-	else echo "$(1): no sanitizer reports"; fi
+# After ctest (whatever its status): print every report and fail if there is one.
+SAN_CHECK = if ls $(call SAN_LOGS,$(1))/* >/dev/null 2>&1; then \
+	  echo "sanitizer reports in build/$(1)/sanitizer-logs:"; cat $(call SAN_LOGS,$(1))/*; status=1; \
+	else echo "$(1): no sanitizer reports"; fi; exit $$status
 
 # The whole ctest suite under ASan + UBSan (leak checks on).
 asan: deps
@@ -62,8 +63,7 @@ asan: deps
 	rm -rf $(call SAN_LOGS,asan) && mkdir -p $(call SAN_LOGS,asan)
 	ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:log_path=$(call SAN_LOGS,asan)/asan \
 	UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:log_path=$(call SAN_LOGS,asan)/ubsan \
-	ctest --preset asan -j $(JOBS)
-	$(call SAN_CHECK,asan)
+	ctest --preset asan -j $(JOBS); status=$$?; $(call SAN_CHECK,asan)
 
 # The server, cache and pool tests under TSan: grasp_server_test (result cache, worker pool,
 # config) and grasp_client_http_test (the TSan graspd over HTTP).
@@ -74,8 +74,7 @@ tsan: deps
 	cmake --build --preset tsan -j $(JOBS) --target $(TSAN_TARGETS)
 	rm -rf $(call SAN_LOGS,tsan) && mkdir -p $(call SAN_LOGS,tsan)
 	TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:log_path=$(call SAN_LOGS,tsan)/tsan \
-	ctest --preset tsan -j $(JOBS) -R '$(TSAN_TESTS)'
-	$(call SAN_CHECK,tsan)
+	ctest --preset tsan -j $(JOBS) -R '$(TSAN_TESTS)'; status=$$?; $(call SAN_CHECK,tsan)
 
 sanitize: asan tsan
 
