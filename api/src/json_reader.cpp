@@ -194,6 +194,18 @@ bool ObjectReader::integer(std::string_view key, int& out) const {
   return v != nullptr && read_integer(*v, pointer(key), *errors_, out);
 }
 
+bool ObjectReader::boolean(std::string_view key, bool& out) const {
+  const json* v = find(key);
+  if (v == nullptr) return false;
+  if (!v->is_boolean()) {
+    const std::string ptr = pointer(key);
+    errors_->shape(ptr, show(ptr) + " must be true or false, got " + describe(*v));
+    return false;
+  }
+  out = v->get<bool>();
+  return true;
+}
+
 bool ObjectReader::numbers(std::string_view key, std::span<double> out,
                            std::string_view what) const {
   const json* v = find(key);

@@ -68,6 +68,7 @@ class ObjectReader {
   /// Optional fields: true when present and read into out.
   bool number(std::string_view key, double& out) const;
   bool integer(std::string_view key, int& out) const;
+  bool boolean(std::string_view key, bool& out) const;
   bool numbers(std::string_view key, std::span<double> out, std::string_view what) const;
   /// A string among choices.
   bool choice(std::string_view key, const std::vector<std::string_view>& choices,

@@ -75,8 +75,9 @@ std::vector<std::string_view> generator_names() {
 }
 
 std::vector<std::string_view> search_names() {
-  std::vector<std::string_view> out = {"alternatives"};
+  std::vector<std::string_view> out = {"alternatives", "warm_start"};
   for (const auto& f : detail::kSearchDoubles) out.push_back(f.name);
+  for (const auto& f : detail::kSearchInts) out.push_back(f.name);
   return out;
 }
 
@@ -193,6 +194,8 @@ void read_generator(const ObjectReader& root, GeneratorParams& gen) {
 void read_search(const ObjectReader& root, SearchParams& search) {
   const ObjectReader s = root.object("search", search_names());
   for (const auto& f : detail::kSearchDoubles) s.number(f.name, search.*f.member);
+  for (const auto& f : detail::kSearchInts) s.integer(f.name, search.*f.member);
+  s.boolean("warm_start", search.warm_start);
   int alt_top = 0, alt_in = 0;
   const bool have_top = root.integer("alternatives", alt_top);
   const bool have_in = s.integer("alternatives", alt_in);
@@ -348,6 +351,8 @@ std::string generator_pointer(const GeneratorParams& g) {
 
 std::string search_pointer(const SearchParams& s) {
   std::string p = probe_fields(s, detail::kSearchDoubles, "/search");
+  if (p != "/search") return p;
+  p = probe_fields(s, detail::kSearchInts, "/search");
   if (p != "/search") return p;
   SearchParams t;
   t.alternatives = s.alternatives;

@@ -171,6 +171,8 @@ json params_json(const PlanParams& params) {
   json search = {{"alternatives", params.search.alternatives}};
   for (const auto& f : detail::kSearchDoubles)
     search[std::string(f.name)] = params.search.*f.member;
+  for (const auto& f : detail::kSearchInts) search[std::string(f.name)] = params.search.*f.member;
+  search["warm_start"] = params.search.warm_start;
   const RasterParams& r = params.raster;
   return {{"hand", hand_json(params.hand)},
           {"quality", quality},

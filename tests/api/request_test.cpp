@@ -192,6 +192,35 @@ TEST(ParsePlanRequest, WrongTypeIsRejectedWithItsPointer) {
   EXPECT_TRUE(mentions(p.detail, "string")) << p.detail;
 }
 
+TEST(ParsePlanRequest, WarmStartOptionsAreReadValidatedAndHashed) {
+  json request = coarse_request();
+  request["search"]["warm_start"] = true;
+  request["search"]["warm_chunk"] = 30;
+  request["search"]["warm_gain_floor"] = 0.5;
+  auto r = parse_plan_request(request);
+  ASSERT_TRUE(r.ok()) << r.problem().detail;
+  EXPECT_TRUE(r->params.search.warm_start);
+  EXPECT_EQ(r->params.search.warm_chunk, 30);
+  EXPECT_EQ(r->params.search.warm_gain_floor, 0.5);
+  auto cold = parse_plan_request(coarse_request());
+  ASSERT_TRUE(cold.ok());
+  EXPECT_FALSE(cold->params.search.warm_start);
+  EXPECT_NE(contour_hash(r->polygon, r->params), contour_hash(cold->polygon, cold->params));
+
+  json wrong = coarse_request();
+  wrong["search"]["warm_start"] = 1;
+  Problem p = plan_problem(wrong);
+  EXPECT_EQ(p.status, 400);
+  EXPECT_EQ(p.pointer, "/search/warm_start");
+  EXPECT_TRUE(mentions(p.detail, "true or false")) << p.detail;
+
+  json zero = coarse_request();
+  zero["search"]["warm_chunk"] = 0;
+  p = plan_problem(zero);
+  EXPECT_EQ(p.status, 422);
+  EXPECT_EQ(p.pointer, "/search/warm_chunk");
+}
+
 TEST(ParsePlanRequest, BooleanIsNotANumber) {
   json request = coarse_request();
   request["hand"] = {{"strip_mm", true}};
