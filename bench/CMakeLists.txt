@@ -2,14 +2,18 @@
 add_executable(grasp_bench core_bench.cpp)
 # shapes.h (disc, half_disc, thread_executor) is shared with the core tests.
 target_include_directories(grasp_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
-target_link_libraries(grasp_bench PRIVATE grasp::core benchmark::benchmark Threads::Threads)
+target_link_libraries(grasp_bench PRIVATE grasp::core grasp::api benchmark::benchmark
+                                          Threads::Threads)
+# The MPEG-7 median object is read from ../shared/data/mpeg7 beside the source tree.
+target_compile_definitions(grasp_bench PRIVATE GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 grasp_warnings(grasp_bench)
 
 # Smoke run: every benchmark once (GRASP_BENCH_SMOKE=1 registers them with Iterations(1) and
 # replaces the full 360-angle literal sweep by a 12-angle one); the filter also excludes the
 # full literal sweep by name, should it ever be registered.
 add_test(NAME bench_smoke
-  COMMAND grasp_bench --benchmark_min_time=0 "--benchmark_filter=-^BM_Sweep/literal/threads:2/")
+  COMMAND grasp_bench --benchmark_min_time=0
+          "--benchmark_filter=-^BM_Sweep/(mpeg7_median/)?literal/threads:2/")
 set_tests_properties(bench_smoke PROPERTIES ENVIRONMENT GRASP_BENCH_SMOKE=1 TIMEOUT 300)
 
 # api_bench: request decoding, RESULT encoding and cache hits (the per-request work of a hit).

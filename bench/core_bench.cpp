@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <optional>
@@ -18,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "grasp/api/image.h"
 #include "grasp/core/generator.h"
 #include "grasp/core/hand.h"
 #include "grasp/core/raster.h"
@@ -88,6 +91,34 @@ grasp::Planner make_planner(const grasp::Polygon& shape, const grasp::PlanParams
 
 const char* impl_tag(Implementation impl) {
   return impl == Implementation::kFast ? "fast" : "literal";
+}
+
+/// The MPEG-7 silhouette with the median plan time of an mpeg7_validate run (docs/validation.md,
+/// bench/README.md), scaled to 60 mm like every object of that run. Read from GRASP_MPEG7_DIR, else
+/// ../shared/data/mpeg7 beside the source tree; nullopt (its benchmarks are not registered) when
+/// absent.
+constexpr const char* kMpeg7Median = "fly-10.png";
+std::optional<grasp::Polygon> mpeg7_median() {
+  namespace fs = std::filesystem;
+  const char* env = std::getenv("GRASP_MPEG7_DIR");
+  const fs::path dir = env != nullptr
+                           ? fs::path(env)
+                           : fs::path(GRASP_SOURCE_DIR) / ".." / "shared" / "data" / "mpeg7";
+  std::ifstream in(dir / kMpeg7Median, std::ios::binary);
+  if (!in) {
+    std::fprintf(stderr, "grasp_bench: %s not found in %s: MPEG-7 benchmarks skipped\n",
+                 kMpeg7Median, dir.string().c_str());
+    return std::nullopt;
+  }
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  grasp::api::ImageOptions options;
+  options.fit_mm = kDiscMm;
+  auto object = grasp::api::extract_object(bytes, "image/png", options);
+  if (!object.ok()) {
+    std::fprintf(stderr, "grasp_bench: %s: %s\n", kMpeg7Median, object.problem().detail.c_str());
+    std::exit(2);
+  }
+  return object->polygon_mm;
 }
 
 // ---- benchmarks ---------------------------------------------------------------------------------
@@ -199,6 +230,7 @@ struct SweepNames {
   std::string fast;     ///< fast, 2 threads
   std::string literal;  ///< literal, 2 threads
   int literal_angles = 0;
+  std::string median_fast, median_literal;  ///< the MPEG-7 median object's, when present
 };
 
 SweepNames register_all() {
@@ -258,6 +290,27 @@ SweepNames register_all() {
       ->Unit(benchmark::kMillisecond)
       ->UseRealTime();
 
+  if (const auto median = mpeg7_median()) {
+    const grasp::Polygon shape = *median;
+    add("BM_Sweep/mpeg7_median/fast/threads:2",
+        [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, shape, fast, 2); })
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    add("BM_Sweep/mpeg7_median/fast_warm/threads:2",
+        [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, shape, warm, 2); })
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    names.median_fast = "BM_Sweep/mpeg7_median/fast/threads:2";
+    names.median_literal = g_smoke ? "BM_Sweep/mpeg7_median/literal12/threads:2"
+                                   : "BM_Sweep/mpeg7_median/literal/threads:2";
+    add(names.median_literal,
+        [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, shape, literal, 2); })
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime()
+        ->Iterations(1)
+        ->Repetitions(1);
+  }
+
   // How cost grows: resolution (pixels) at 1 degree, and angle step at 0.5 mm/px; the 60 mm disc,
   // 2 threads. The smoke run sweeps 0..35 degrees only.
   auto growth = [&](double res, double step) {
@@ -310,5 +363,11 @@ int main(int argc, char** argv) {
             per_angle(median_seconds(sweeps.fast), fast_angles))
           .c_str(),
       g_smoke ? " (smoke: literal sweep of 12 angles, per angle)" : "");
+  if (!sweeps.median_fast.empty()) {
+    std::printf("fast/literal speed-up on %s: full sweep %s\n", kMpeg7Median,
+                ratio(per_angle(median_seconds(sweeps.median_literal), sweeps.literal_angles),
+                      per_angle(median_seconds(sweeps.median_fast), fast_angles))
+                    .c_str());
+  }
   return 0;
 }
