@@ -1,5 +1,5 @@
 # The Redis tests start Debian's /usr/bin/redis-server on a free loopback port (skipped without
-# it); plan_answer_test runs graspd in-process and speaks HTTP to it.
+# it); plan_answer_test runs the graspd program and speaks HTTP to it.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
@@ -12,5 +12,7 @@ grasp_add_test(grasp_server_test
     result_cache_test.cpp
     worker_pool_test.cpp
   DEPS grasp::server PkgConfig::HTTPLIB PkgConfig::HIREDIS Threads::Threads)
+target_compile_definitions(grasp_server_test PRIVATE GRASPD_PATH="$<TARGET_FILE:graspd>")
+add_dependencies(grasp_server_test graspd)
 # redis_cache.h is a private header of grasp::server.
 target_include_directories(grasp_server_test PRIVATE ${PROJECT_SOURCE_DIR}/server/src)

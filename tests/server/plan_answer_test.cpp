@@ -1,4 +1,4 @@
-// Plan answers over real HTTP (an in-process graspd on an ephemeral loopback port): a cache hit,
+// Plan answers over real HTTP (graspd on an ephemeral loopback port): a cache hit,
 // answered from stored bytes, says exactly what the miss said (the same JSON once timing_ms,
 // cache and request_id are removed), also for a moved copy of the contour, and a result shared
 // through a real Redis answers the same on the replica that did not plan it.
@@ -11,8 +11,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
+#include <vector>
 
-#include "grasp/server/server.h"
 #include "redis_server.h"
 
 namespace grasp::server {
@@ -21,23 +21,47 @@ namespace {
 using nlohmann::json;
 using std::chrono::milliseconds;
 
-/// A graspd on 127.0.0.1:<free port>, serving on a thread of its own until destroyed.
+/// The real graspd (GRASPD_PATH) as a child process on 127.0.0.1:<free port>, --workers 1,
+/// ended with SIGTERM. A process of its own: graspd's connection watchdog scans its own file
+/// descriptors, which in-process would include this test's client sockets.
 class LiveServer {
  public:
-  explicit LiveServer(Config c) {
-    c.host = "127.0.0.1";
-    c.port = 0;
-    c.workers = 1;
-    server_ = std::make_unique<Server>(c);
-    port_ = server_->bind();
-    if (port_ > 0) thread_ = std::thread([this] { server_->listen(); });
-  }
-  ~LiveServer() {
-    if (thread_.joinable()) {
-      server_->stop();
-      thread_.join();
+  explicit LiveServer(const std::string& redis_url = "") {
+    std::vector<std::string> args = {GRASPD_PATH, "--host",    "127.0.0.1", "--port",
+                                     "0",         "--workers", "1"};
+    if (!redis_url.empty()) args.insert(args.end(), {"--redis", redis_url});
+    int fds[2];
+    if (pipe(fds) != 0) return;
+    pid_ = fork();
+    if (pid_ == 0) {
+      dup2(fds[1], STDOUT_FILENO);
+      close(fds[0]);
+      close(fds[1]);
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    close(fds[1]);
+    out_ = fdopen(fds[0], "r");
+    char line[512];
+    if (out_ != nullptr && std::fgets(line, sizeof line, out_) != nullptr) {
+      const std::string text(line);
+      if (text.rfind("graspd listening on ", 0) == 0)
+        port_ = std::stoi(text.substr(text.rfind(':') + 1));
     }
   }
+  ~LiveServer() {
+    if (pid_ > 0) {
+      kill(pid_, SIGTERM);
+      int status = 0;
+      waitpid(pid_, &status, 0);
+    }
+    if (out_ != nullptr) std::fclose(out_);
+  }
+  LiveServer(const LiveServer&) = delete;
+  LiveServer& operator=(const LiveServer&) = delete;
   int port() const { return port_; }
 
   /// Polls /readyz (bounded).
@@ -70,9 +94,9 @@ class LiveServer {
   }
 
  private:
-  std::unique_ptr<Server> server_;
+  pid_t pid_ = -1;
   int port_ = -1;
-  std::thread thread_;
+  std::FILE* out_ = nullptr;
 };
 
 json rectangle(double dx, double dy) {
@@ -90,7 +114,7 @@ json stable_part(json answer) {
 }
 
 TEST(PlanAnswer, AHitFromStoredBytesIsTheMissAnswer) {
-  LiveServer s(Config{});
+  LiveServer s;
   ASSERT_GT(s.port(), 0);
   ASSERT_TRUE(s.wait_ready());
   const json miss = s.plan(rectangle(0, 0));
@@ -108,7 +132,7 @@ TEST(PlanAnswer, AHitFromStoredBytesIsTheMissAnswer) {
 }
 
 TEST(PlanAnswer, AHitOfAMovedCopyIsWhatAFreshPlanOfThatCopySays) {
-  LiveServer warm(Config{}), fresh(Config{});
+  LiveServer warm, fresh;
   ASSERT_TRUE(warm.wait_ready() && fresh.wait_ready());
   ASSERT_EQ(warm.plan(rectangle(0, 0)).value("cache", ""), "miss");
   // Alternating offsets: each answer is built for its own offset, never a stale one.
@@ -127,9 +151,7 @@ TEST(PlanAnswer, AResultSharedThroughRedisAnswersTheSameOnTheOtherReplica) {
   testing::RedisServer redis;
   if (!redis.available()) GTEST_SKIP() << testing::kRedisServer << " is missing";
   ASSERT_TRUE(redis.running());
-  Config c;
-  c.redis = redis.url();
-  LiveServer a(c), b(c);
+  LiveServer a(redis.url()), b(redis.url());
   ASSERT_TRUE(a.wait_ready() && b.wait_ready());
   EXPECT_EQ(a.readyz()["redis"], (json{{"enabled", true}, {"up", true}, {"url", redis.url()}}));
   const json planned = a.plan(rectangle(10, 20));
