@@ -197,7 +197,9 @@ Result<ObjectImage> rasterize(const Polygon& poly, const RasterParams& params, i
     auto last = xs.begin() + offset[static_cast<size_t>(r + 1)];
     std::sort(first, last);
     uint16_t* row = &count[static_cast<size_t>(r / S) * static_cast<size_t>(w.width)];
-    for (auto it = first; it + 1 < last; it += 2) {
+    // last - it, not it + 1 < last: with no crossing at all xs is empty and it + 1 would offset a
+    // null pointer (UBSan, found by tests/fuzz/fuzz_raster).
+    for (auto it = first; last - it >= 2; it += 2) {
       // Sub-columns with centre in [xa, xb].
       int64_t u0 = static_cast<int64_t>(std::ceil(*it / res * S - 0.5)) - g_col0;
       int64_t u1 = static_cast<int64_t>(std::floor(*(it + 1) / res * S - 0.5)) - g_col0;

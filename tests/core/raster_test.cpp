@@ -161,6 +161,18 @@ TEST(Raster, QuadSpansHoldExactlyThePixelCentresInside) {
   }
 }
 
+// Found by tests/fuzz/fuzz_raster (corpus crash-sliver-between-rows): a sliver between two rows
+// of pixel centres has no edge crossing at all; the scanline loop then offset a null pointer
+// (UBSan under the asan preset). It is an empty image, not undefined behaviour.
+TEST(Raster, SliverBetweenPixelRowsIsEmpty) {
+  RasterParams p;
+  p.resolution_mm = 1.0;
+  p.coverage = Coverage::kBinary;
+  const auto img = rasterize({{-5, 0.1}, {5, 0.1}, {5, 0.4}, {-5, 0.4}}, p);
+  ASSERT_TRUE(img.ok());
+  EXPECT_EQ(img->total(), 0);
+}
+
 TEST(Raster, RefusesBadParamsAndHugeImages) {
   RasterParams rp;
   rp.resolution_mm = 0;
