@@ -25,6 +25,12 @@ grasp_warnings(api_bench)
 add_test(NAME api_bench_smoke COMMAND api_bench --benchmark_min_time=0)
 set_tests_properties(api_bench_smoke PROPERTIES ENVIRONMENT GRASP_BENCH_SMOKE=1 TIMEOUT 120)
 
+# search_modes: warm-started against cold searches, quality and iterations (bench/README.md).
+add_executable(search_modes search_modes.cpp)
+target_include_directories(search_modes PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+target_link_libraries(search_modes PRIVATE grasp::api Threads::Threads)
+grasp_warnings(search_modes)
+
 # mpeg7_validate: every MPEG-7 silhouette through plan_image (docs/validation.md); not a test.
 add_executable(mpeg7_validate mpeg7_validate.cpp)
 target_link_libraries(mpeg7_validate PRIVATE grasp::api grasp::client)

@@ -13,7 +13,8 @@
 namespace grasp::api {
 
 /// Version of the algorithm behind the answers; part of contour_hash.
-inline constexpr std::string_view kAlgorithmVersion = "graspd-core/1";
+inline constexpr std::string_view kAlgorithmVersion =
+    "graspd-core/2";  // 2: free_speedup 4, max_step_fraction 2 (a3bab7e)
 
 /// Default Coulomb friction coefficient of the wrench-space metrics ("closure": {"mu": ...}).
 inline constexpr double kDefaultClosureMu = 0.5;

@@ -1,0 +1,101 @@
+// search_modes: what a warm-started search (search.warm_start) costs in grasp quality against the
+// default cold search, on the six core fixtures and every 28th MPEG-7 silhouette (50, scaled to
+// 60 mm). Per mode: generator iterations per approach angle (a machine-independent cost) and the
+// best Q; per object, the warm best Q minus the cold best Q.
+//
+//   search_modes [MPEG7_DIR] [--chunk N] [--threads N]
+//
+// MPEG7_DIR defaults to ../shared/data/mpeg7; absent, only the fixtures are compared.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "grasp/api/image.h"
+#include "grasp/core/search.h"
+#include "shapes.h"  // tests/core: fixtures, thread_executor
+
+namespace fs = std::filesystem;
+
+int main(int argc, char** argv) {
+  std::string dir = "../shared/data/mpeg7";
+  int chunk = 15, threads = 2;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a == "--chunk" && k + 1 < argc) {
+      chunk = std::atoi(argv[++k]);
+    } else if (a == "--threads" && k + 1 < argc) {
+      threads = std::atoi(argv[++k]);
+    } else {
+      dir = a;
+    }
+  }
+  using grasp::Polygon;
+  namespace t = grasp::testing;
+  std::vector<std::pair<std::string, Polygon>> shapes = {
+      {"disc_60", t::disc(60)},           {"rectangle_70x50", t::rectangle(70, 50)},
+      {"half_disc_70", t::half_disc(70)}, {"ellipse_80x50", t::ellipse(80, 50)},
+      {"triangle_70", t::triangle(70)},   {"rounded_square_70", t::rounded_square(70, 10)}};
+  std::vector<fs::path> files;
+  if (fs::is_directory(dir)) {
+    for (const auto& e : fs::directory_iterator(dir)) {
+      if (e.path().extension() == ".png") files.push_back(e.path());
+    }
+  } else {
+    std::printf("search_modes: %s not found: fixtures only\n", dir.c_str());
+  }
+  std::sort(files.begin(), files.end());
+  for (std::size_t k = 0; k < files.size(); k += 28) {
+    std::ifstream in(files[k], std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    grasp::api::ImageOptions o;
+    o.fit_mm = 60;
+    auto obj = grasp::api::extract_object(bytes, "image/png", o);
+    if (obj.ok()) shapes.emplace_back(files[k].filename().string(), obj->polygon_mm);
+  }
+  const grasp::Executor exec = t::thread_executor(threads);
+  double it_cold = 0, it_warm = 0;
+  double q_cold = 0, q_warm = 0, sum_abs = 0, worst = 0;
+  int worse = 0, better = 0, n = 0;
+  for (const auto& [name, poly] : shapes) {
+    grasp::PlanParams cold;
+    grasp::PlanParams warm = cold;
+    warm.search.warm_start = true;
+    warm.search.warm_chunk = chunk;
+    auto pc = grasp::Planner::create(poly, cold);
+    auto pw = grasp::Planner::create(poly, warm);
+    if (!pc || !pw) {
+      std::printf("%s: %s\n", name.c_str(), (pc ? pw : pc).error().message.c_str());
+      continue;
+    }
+    auto rc = pc->search(exec);
+    auto rw = pw->search(exec);
+    if (!rc || !rw) return 1;
+    for (const auto& c : rc->curve) it_cold += c.iterations;
+    for (const auto& c : rw->curve) it_warm += c.iterations;
+    const double d = rw->best.quality.q - rc->best.quality.q;
+    q_cold += rc->best.quality.q;
+    q_warm += rw->best.quality.q;
+    sum_abs += std::abs(d);
+    worst = std::min(worst, d);
+    worse += d < -0.02;
+    better += d > 0.02;
+    ++n;
+    std::printf("%-22s cold Q %.3f  warm Q %.3f  (%+.3f)\n", name.c_str(), rc->best.quality.q,
+                rw->best.quality.q, d);
+  }
+  const double angles = static_cast<double>(n) * grasp::SearchParams{}.angle_count();
+  std::printf(
+      "\n%d objects, warm_chunk %d: iterations per angle cold %.1f, warm %.1f (%.1fx fewer); mean "
+      "best Q cold %.4f, warm %.4f; mean |warm - cold| %.4f, worst %+.3f; warm worse by > 0.02 "
+      "on %d, better by > 0.02 on %d\n",
+      n, chunk, it_cold / angles, it_warm / angles, it_cold / it_warm,
+      q_cold / n, q_warm / n, sum_abs / n, worst, worse, better);
+  return 0;
+}
