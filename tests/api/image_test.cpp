@@ -612,14 +612,11 @@ TEST(PlanImage, TranslatedCopyHasTheSameContourHash) {
   }
   const json& a = results[0];
   const json& b = results[1];
-  // The dependency: contour_hash must itself be translation-invariant (service owner's change).
+  // The dependency: contour_hash is itself translation-invariant.
   const Polygon square = {{0, 0}, {40, 0}, {40, 40}, {0, 40}};
   Polygon moved = square;
   for (Vec2& v : moved) v = v + Vec2{12.5, -7.25};
-  if (contour_hash(square, PlanParams{}) != contour_hash(moved, PlanParams{})) {
-    GTEST_SKIP() << "api::contour_hash is not translation-invariant yet (the service owner's "
-                    "centred canonical contour); the image side is checked below once it is";
-  }
+  ASSERT_EQ(contour_hash(square, PlanParams{}), contour_hash(moved, PlanParams{}));
   EXPECT_EQ(a["contour_hash"], b["contour_hash"]);
   EXPECT_EQ(a["best"]["q"], b["best"]["q"]);
   EXPECT_EQ(a["best"]["approach_deg"], b["best"]["approach_deg"]);
