@@ -542,7 +542,7 @@ void Server::Impl::handle_root(const Request&, Response& res) {
       "  POST /v1/quality                 form closure and epsilon of explicit contacts "
       "(application/json)\n"
       "  GET  /v1/grasps/{contour_hash}   a cached result (canonical frame)\n"
-      "  GET  /v1/grasps/{contour_hash}/render.svg|render.png|curve.svg|sheet.svg  its pictures\n"
+      "  GET  /v1/grasps/{contour_hash}/render.svg|render.png|curve.svg|sheet.svg|wrench.svg  its pictures\n"
       "  GET  /v1/hand                    the default hand, every constant and limit\n"
       "  GET  /livez  /readyz  /metrics   health and Prometheus metrics\n"
       "  GET  /openapi.json               the OpenAPI 3.1 description of all of this\n"
