@@ -33,7 +33,7 @@ spec:
             - {name: GRASPD_PORT, value: "8080"}
             # One sweep worker per CPU of the limit below.
             - {name: GRASPD_WORKERS, value: "2"}
-            - {name: GRASPD_CACHE_BYTES, value: "128M"}
+            - {name: GRASPD_CACHE_BYTES, value: "64M"}
             # About 0.5 MiB resident per cached result (docs/operations.md, capacity): 512 fit
             # the 512Mi limit with room for the sweeps.
             - {name: GRASPD_CACHE_ENTRIES, value: "512"}

@@ -18,9 +18,18 @@ std::string dump(const json& j) {
 
 }  // namespace
 
-CachedResult::CachedResult(json r, std::string t, std::size_t key_size)
-    : result(std::move(r)), text(std::make_shared<const std::string>(std::move(t))) {
-  bytes = text->size() + key_size;
+CachedResult::CachedResult(const json& r, std::string t, std::size_t key_size)
+    : text(std::make_shared<const std::string>(std::move(t))) {
+  if (const auto tm = r.find("timing_ms"); tm != r.end() && tm->is_object()) {
+    if (const auto sw = tm->find("sweep"); sw != tm->end() && sw->is_number()) {
+      sweep_ms = sw->get<double>();
+    }
+  }
+  bytes = 2 * text->size() + key_size;
+}
+
+json CachedResult::result() const {
+  return json::parse(*text);
 }
 
 std::shared_ptr<const std::string> CachedResult::answer_body(Vec2 offset) const {
@@ -28,7 +37,7 @@ std::shared_ptr<const std::string> CachedResult::answer_body(Vec2 offset) const 
     const std::lock_guard<std::mutex> lock(mutex_);
     if (last_body_ && last_offset_.x == offset.x && last_offset_.y == offset.y) return last_body_;
   }
-  json out = api::translate_result(result, offset);
+  json out = api::translate_result(result(), offset);
   if (const auto o = out.find("object"); o != out.end() && o->is_object()) o->erase("polygon");
   out.erase("timing_ms");
   auto body = std::make_shared<const std::string>(dump(out));
@@ -83,8 +92,7 @@ CachedPtr ResultCache::from_redis(const std::string& key) {
     redis_->count_bad_value();
     return nullptr;
   }
-  auto value =
-      std::make_shared<const CachedResult>(std::move(parsed), std::move(*text), key.size());
+  auto value = std::make_shared<const CachedResult>(parsed, std::move(*text), key.size());
   const std::lock_guard<std::mutex> lock(mutex_);
   insert_locked(key, value);
   return value;
@@ -144,8 +152,7 @@ void ResultCache::compute_into(const std::string& key, const Compute& compute, O
       return;
     }
     std::string text = dump(*r);
-    out.value =
-        std::make_shared<const CachedResult>(std::move(r).value(), std::move(text), key.size());
+    out.value = std::make_shared<const CachedResult>(*r, std::move(text), key.size());
     if (redis_) redis_->put(key, out.value->text);
   } catch (const std::exception& e) {
     out.problem =

@@ -353,9 +353,8 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
       deadline);
   ctx.cache = outcome.source == ResultCache::Source::kHit ? "hit" : "miss";
   if (!outcome.value) return problem(res, *outcome.problem);
-  const double sweep_ms = outcome.source == ResultCache::Source::kMiss
-                              ? outcome.value->result["timing_ms"]["sweep"].get<double>()
-                              : 0.0;
+  const double sweep_ms =
+      outcome.source == ResultCache::Source::kMiss ? outcome.value->sweep_ms : 0.0;
   if (image_info.is_null()) {
     // The stored bytes of this offset's answer, with the per-request fields spliced in.
     res.set_header("ETag", etag);
@@ -366,7 +365,7 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
         "application/json");
     return;
   }
-  json out = api::translate_result(outcome.value->result, offset);
+  json out = api::translate_result(outcome.value->result(), offset);
   out["object"].erase("polygon");
   out["timing_ms"] = {{"total", ms_since(ctx.start)}, {"sweep", sweep_ms}};
   out["cache"] = ctx.cache;
@@ -444,7 +443,7 @@ void Server::Impl::handle_result(const Request& req, Response& res) {
   const std::string etag = detail::make_etag(hash, Vec2{0, 0});
   if (not_modified(req, res, etag)) return;
   res.set_header("ETag", etag);
-  json out = value->result;  // the canonical frame: the contour's area centroid at the origin
+  json out = value->result();  // the canonical frame: the contour's area centroid at the origin
   if (out.contains("object")) out["object"].erase("polygon");
   out["timing_ms"] = {{"total", ms_since(ctx.start)}, {"sweep", 0.0}};
   out["cache"] = "hit";
@@ -495,7 +494,7 @@ void Server::Impl::handle_render(const Request& req, Response& res) {
                                 "/v1/grasps plans it, then its pictures can be drawn"));
   }
   ctx.cache = "hit";
-  const json& result = value->result;
+  const json result = value->result();
   std::optional<Polygon> polygon;
   if (const auto o = result.find("object");
       o != result.end() && o->is_object() && o->contains("polygon")) {
@@ -542,7 +541,8 @@ void Server::Impl::handle_root(const Request&, Response& res) {
       "  POST /v1/quality                 form closure and epsilon of explicit contacts "
       "(application/json)\n"
       "  GET  /v1/grasps/{contour_hash}   a cached result (canonical frame)\n"
-      "  GET  /v1/grasps/{contour_hash}/render.svg|render.png|curve.svg|sheet.svg|wrench.svg  its pictures\n"
+      "  GET  /v1/grasps/{contour_hash}/render.svg|render.png|curve.svg|sheet.svg|wrench.svg  its "
+      "pictures\n"
       "  GET  /v1/hand                    the default hand, every constant and limit\n"
       "  GET  /livez  /readyz  /metrics   health and Prometheus metrics\n"
       "  GET  /openapi.json               the OpenAPI 3.1 description of all of this\n"

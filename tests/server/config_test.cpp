@@ -20,7 +20,7 @@ TEST(Config, DefaultsMatchTheHelpText) {
   EXPECT_EQ(c.deadline_ms, 10000);
   EXPECT_EQ(c.max_deadline_ms, 60000);
   EXPECT_EQ(c.cache_entries, 1024u);
-  EXPECT_EQ(c.cache_bytes, 128u << 20);
+  EXPECT_EQ(c.cache_bytes, 64u << 20);
   EXPECT_EQ(c.max_body_bytes, 8u << 20);
   EXPECT_TRUE(c.api_token.empty());
   EXPECT_EQ(c.log_format, LogFormat::kText);

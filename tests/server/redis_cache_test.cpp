@@ -120,7 +120,7 @@ TEST(RedisCache, AResultComputedOnOneCacheIsAHitOnAnother) {
   ASSERT_TRUE(second.value);
   EXPECT_EQ(second.source, Source::kHit);
   EXPECT_EQ(calls.load(), 1) << "b computed although Redis had the result";
-  EXPECT_EQ(second.value->result, first.value->result);
+  EXPECT_EQ(second.value->result(), first.value->result());
   EXPECT_EQ(*second.value->text, *first.value->text);
   const CacheStats sb = b->stats();
   EXPECT_EQ(sb.redis.hits, 1u);

@@ -43,7 +43,7 @@ TEST(ResultCache, MissThenHitReturnsTheStoredResult) {
   ASSERT_TRUE(first.value && second.value);
   EXPECT_EQ(first.source, Source::kMiss);
   EXPECT_EQ(second.source, Source::kHit);
-  EXPECT_EQ(second.value->result["v"], 1);
+  EXPECT_EQ(second.value->result()["v"], 1);
   EXPECT_EQ(c.calls.load(), 1);
   EXPECT_EQ(first.value.get(), second.value.get());
   const CacheStats s = cache.stats();
@@ -51,7 +51,7 @@ TEST(ResultCache, MissThenHitReturnsTheStoredResult) {
   EXPECT_EQ(s.misses, 1u);
   EXPECT_EQ(s.entries, 1u);
   EXPECT_EQ(s.bytes, first.value->bytes);
-  EXPECT_EQ(first.value->bytes, first.value->result.dump().size() + 1);  // + the key
+  EXPECT_EQ(first.value->bytes, 2 * first.value->result().dump().size() + 1);  // text twice + key
 }
 
 TEST(ResultCache, EvictsTheLeastRecentlyUsedPastTheEntryBound) {
@@ -71,7 +71,8 @@ TEST(ResultCache, EvictsTheLeastRecentlyUsedPastTheEntryBound) {
 
 TEST(ResultCache, EvictsPastTheByteBoundAndSkipsWhatCouldNeverFit) {
   Counted c;
-  const std::size_t one = json{{"v", 1}, {"pad", std::string(1000, 'x')}}.dump().size() + 1;
+  // An entry counts its text twice (the text and its answer body) plus the key.
+  const std::size_t one = 2 * json{{"v", 1}, {"pad", std::string(1000, 'x')}}.dump().size() + 1;
   ResultCache cache(100, 2 * one + one / 2);  // room for two
   cache.get_or_compute("a", c.make(1, 1000), far_future());
   cache.get_or_compute("b", c.make(2, 1000), far_future());
@@ -85,7 +86,7 @@ TEST(ResultCache, EvictsPastTheByteBoundAndSkipsWhatCouldNeverFit) {
   // Larger than the whole bound: answered, not stored, nothing evicted for it.
   auto big = cache.get_or_compute("big", c.make(4, 10000), far_future());
   ASSERT_TRUE(big.value);
-  EXPECT_EQ(big.value->result["v"], 4);
+  EXPECT_EQ(big.value->result()["v"], 4);
   EXPECT_FALSE(cache.find("big"));
   s = cache.stats();
   EXPECT_EQ(s.entries, 2u);
@@ -160,7 +161,7 @@ TEST(ResultCache, SingleFlightComputesIdenticalConcurrentRequestsOnce) {
   EXPECT_EQ(out[0].source, Source::kMiss);
   for (int t = 0; t < kThreads; ++t) {
     ASSERT_TRUE(out[t].value) << t;
-    EXPECT_EQ(out[t].value->result["v"], 7);
+    EXPECT_EQ(out[t].value->result()["v"], 7);
     if (t > 0) {
       EXPECT_EQ(out[t].source, Source::kShared) << t;
     }
@@ -212,7 +213,7 @@ TEST(ResultCache, AFollowerOfACancelledLeaderComputesItself) {
   leader.join();
   t.join();
   ASSERT_TRUE(follower.value);
-  EXPECT_EQ(follower.value->result["v"], 3);
+  EXPECT_EQ(follower.value->result()["v"], 3);
   EXPECT_EQ(follower_calls.load(), 1);
 }
 
@@ -254,8 +255,8 @@ TEST(ResultCache, ATranslatedCopyIsAHitAnsweredInItsOwnFrame) {
   ASSERT_TRUE(first.value && second.value);
   EXPECT_EQ(second.source, Source::kHit);
   EXPECT_EQ(sweeps.load(), 1);
-  const json ra = api::translate_result(first.value->result, a->canonical.offset);
-  const json rb = api::translate_result(second.value->result, b->canonical.offset);
+  const json ra = api::translate_result(first.value->result(), a->canonical.offset);
+  const json rb = api::translate_result(second.value->result(), b->canonical.offset);
   EXPECT_NEAR(rb["best"]["palm"]["x"].get<double>() - ra["best"]["palm"]["x"].get<double>(), 250.25,
               1e-9);
   EXPECT_NEAR(rb["best"]["palm"]["y"].get<double>() - ra["best"]["palm"]["y"].get<double>(), -40.5,

@@ -22,7 +22,7 @@ struct Config {
   unsigned http_threads = 0;   ///< connection threads; 0: max(64, 2 x queue_depth + 8)
   unsigned http_queue = 256;   ///< accepted connections waiting for a thread
   std::size_t cache_entries = 1024;
-  std::size_t cache_bytes = 128u << 20;
+  std::size_t cache_bytes = 64u << 20;
   std::size_t max_body_bytes = 8u << 20;
   long deadline_ms = 10000;      ///< per request, unless it asks for another
   long max_deadline_ms = 60000;  ///< the most a request may ask for ("deadline_ms")

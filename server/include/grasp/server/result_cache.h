@@ -49,11 +49,16 @@ struct RedisStats {
 };
 
 struct CachedResult {
-  /// Stores result (canonical frame) with its text: result.dump(), serialized once.
-  CachedResult(nlohmann::json result, std::string text, std::size_t key_size);
-  nlohmann::json result;                    ///< canonical frame
+  /// Keeps result (canonical frame) as its text only: result.dump(), serialized once. The parsed
+  /// tree would take about 8 times the text's memory; result() parses it again when needed (the
+  /// rare routes: GET by hash, pictures, a caller at a new offset).
+  CachedResult(const nlohmann::json& result, std::string text, std::size_t key_size);
+  nlohmann::json result() const;            ///< canonical frame, parsed from text
   std::shared_ptr<const std::string> text;  ///< result.dump(): the Redis value
-  std::size_t bytes = 0;                    ///< text size + key size: what counts against the bound
+  double sweep_ms = 0;                      ///< result's timing_ms.sweep
+  /// What counts against --cache-bytes: the text twice (it and the answer body of about the
+  /// same size, below) plus the key.
+  std::size_t bytes = 0;
 
   /// The answer body in the frame of a caller whose contour sits at offset:
   /// api::translate_result(result, offset) without object.polygon and timing_ms, serialized.
