@@ -1,96 +1,114 @@
 #include "peer_watch.h"
 
+#include <arpa/inet.h>
 #include <dirent.h>
-#include <linux/tcp.h>  // struct tcp_info with tcpi_bytes_received (glibc's lacks it)
-#include <netdb.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
 #include <vector>
 
 namespace grasp::server::detail {
 namespace {
 
-/// Numeric host and port of an address, as cpp-httplib's get_remote_ip_and_port gives them.
-bool host_port(const sockaddr_storage& addr, socklen_t len, std::string& host, int& port) {
-  char buf[NI_MAXHOST];
-  if (getnameinfo(reinterpret_cast<const sockaddr*>(&addr), len, buf, sizeof buf, nullptr, 0,
-                  NI_NUMERICHOST) != 0) {
-    return false;
+/// A TCP socket of this process's network namespace, from /proc/self/net/tcp{,6}.
+struct TcpSocket {
+  std::string local_host, remote_host;  ///< numeric, as getnameinfo(NI_NUMERICHOST) writes them
+  int local_port = -1, remote_port = -1;
+  unsigned long inode = 0;
+};
+
+int hex_digit(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  return -1;
+}
+
+/// "0100007F:1F90" (IPv4) or 32 hex digits ":" port (IPv6), as the kernel prints them: the
+/// address in host-order 32-bit words, the port in plain hex.
+bool parse_endpoint(const std::string& text, bool v6, std::string& host, int& port) {
+  const std::size_t colon = text.find(':');
+  const std::size_t digits = v6 ? 32 : 8;
+  if (colon != digits || text.size() <= colon + 1) return false;
+  unsigned char bytes[16] = {};
+  for (std::size_t w = 0; w < digits / 8; ++w) {
+    std::uint32_t word = 0;
+    for (std::size_t k = 0; k < 8; ++k) {
+      const int d = hex_digit(text[w * 8 + k]);
+      if (d < 0) return false;
+      word = (word << 4) | static_cast<std::uint32_t>(d);
+    }
+    std::memcpy(bytes + 4 * w, &word, 4);  // host order, as the kernel wrote it
   }
+  char buf[INET6_ADDRSTRLEN] = {};
+  if (inet_ntop(v6 ? AF_INET6 : AF_INET, bytes, buf, sizeof buf) == nullptr) return false;
   host = buf;
-  if (addr.ss_family == AF_INET) {
-    port = ntohs(reinterpret_cast<const sockaddr_in&>(addr).sin_port);
-  } else if (addr.ss_family == AF_INET6) {
-    port = ntohs(reinterpret_cast<const sockaddr_in6&>(addr).sin6_port);
-  } else {
-    return false;
-  }
-  return true;
+  char* end = nullptr;
+  port = static_cast<int>(std::strtol(text.c_str() + colon + 1, &end, 16));
+  return end != nullptr && *end == '\0';
 }
 
-bool matches(int fd, const std::string& remote_addr, int remote_port, int local_port) {
-  struct stat st {};
-  if (fstat(fd, &st) != 0 || !S_ISSOCK(st.st_mode)) return false;
-  sockaddr_storage addr{};
-  socklen_t len = sizeof addr;
-  std::string host;
-  int port = -1;
-  if (getpeername(fd, reinterpret_cast<sockaddr*>(&addr), &len) != 0) return false;
-  if (!host_port(addr, len, host, port) || port != remote_port || host != remote_addr) return false;
-  if (local_port < 0) return true;
-  len = sizeof addr;
-  if (getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) != 0) return false;
-  return host_port(addr, len, host, port) && port == local_port;
-}
-
-/// The socket descriptors of this process (one scan of /proc/self/fd).
-std::vector<int> socket_fds() {
-  std::vector<int> out;
-  DIR* dir = opendir("/proc/self/fd");
-  if (dir == nullptr) return out;
-  const int own = dirfd(dir);
-  while (const dirent* e = readdir(dir)) {
-    char* end = nullptr;
-    const long fd = std::strtol(e->d_name, &end, 10);
-    if (end == e->d_name || *end != '\0' || fd == own) continue;
-    struct stat st {};
-    if (fstat(static_cast<int>(fd), &st) == 0 && S_ISSOCK(st.st_mode)) {
-      out.push_back(static_cast<int>(fd));
+/// Every TCP socket of the process's namespace with its inode. Reads /proc files only: no call
+/// on a descriptor another thread may be closing.
+std::vector<TcpSocket> tcp_sockets() {
+  std::vector<TcpSocket> out;
+  for (const bool v6 : {false, true}) {
+    std::ifstream in(v6 ? "/proc/self/net/tcp6" : "/proc/self/net/tcp");
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) {
+      std::istringstream fields(line);
+      std::string slot, local, remote, state, queues, timer, retransmits, uid, timeout;
+      unsigned long inode = 0;
+      if (!(fields >> slot >> local >> remote >> state >> queues >> timer >> retransmits >> uid >>
+            timeout >> inode)) {
+        continue;
+      }
+      TcpSocket s;
+      s.inode = inode;
+      if (inode != 0 && parse_endpoint(local, v6, s.local_host, s.local_port) &&
+          parse_endpoint(remote, v6, s.remote_host, s.remote_port)) {
+        out.push_back(std::move(s));
+      }
     }
   }
-  closedir(dir);
   return out;
 }
 
-/// "addr:port" of fd's peer when fd is a connection on local_port; "" otherwise.
-std::string connection_key(int fd, int local_port) {
-  sockaddr_storage addr{};
-  socklen_t len = sizeof addr;
-  std::string host;
-  int port = -1;
-  if (getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) != 0 ||
-      !host_port(addr, len, host, port) || port != local_port) {
-    return {};
+/// The descriptor of this process whose link reads socket:[inode], or -1. readlink on
+/// /proc/self/fd/N: a path, not a call on the descriptor.
+int fd_of_inode(unsigned long inode) {
+  const std::string want = "socket:[" + std::to_string(inode) + "]";
+  DIR* dir = opendir("/proc/self/fd");
+  if (dir == nullptr) return -1;
+  int found = -1;
+  while (const dirent* e = readdir(dir)) {
+    char* end = nullptr;
+    const long fd = std::strtol(e->d_name, &end, 10);
+    if (end == e->d_name || *end != '\0') continue;
+    char link[64] = {};
+    const std::string path = std::string("/proc/self/fd/") + e->d_name;
+    const ssize_t n = readlink(path.c_str(), link, sizeof link - 1);
+    if (n > 0 && want.compare(0, std::string::npos, link, static_cast<std::size_t>(n)) == 0) {
+      found = static_cast<int>(fd);
+      break;
+    }
   }
-  len = sizeof addr;
-  if (getpeername(fd, reinterpret_cast<sockaddr*>(&addr), &len) != 0 ||
-      !host_port(addr, len, host, port)) {
-    return {};
-  }
-  return host + ":" + std::to_string(port);
+  closedir(dir);
+  return found;
 }
 
-std::uint64_t bytes_received(int fd) {
-  tcp_info info{};
-  socklen_t len = sizeof info;
-  if (getsockopt(fd, IPPROTO_TCP, TCP_INFO, &info, &len) != 0) return 0;
-  return info.tcpi_bytes_received;
+/// A connection accepted on local_port: its remote address, "" for listening sockets.
+bool accepted_on(const TcpSocket& s, int local_port) {
+  return s.local_port == local_port && s.remote_port > 0;
 }
 
 long long now_ns() {
@@ -104,8 +122,11 @@ long long now_ns() {
 std::shared_ptr<PeerWatch> PeerWatch::find(const std::string& remote_addr, int remote_port,
                                            int local_port) {
   if (remote_addr.empty() || remote_port <= 0) return nullptr;
-  for (const int fd : socket_fds()) {
-    if (matches(fd, remote_addr, remote_port, local_port)) return std::make_shared<PeerWatch>(fd);
+  for (const TcpSocket& s : tcp_sockets()) {
+    if (s.remote_port != remote_port || s.remote_host != remote_addr) continue;
+    if (local_port >= 0 && s.local_port != local_port) continue;
+    const int fd = fd_of_inode(s.inode);
+    if (fd >= 0) return std::make_shared<PeerWatch>(fd);
   }
   return nullptr;
 }
@@ -174,7 +195,6 @@ void ConnectionWatchdog::set(const std::string& addr, int port, Phase phase) {
   State& s = states_[addr + ":" + std::to_string(port)];
   s.phase = phase;
   s.since = std::chrono::steady_clock::now();
-  s.bytes_at_since = UINT64_MAX;
 }
 
 void ConnectionWatchdog::run() {
@@ -188,36 +208,32 @@ void ConnectionWatchdog::run() {
 
 void ConnectionWatchdog::scan() {
   const auto now = std::chrono::steady_clock::now();
-  const std::vector<int> fds = socket_fds();
-  std::vector<std::pair<int, std::string>> connections;
-  for (const int fd : fds) {
-    std::string key = connection_key(fd, local_port_);
-    if (!key.empty()) connections.emplace_back(fd, std::move(key));
+  // The connections on the listening port, from /proc/self/net/tcp{,6}: the scan calls nothing
+  // on descriptors, which the connection threads close and the kernel reuses at any time.
+  std::vector<std::pair<unsigned long, std::string>> connections;  // inode, "addr:port"
+  for (const TcpSocket& s : tcp_sockets()) {
+    if (accepted_on(s, local_port_)) {
+      connections.emplace_back(s.inode, s.remote_host + ":" + std::to_string(s.remote_port));
+    }
   }
-  std::vector<std::pair<int, std::string>> cut;
+  std::vector<std::pair<unsigned long, std::string>> cut;
   std::vector<const char*> why;
   {
     const std::lock_guard<std::mutex> lock(mutex_);
     for (auto& [key, s] : states_) s.live = false;
-    for (const auto& [fd, key] : connections) {
+    for (const auto& [inode, key] : connections) {
       auto [it, fresh] = states_.try_emplace(key);
       State& s = it->second;
       if (fresh) s.since = now;
       s.live = true;
       const char* reason = nullptr;
-      if (s.phase == Phase::kHeaders) {
-        const std::uint64_t bytes = bytes_received(fd);
-        if (s.bytes_at_since == UINT64_MAX) s.bytes_at_since = bytes;
-        if (now - s.since > limits_.headers) {
-          reason = "headers";
-        } else if (bytes - s.bytes_at_since > limits_.header_bytes) {
-          reason = "header_bytes";
-        }
+      if (s.phase == Phase::kHeaders && now - s.since > limits_.headers) {
+        reason = "headers";
       } else if (s.phase == Phase::kBody && now - s.since > limits_.body) {
         reason = "body";
       }
       if (reason != nullptr) {
-        cut.emplace_back(fd, key);
+        cut.emplace_back(inode, key);
         why.push_back(reason);
         s.phase = Phase::kHandling;  // cut once
       }
@@ -227,9 +243,10 @@ void ConnectionWatchdog::scan() {
     }
   }
   for (std::size_t k = 0; k < cut.size(); ++k) {
-    // The descriptor may have been closed and reused since the scan: check its peer again.
-    if (connection_key(cut[k].first, local_port_) != cut[k].second) continue;
-    shutdown(cut[k].first, SHUT_RDWR);
+    // The socket by its inode: a descriptor closed and reused since the scan has another one.
+    const int fd = fd_of_inode(cut[k].first);
+    if (fd < 0) continue;
+    shutdown(fd, SHUT_RDWR);
     if (on_cut_) on_cut_(cut[k].second, why[k]);
   }
 }

@@ -73,8 +73,10 @@ class Waiters {
 /// (5 s) but not a whole request, so a client dribbling a header byte every few seconds
 /// (slowloris) would hold an HTTP thread for ever, and nothing bounds the number of header lines.
 /// A thread scans the process's sockets on the listening port every `tick` and shuts down
-/// (SHUT_RDWR) a connection that has waited for its request's headers longer than `headers`, has
-/// sent more than `header_bytes` while doing so, or has been reading its body longer than `body`.
+/// (SHUT_RDWR) a connection that has waited for its request's headers longer than `headers` or
+/// has been reading its body longer than `body`. The scan reads /proc/self/net/tcp{,6} and calls
+/// nothing on the connections' descriptors (the connection threads close them at any time; a
+/// cut finds the socket by its inode at that moment).
 /// The connection threads report the phases: body_phase() once the headers are parsed,
 /// handling() when the handler runs (no deadline: the sweep has its own), answered() after the
 /// answer (the next request's headers are then awaited). A connection first seen by a scan is
@@ -84,11 +86,10 @@ class ConnectionWatchdog {
   struct Limits {
     std::chrono::milliseconds headers{10000};
     std::chrono::milliseconds body{60000};
-    std::uint64_t header_bytes = 1u << 20;
     std::chrono::milliseconds tick{250};
   };
   /// Called on the watchdog's thread for each connection cut: peer "addr:port", phase
-  /// ("headers", "header_bytes" or "body").
+  /// ("headers" or "body").
   using OnCut = std::function<void(const std::string& peer, const char* phase)>;
 
   ConnectionWatchdog() = default;
@@ -109,8 +110,7 @@ class ConnectionWatchdog {
   struct State {
     Phase phase = Phase::kHeaders;
     std::chrono::steady_clock::time_point since;
-    std::uint64_t bytes_at_since = UINT64_MAX;  ///< TCP bytes received when first scanned
-    bool live = false;                          ///< seen by the current scan
+    bool live = false;  ///< seen by the current scan
   };
   void set(const std::string& addr, int port, Phase phase);
   void run();

@@ -166,9 +166,7 @@ Server::Impl::Impl(Config c, Hooks h)
 }
 
 detail::ConnectionWatchdog::Limits Server::Impl::watchdog_limits() const {
-  // Header bytes: what the kernel may hold of a body not yet read, plus generous headers.
-  return {kHeaderDeadline, kBodyDeadline, config.max_body_bytes + (1u << 20),
-          std::chrono::milliseconds(250)};
+  return {kHeaderDeadline, kBodyDeadline, std::chrono::milliseconds(250)};
 }
 
 void Server::Impl::on_cut(const std::string& peer, const char* phase) {
