@@ -558,20 +558,30 @@ double millimetres_per(std::string_view units) {
   return 0.0;
 }
 
+namespace {
+/// The parser's message quotes the bytes it stopped at, which need not be UTF-8: bytes outside
+/// ASCII become '?' so the problem serialises (strict JSON output) whatever was sent.
+std::string printable(std::string what) {
+  if (const auto pos = what.find("] "); pos != std::string::npos) what = what.substr(pos + 2);
+  for (char& c : what) {
+    if (static_cast<unsigned char>(c) >= 0x80 || static_cast<unsigned char>(c) < 0x20) c = '?';
+  }
+  return what;
+}
+}  // namespace
+
 ApiResult<json> parse_json_text(std::string_view text, const RequestLimits& limits) {
   try {
     return json::parse(text.begin(), text.end(), ParseGuard(limits.max_depth));
   } catch (const json::parse_error& e) {
-    std::string what = e.what();
-    if (const auto pos = what.find("] "); pos != std::string::npos) what = what.substr(pos + 2);
-    return make_problem(400, "malformed-json", "request body is not valid JSON: " + what);
+    return make_problem(400, "malformed-json",
+                        "request body is not valid JSON: " + printable(e.what()));
   } catch (const ParseRejected& e) {
     return make_problem(400, "malformed-json", std::string("request body rejected: ") + e.what());
   } catch (const json::out_of_range& e) {  // a number beyond the double range, e.g. 1e400
-    std::string what = e.what();
-    if (const auto pos = what.find("] "); pos != std::string::npos) what = what.substr(pos + 2);
-    return make_problem(400, "malformed-json",
-                        "request body rejected: " + what + " (numbers must fit a double)");
+    return make_problem(
+        400, "malformed-json",
+        "request body rejected: " + printable(e.what()) + " (numbers must fit a double)");
   }
 }
 

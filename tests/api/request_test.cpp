@@ -221,6 +221,16 @@ TEST(ParsePlanRequest, WarmStartOptionsAreReadValidatedAndHashed) {
   EXPECT_EQ(p.pointer, "/search/warm_chunk");
 }
 
+// Found by fuzz_request: the parser quotes the bytes it stopped at; invalid UTF-8 there made the
+// problem unserialisable by a strict dump().
+TEST(ParseJsonText, InvalidUtf8InTheBodyGivesAProblemThatSerialises) {
+  const std::string body = "{\"object\": \xff\xfe\x80}";
+  auto r = parse_json_text(body);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.problem().status, 400);
+  EXPECT_NO_THROW((void)to_json(r.problem()).dump());
+}
+
 TEST(ParsePlanRequest, BooleanIsNotANumber) {
   json request = coarse_request();
   request["hand"] = {{"strip_mm", true}};
