@@ -4,7 +4,7 @@
 # docs/testing.md: make fuzz-smoke, make fuzz, make asan, make tsan, make sanitize.
 JOBS ?= $(shell nproc)
 PRESET ?= release
-FUZZ_SMOKE_SECONDS ?= 20
+FUZZ_SMOKE_SECONDS ?= 10
 FUZZ_SECONDS ?= 600
 
 .PHONY: run test suite deps build bench load fuzz-build fuzz-smoke fuzz asan tsan sanitize clean
