@@ -17,5 +17,6 @@ target_compile_definitions(grasp_client_http_test PRIVATE GRASPD_PATH="$<TARGET_
 # cmake --install to a scratch prefix, then a consumer project: find_package(graspclient).
 add_test(NAME grasp_client_install
   COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
-    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_test -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_test "-DFLAGS=${CMAKE_CXX_FLAGS}"
+    "-DLINK_FLAGS=${CMAKE_EXE_LINKER_FLAGS}" -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(grasp_client_install PROPERTIES TIMEOUT 300)
