@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
       "\n%d objects, warm_chunk %d: iterations per angle cold %.1f, warm %.1f (%.1fx fewer); mean "
       "best Q cold %.4f, warm %.4f; mean |warm - cold| %.4f, worst %+.3f; warm worse by > 0.02 "
       "on %d, better by > 0.02 on %d\n",
-      n, chunk, it_cold / angles, it_warm / angles, it_cold / it_warm,
-      q_cold / n, q_warm / n, sum_abs / n, worst, worse, better);
+      n, chunk, it_cold / angles, it_warm / angles, it_cold / it_warm, q_cold / n, q_warm / n,
+      sum_abs / n, worst, worse, better);
   return 0;
 }
