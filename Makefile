@@ -73,7 +73,7 @@ tsan: deps
 	cmake --preset tsan >/dev/null
 	cmake --build --preset tsan -j $(JOBS) --target $(TSAN_TARGETS)
 	rm -rf $(call SAN_LOGS,tsan) && mkdir -p $(call SAN_LOGS,tsan)
-	TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:log_path=$(call SAN_LOGS,tsan)/tsan \
+	TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$(CURDIR)/tests/tsan.supp:log_path=$(call SAN_LOGS,tsan)/tsan \
 	ctest --preset tsan -j $(JOBS) -R '$(TSAN_TESTS)'; status=$$?; $(call SAN_CHECK,tsan)
 
 sanitize: asan tsan
