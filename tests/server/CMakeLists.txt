@@ -16,3 +16,6 @@ target_compile_definitions(grasp_server_test PRIVATE GRASPD_PATH="$<TARGET_FILE:
 add_dependencies(grasp_server_test graspd)
 # redis_cache.h is a private header of grasp::server.
 target_include_directories(grasp_server_test PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
+# plan_answer_test starts graspd with tests/client/graspd_process.h (which uses grasp::Client).
+target_include_directories(grasp_server_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/client)
+target_link_libraries(grasp_server_test PRIVATE grasp::client)

@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "graspd_process.h"  // tests/client
 #include "redis_server.h"
 
 namespace grasp::server {
@@ -21,53 +22,18 @@ namespace {
 using nlohmann::json;
 using std::chrono::milliseconds;
 
-/// The real graspd (GRASPD_PATH) as a child process on 127.0.0.1:<free port>, --workers 1,
-/// ended with SIGTERM. A process of its own: graspd's connection watchdog scans its own file
-/// descriptors, which in-process would include this test's client sockets.
+/// The real graspd (GRASPD_PATH) as a child process (tests/client/graspd_process.h) on
+/// 127.0.0.1:<free port>, --workers 1. A process of its own: graspd's connection watchdog scans
+/// its own sockets, which in-process would include this test's client sockets.
 class LiveServer {
  public:
-  explicit LiveServer(const std::string& redis_url = "") {
-    std::vector<std::string> args = {GRASPD_PATH, "--host",    "127.0.0.1", "--port",
-                                     "0",         "--workers", "1"};
-    if (!redis_url.empty()) args.insert(args.end(), {"--redis", redis_url});
-    int fds[2];
-    if (pipe(fds) != 0) return;
-    pid_ = fork();
-    if (pid_ == 0) {
-      dup2(fds[1], STDOUT_FILENO);
-      close(fds[0]);
-      close(fds[1]);
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-    close(fds[1]);
-    out_ = fdopen(fds[0], "r");
-    char line[512];
-    if (out_ != nullptr && std::fgets(line, sizeof line, out_) != nullptr) {
-      const std::string text(line);
-      if (text.rfind("graspd listening on ", 0) == 0)
-        port_ = std::stoi(text.substr(text.rfind(':') + 1));
-    }
-  }
-  ~LiveServer() {
-    if (pid_ > 0) {
-      kill(pid_, SIGTERM);
-      int status = 0;
-      waitpid(pid_, &status, 0);
-    }
-    if (out_ != nullptr) std::fclose(out_);
-  }
-  LiveServer(const LiveServer&) = delete;
-  LiveServer& operator=(const LiveServer&) = delete;
-  int port() const { return port_; }
+  explicit LiveServer(const std::string& redis_url = "") : process_(args(redis_url)) {}
+  int port() const { return process_.port(); }
 
   /// Polls /readyz (bounded).
   bool wait_ready(milliseconds timeout = milliseconds(30000)) const {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
-    httplib::Client client("127.0.0.1", port_);
+    httplib::Client client("127.0.0.1", port());
     while (std::chrono::steady_clock::now() < deadline) {
       if (auto r = client.Get("/readyz"); r && r->status == 200) return true;
       std::this_thread::sleep_for(milliseconds(10));  // readiness poll interval
@@ -76,7 +42,7 @@ class LiveServer {
   }
 
   json plan(const json& request) const {
-    httplib::Client client("127.0.0.1", port_);
+    httplib::Client client("127.0.0.1", port());
     client.set_read_timeout(60, 0);
     auto r = client.Post("/v1/grasps", request.dump(), "application/json");
     if (!r || r->status != 200) {
@@ -88,15 +54,18 @@ class LiveServer {
   }
 
   json readyz() const {
-    httplib::Client client("127.0.0.1", port_);
+    httplib::Client client("127.0.0.1", port());
     auto r = client.Get("/readyz");
     return r ? json::parse(r->body) : json();
   }
 
  private:
-  pid_t pid_ = -1;
-  int port_ = -1;
-  std::FILE* out_ = nullptr;
+  static std::vector<std::string> args(const std::string& redis_url) {
+    std::vector<std::string> a = {"--workers", "1"};
+    if (!redis_url.empty()) a.insert(a.end(), {"--redis", redis_url});
+    return a;
+  }
+  grasp::testing::GraspdProcess process_;
 };
 
 json rectangle(double dx, double dy) {
