@@ -3,7 +3,13 @@
 // 60 mm). Per mode: generator iterations per approach angle (a machine-independent cost) and the
 // best Q; per object, the warm best Q minus the cold best Q.
 //
-//   search_modes [MPEG7_DIR] [--chunk N] [--threads N]
+//   search_modes [MPEG7_DIR] [--chunk N] [--threads N] [--set NAME=VALUE ...]
+//
+// With --set, the variant is the cold search with those generator constants changed (NAME is a
+// GeneratorParams field: alpha, beta, lambda, mu, gamma, max_step_fraction,
+// contact_step_fraction, approach_fraction, free_speedup, stop_threshold, decay_rate,
+// gain_recovery, start_clearance_mm, min_iterations, max_iterations, decay_after,
+// feasibility_iterations) instead of the warm search: how a constant trades cost for quality.
 //
 // MPEG7_DIR defaults to ../shared/data/mpeg7; absent, only the fixtures are compared.
 
@@ -23,12 +29,66 @@
 
 namespace fs = std::filesystem;
 
+namespace {
+
+bool apply_sets(const std::vector<std::pair<std::string, double>>& sets,
+                grasp::GeneratorParams& g) {
+  const std::pair<const char*, double*> reals[] = {
+      {"alpha", &g.alpha},
+      {"beta", &g.beta},
+      {"lambda", &g.lambda},
+      {"mu", &g.mu},
+      {"gamma", &g.gamma},
+      {"max_step_fraction", &g.max_step_fraction},
+      {"contact_step_fraction", &g.contact_step_fraction},
+      {"approach_fraction", &g.approach_fraction},
+      {"free_speedup", &g.free_speedup},
+      {"stop_threshold", &g.stop_threshold},
+      {"decay_rate", &g.decay_rate},
+      {"gain_recovery", &g.gain_recovery},
+      {"start_clearance_mm", &g.start_clearance_mm}};
+  const std::pair<const char*, int*> ints[] = {
+      {"min_iterations", &g.min_iterations},
+      {"max_iterations", &g.max_iterations},
+      {"decay_after", &g.decay_after},
+      {"feasibility_iterations", &g.feasibility_iterations}};
+  for (const auto& [name, value] : sets) {
+    bool found = false;
+    for (const auto& [n, ptr] : reals) {
+      if (name == n) *ptr = value, found = true;
+    }
+    for (const auto& [n, ptr] : ints) {
+      if (name == n) *ptr = static_cast<int>(value), found = true;
+    }
+    if (!found) {
+      std::fprintf(stderr, "search_modes: no generator constant %s\n", name.c_str());
+      return false;
+    }
+  }
+  if (const auto bad = g.validate()) {
+    std::fprintf(stderr, "search_modes: %s\n", bad->message.c_str());
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   std::string dir = "../shared/data/mpeg7";
   int chunk = 15, threads = 2;
+  std::vector<std::pair<std::string, double>> sets;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
-    if (a == "--chunk" && k + 1 < argc) {
+    if (a == "--set" && k + 1 < argc) {
+      const std::string kv = argv[++k];
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos) {
+        std::fprintf(stderr, "search_modes: --set wants NAME=VALUE, got %s\n", kv.c_str());
+        return 2;
+      }
+      sets.emplace_back(kv.substr(0, eq), std::atof(kv.c_str() + eq + 1));
+    } else if (a == "--chunk" && k + 1 < argc) {
       chunk = std::atoi(argv[++k]);
     } else if (a == "--threads" && k + 1 < argc) {
       threads = std::atoi(argv[++k]);
@@ -60,14 +120,20 @@ int main(int argc, char** argv) {
     if (obj.ok()) shapes.emplace_back(files[k].filename().string(), obj->polygon_mm);
   }
   const grasp::Executor exec = t::thread_executor(threads);
+  const char* base_name = "cold";
+  const char* variant_name = sets.empty() ? "warm" : "variant";
   double it_cold = 0, it_warm = 0;
   double q_cold = 0, q_warm = 0, sum_abs = 0, worst = 0;
   int worse = 0, better = 0, n = 0;
   for (const auto& [name, poly] : shapes) {
     grasp::PlanParams cold;
     grasp::PlanParams warm = cold;
-    warm.search.warm_start = true;
-    warm.search.warm_chunk = chunk;
+    if (sets.empty()) {
+      warm.search.warm_start = true;
+      warm.search.warm_chunk = chunk;
+    } else if (!apply_sets(sets, warm.generator)) {
+      return 2;
+    }
     auto pc = grasp::Planner::create(poly, cold);
     auto pw = grasp::Planner::create(poly, warm);
     if (!pc || !pw) {
@@ -87,15 +153,18 @@ int main(int argc, char** argv) {
     worse += d < -0.02;
     better += d > 0.02;
     ++n;
-    std::printf("%-22s cold Q %.3f  warm Q %.3f  (%+.3f)\n", name.c_str(), rc->best.quality.q,
-                rw->best.quality.q, d);
+    std::printf("%-22s %s Q %.3f  %s Q %.3f  (%+.3f)\n", name.c_str(), base_name,
+                rc->best.quality.q, variant_name, rw->best.quality.q, d);
   }
   const double angles = static_cast<double>(n) * grasp::SearchParams{}.angle_count();
+  std::string label = sets.empty() ? "warm_chunk " + std::to_string(chunk) : "variant";
+  for (const auto& [name, value] : sets) label += " " + name + "=" + std::to_string(value);
   std::printf(
-      "\n%d objects, warm_chunk %d: iterations per angle cold %.1f, warm %.1f (%.1fx fewer); mean "
-      "best Q cold %.4f, warm %.4f; mean |warm - cold| %.4f, worst %+.3f; warm worse by > 0.02 "
+      "\n%d objects, %s: iterations per angle %s %.1f, %s %.1f (%.2fx fewer); mean "
+      "best Q %s %.4f, %s %.4f; mean |%s - %s| %.4f, worst %+.3f; %s worse by > 0.02 "
       "on %d, better by > 0.02 on %d\n",
-      n, chunk, it_cold / angles, it_warm / angles, it_cold / it_warm, q_cold / n, q_warm / n,
-      sum_abs / n, worst, worse, better);
+      n, label.c_str(), base_name, it_cold / angles, variant_name, it_warm / angles,
+      it_cold / it_warm, base_name, q_cold / n, variant_name, q_warm / n, variant_name, base_name,
+      sum_abs / n, worst, variant_name, worse, better);
   return 0;
 }

@@ -35,6 +35,7 @@ grasp_add_library(grasp_server ALIAS grasp::server
     src/config.cpp
     src/event_log.cpp
     src/http_util.cpp
+    src/memory_return.cpp
     src/metrics.cpp
     src/peer_watch.cpp
     src/redis_cache.cpp

@@ -3,6 +3,7 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -17,6 +18,7 @@
 #include "event_log.h"
 #include "grasp/api/image.h"
 #include "grasp/server/server.h"
+#include "memory_return.h"
 
 namespace grasp::server {
 namespace {
@@ -114,6 +116,9 @@ int run_graspd(int argc, char** argv, const Hooks& hooks) {
   }
 
   const Config config = parsed.config->resolved();
+  // Before any thread starts: 2 arenas per core instead of glibc's 8 (memory_return.h).
+  detail::cap_malloc_arenas(
+      static_cast<int>(2 * std::max(1u, std::thread::hardware_concurrency())));
   auto logger = detail::make_stderr_logger(config.log_format);
   spdlog::set_default_logger(logger);
   const detail::EventLog log(config.log_format, logger);

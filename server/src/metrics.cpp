@@ -242,6 +242,11 @@ std::string Metrics::render(const Gauges& g) const {
         static_cast<double>(g.cache_max_entries));
   gauge(out, "graspd_cache_max_bytes", "Bound on bytes in the cache (--cache-bytes).",
         static_cast<double>(g.cache_max_bytes));
+  counter(out, "graspd_memory_trims_total",
+          "Times freed heap memory was given back to the operating system (malloc_trim).",
+          static_cast<double>(g.memory_trims));
+  counter(out, "graspd_memory_trim_seconds_total", "Time spent giving heap memory back.",
+          g.memory_trim_seconds);
   render_redis(out, g.cache.redis);
   return out;
 }

@@ -32,7 +32,7 @@ json CachedResult::result() const {
   return json::parse(*text);
 }
 
-std::shared_ptr<const std::string> CachedResult::answer_body(Vec2 offset) const {
+std::shared_ptr<const std::string> CachedResult::answer_body(Vec2 offset, bool keep) const {
   {
     const std::lock_guard<std::mutex> lock(mutex_);
     if (last_body_ && last_offset_.x == offset.x && last_offset_.y == offset.y) return last_body_;
@@ -41,6 +41,7 @@ std::shared_ptr<const std::string> CachedResult::answer_body(Vec2 offset) const 
   if (const auto o = out.find("object"); o != out.end() && o->is_object()) o->erase("polygon");
   out.erase("timing_ms");
   auto body = std::make_shared<const std::string>(dump(out));
+  if (!keep) return body;
   const std::lock_guard<std::mutex> lock(mutex_);
   last_offset_ = offset;
   last_body_ = body;
@@ -48,8 +49,9 @@ std::shared_ptr<const std::string> CachedResult::answer_body(Vec2 offset) const 
 }
 
 std::string plan_answer_text(const CachedResult& entry, Vec2 offset, double total_ms,
-                             double sweep_ms, std::string_view cache, std::string_view request_id) {
-  const auto body = entry.answer_body(offset);
+                             double sweep_ms, std::string_view cache, std::string_view request_id,
+                             bool keep) {
+  const auto body = entry.answer_body(offset, keep);
   std::string out;
   out.reserve(body->size() + 128 + request_id.size());
   out.append(*body, 0, body->size() - 1);  // all but the closing brace
@@ -122,6 +124,7 @@ void ResultCache::evict_locked() {
   while (!lru_.empty() && (entries_.size() > max_entries_ || stats_.bytes > max_bytes_)) {
     const auto it = entries_.find(lru_.back());
     stats_.bytes -= it->second.value->bytes;
+    stats_.evicted_bytes += it->second.value->bytes;
     entries_.erase(it);
     lru_.pop_back();
     ++stats_.evictions;

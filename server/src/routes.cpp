@@ -352,6 +352,9 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
       },
       deadline);
   ctx.cache = outcome.source == ResultCache::Source::kHit ? "hit" : "miss";
+  if (outcome.source == ResultCache::Source::kMiss) {
+    memory_return.after_sweep(cache.stats().evicted_bytes);
+  }
   if (!outcome.value) return problem(res, *outcome.problem);
   const double sweep_ms =
       outcome.source == ResultCache::Source::kMiss ? outcome.value->sweep_ms : 0.0;
@@ -361,7 +364,8 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
     res.status = 200;
     ctx.answered = true;
     res.set_content(
-        plan_answer_text(*outcome.value, offset, ms_since(ctx.start), sweep_ms, ctx.cache, ctx.id),
+        plan_answer_text(*outcome.value, offset, ms_since(ctx.start), sweep_ms, ctx.cache, ctx.id,
+                         outcome.source != ResultCache::Source::kMiss),
         "application/json");
     return;
   }

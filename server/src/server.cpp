@@ -520,6 +520,8 @@ Gauges Server::Impl::gauges() const {
   g.workers = pool.threads();
   g.http_threads = config.http_threads;
   g.http_connections_queued = http_queued.load();
+  g.memory_trims = memory_return.trims();
+  g.memory_trim_seconds = static_cast<double>(memory_return.trim_micros()) / 1e6;
   g.ready = warmed.load() && !draining.load() && !overloaded();
   g.uptime_seconds = std::chrono::duration<double>(Clock::now() - started).count();
   return g;

@@ -20,6 +20,7 @@
 #include "grasp/server/result_cache.h"
 #include "grasp/server/server.h"
 #include "grasp/server/worker_pool.h"
+#include "memory_return.h"
 #include "peer_watch.h"
 
 namespace grasp::server {
@@ -155,6 +156,8 @@ struct Server::Impl {
   ResultCache cache;
   PreparedPlans prepared_plans{1024, 4096};  ///< JSON plan bodies of up to 4 KB, prepared
   Metrics metrics;
+  /// malloc_trim after 8 MB of evictions or 64 sweeps (memory_return.h).
+  detail::MemoryReturn memory_return{8u << 20, 64};
   detail::Waiters waiters;  ///< requests per contour_hash in get_or_compute (peer_watch.h)
   detail::ConnectionWatchdog watchdog;  ///< cuts slow-header / slow-body connections
   int bound_port = -1;

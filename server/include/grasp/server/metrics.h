@@ -41,6 +41,8 @@ struct Gauges {
   std::size_t workers = 0;
   std::size_t http_threads = 0;
   std::size_t http_connections_queued = 0;
+  std::uint64_t memory_trims = 0;  ///< malloc_trim calls (memory_return.h)
+  double memory_trim_seconds = 0;  ///< time spent in them
   bool ready = false;
   double uptime_seconds = 0;
 };

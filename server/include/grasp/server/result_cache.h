@@ -62,8 +62,11 @@ struct CachedResult {
 
   /// The answer body in the frame of a caller whose contour sits at offset:
   /// api::translate_result(result, offset) without object.polygon and timing_ms, serialized.
-  /// The body of the most recent offset is kept, so a repeated request costs a copy.
-  std::shared_ptr<const std::string> answer_body(Vec2 offset) const;
+  /// With keep, the body of the most recent offset is kept, so a repeated request costs a copy.
+  /// The answer to the request that computed the result passes keep = false: a result asked for
+  /// once never holds its body (half the memory of one that is asked for again; the byte bound
+  /// counts both either way).
+  std::shared_ptr<const std::string> answer_body(Vec2 offset, bool keep = true) const;
 
  private:
   mutable std::mutex mutex_;
@@ -74,14 +77,17 @@ using CachedPtr = std::shared_ptr<const CachedResult>;
 
 /// A plan's answer text: entry.answer_body(offset) with "timing_ms" {total, sweep}, "cache" and
 /// "request_id" spliced in. request_id must need no JSON escaping ([A-Za-z0-9._-]).
+/// keep as in CachedResult::answer_body.
 std::string plan_answer_text(const CachedResult& entry, Vec2 offset, double total_ms,
-                             double sweep_ms, std::string_view cache, std::string_view request_id);
+                             double sweep_ms, std::string_view cache, std::string_view request_id,
+                             bool keep = true);
 
 struct CacheStats {
-  std::uint64_t hits = 0;       ///< found stored
-  std::uint64_t misses = 0;     ///< computed (this request led the single flight)
-  std::uint64_t shared = 0;     ///< waited for another request's computation of the same key
-  std::uint64_t evictions = 0;  ///< entries dropped to stay within the bounds
+  std::uint64_t hits = 0;           ///< found stored
+  std::uint64_t misses = 0;         ///< computed (this request led the single flight)
+  std::uint64_t shared = 0;         ///< waited for another request's computation of the same key
+  std::uint64_t evictions = 0;      ///< entries dropped to stay within the bounds
+  std::uint64_t evicted_bytes = 0;  ///< their bytes, in all
   std::size_t entries = 0;
   std::size_t bytes = 0;
   RedisStats redis;
