@@ -7,7 +7,7 @@
 namespace grasp {
 
 ClearanceMap::ClearanceMap(const ObjectImage& object, double margin_mm)
-    : res_(object.resolution_mm), margin_mm_(margin_mm) {
+    : res_(object.resolution_mm), inv_res_(1.0 / object.resolution_mm), margin_mm_(margin_mm) {
   const int m = static_cast<int>(std::ceil(margin_mm / res_));
   const LatticeWindow& o = object.window;
   w_ = {o.i0 - m, o.j0 - m, o.width + 2 * m, o.height + 2 * m};
@@ -53,6 +53,28 @@ ClearanceMap::ClearanceMap(const ObjectImage& object, double margin_mm)
 }
 
 double ClearanceMap::at(Vec2 p) const {
+  // Fast path: p / res estimated with a multiplication lies more than kLatticeSlack from a pixel
+  // border on both axes, so rounding (a few ulps) cannot change its pixel, and it is the one
+  // pixel the exact path below would read.
+  {
+    const double ex = p.x * inv_res_, ey = p.y * inv_res_;
+    if (ex > -1e6 && ex < 1e6 && ey > -1e6 && ey < 1e6) {
+      int i = static_cast<int>(ex), j = static_cast<int>(ey);  // truncation toward 0
+      double dx = ex - i, dy = ey - j;                         // exact, (-1, 1)
+      if (dx < 0) --i, dx += 1;
+      if (dy < 0) --j, dy += 1;
+      if (dx > kLatticeSlack && dx < 1 - kLatticeSlack && dy > kLatticeSlack &&
+          dy < 1 - kLatticeSlack) {
+        const auto u = static_cast<unsigned>(i - w_.i0), v = static_cast<unsigned>(j - w_.j0);
+        if (u >= static_cast<unsigned>(w_.width) || v >= static_cast<unsigned>(w_.height)) {
+          return margin_mm_;
+        }
+        return std::min(margin_mm_, static_cast<double>(
+                                        mm_[static_cast<size_t>(v) * static_cast<size_t>(w_.width) +
+                                            static_cast<size_t>(u)]));
+      }
+    }
+  }
   // A point on a pixel border takes the smaller of both sides, so the lookup is symmetric under
   // half turns (pixel i faces pixel -1 - i).
   const double tx = p.x / res_, ty = p.y / res_;

@@ -18,6 +18,7 @@ class ClearanceMap {
  private:
   LatticeWindow w_;
   double res_ = 0;
+  double inv_res_ = 0;
   double margin_mm_ = 0;
   std::vector<float> mm_;
 };

@@ -1,5 +1,6 @@
 grasp_add_test(grasp_core_test
   SOURCES
+    clearance_test.cpp
     closure_test.cpp
     generator_test.cpp
     geometry_test.cpp
@@ -8,3 +9,5 @@ grasp_add_test(grasp_core_test
     raster_test.cpp
     search_test.cpp
   DEPS grasp::core Threads::Threads)
+# clearance_test.cpp tests a private header of the core.
+target_include_directories(grasp_core_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
