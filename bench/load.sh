@@ -39,6 +39,8 @@ wrk.method = "POST"
 wrk.headers["Content-Type"] = "application/json"
 local f = io.open("$work/hit.json"); wrk.body = f:read("*a"); f:close()
 LUA
+# The same hits from a client that accepts compression as browsers and Python requests do.
+{ cat "$work/post.lua"; echo 'wrk.headers["Accept-Encoding"] = "gzip, deflate, br"'; } >"$work/post_gzip.lua"
 
 # Cold plans: a new contour each time (widths 60.0, 60.5, ... mm), full search, one at a time.
 rss() { sed -n 's/^VmRSS:[[:space:]]*\([0-9]*\) kB$/\1/p' "/proc/$pid/status"; }
@@ -55,11 +57,12 @@ size=$(curl -s -o "$work/hit.out" -w '%{size_download}' -H 'Content-Type: applic
   --data-binary @"$work/hit.json" "$url/v1/grasps")
 first=$(python3 -c "import json; print(json.load(open('$work/hit.out'))['cache'])")
 
-run_wrk() {
-  wrk -t2 -c"$1" -d"$duration" --latency -s "$work/post.lua" "$url/v1/grasps" >"$work/wrk$1.txt"
+run_wrk() {  # connections, script, output name
+  wrk -t2 -c"$1" -d"$duration" --latency -s "$work/$2.lua" "$url/v1/grasps" >"$work/wrk$3.txt"
 }
-run_wrk 16
-run_wrk 64
+run_wrk 16 post 16
+run_wrk 64 post 64
+run_wrk 16 post_gzip 16gzip
 
 python3 - "$work" "$size" "$first" "$duration" "$rss0" "$rss1" <<'PY'
 import re, statistics, sys
@@ -72,21 +75,22 @@ def pct(xs, p):
     return xs[min(len(xs) - 1, int(round(p / 100 * (len(xs) - 1))))]
 def wrk(c):
     text = open(f"{work}/wrk{c}.txt").read()
+    size = re.search(r"requests in [^,]+, (\S+) read", text).group(1)
     lat = dict(re.findall(r"^\s+(50|99)%\s+(\S+)\s*$", text, re.M))
     rps = re.search(r"Requests/sec:\s+(\S+)", text).group(1)
     errors = re.search(r"Non-2xx or 3xx responses: (\d+)", text)
     sockerr = re.search(r"Socket errors: (.*)", text)  # "connect 0, read 0, write 0, timeout N"
-    return lat["50"], lat["99"], rps, errors.group(1) if errors else "0", sockerr.group(1) if sockerr else "none"
+    return lat["50"], lat["99"], rps, errors.group(1) if errors else "0", sockerr.group(1) if sockerr else "none", size
 print(f"\ncold plans (new contour, 360 angles, one at a time, curl): n={len(ms)}, "
       f"p50 {pct(ms, 50):.1f} ms, p99 {pct(ms, 99):.1f} ms, mean {statistics.mean(ms):.1f} ms, non-200: {len(bad)}")
 print(f"cache-hit answer: {size} bytes; the first repeat was a {first}")
 print(f"resident memory: {rss0 / 1024:.1f} MiB before the cold plans, {rss1 / 1024:.1f} MiB after: "
       f"{(rss1 - rss0) / max(1, len(ms)):.0f} KiB per cached result\n")
-print(f"| connections | p50 | p99 | requests/s | non-2xx | socket errors |  (wrk -t2, {duration})")
-print("|---|---|---|---|---|---|")
-for c in (16, 64):
-    p50, p99, rps, non2xx, sock = wrk(c)
-    print(f"| {c} | {p50} | {p99} | {rps} | {non2xx} | {sock} |")
+print(f"| connections | Accept-Encoding | p50 | p99 | requests/s | read | non-2xx | socket errors |  (wrk -t2, {duration})")
+print("|---|---|---|---|---|---|---|---|")
+for c, name, accept in ((16, "16", "-"), (64, "64", "-"), (16, "16gzip", "gzip, deflate, br")):
+    p50, p99, rps, non2xx, sock, size = wrk(name)
+    print(f"| {c} | {accept} | {p50} | {p99} | {rps} | {size} | {non2xx} | {sock} |")
 PY
 echo
 grep -c '"cache":"hit"\|cache=hit' "$work/log" | sed 's/^/access-log lines with cache=hit: /'

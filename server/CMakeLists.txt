@@ -4,6 +4,7 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # The shared second cache level (--redis): Debian's libhiredis-dev (0.14.1).
 pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
 find_package(spdlog REQUIRED)
+find_package(ZLIB REQUIRED)  # gzip plan answers (src/gzip_splice.h)
 
 # server/openapi.json, embedded at build time (GET /openapi.json serves it byte for byte).
 set(GRASP_OPENAPI_CPP ${CMAKE_CURRENT_BINARY_DIR}/openapi_embed.cpp)
@@ -34,6 +35,7 @@ grasp_add_library(grasp_server ALIAS grasp::server
     src/app.cpp
     src/config.cpp
     src/event_log.cpp
+    src/gzip_splice.cpp
     src/http_util.cpp
     src/memory_return.cpp
     src/metrics.cpp
@@ -47,7 +49,8 @@ grasp_add_library(grasp_server ALIAS grasp::server
     ${GRASP_OPENAPI_CPP}
     ${GRASP_UI_CPP}
   PUBLIC_DEPS grasp::api
-  PRIVATE_DEPS PkgConfig::HTTPLIB PkgConfig::HIREDIS spdlog::spdlog Threads::Threads)
+  PRIVATE_DEPS PkgConfig::HTTPLIB PkgConfig::HIREDIS spdlog::spdlog ZLIB::ZLIB
+               Threads::Threads)
 target_include_directories(grasp_server PRIVATE src)
 target_compile_definitions(grasp_server PRIVATE GRASPD_VERSION="${PROJECT_VERSION}")
 

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "grasp/api/response.h"
+#include "gzip_splice.h"
 #include "redis_cache.h"
 
 namespace grasp::server {
@@ -25,7 +26,7 @@ CachedResult::CachedResult(const json& r, std::string t, std::size_t key_size)
       sweep_ms = sw->get<double>();
     }
   }
-  bytes = 2 * text->size() + key_size;
+  bytes = 2 * text->size() + text->size() / 4 + key_size;
 }
 
 json CachedResult::result() const {
@@ -48,14 +49,30 @@ std::shared_ptr<const std::string> CachedResult::answer_body(Vec2 offset, bool k
   return body;
 }
 
-std::string plan_answer_text(const CachedResult& entry, Vec2 offset, double total_ms,
-                             double sweep_ms, std::string_view cache, std::string_view request_id,
-                             bool keep) {
-  const auto body = entry.answer_body(offset, keep);
+std::shared_ptr<const detail::DeflatedPrefix> CachedResult::answer_gzip(Vec2 offset,
+                                                                        bool keep) const {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (last_gzip_ && gzip_offset_.x == offset.x && gzip_offset_.y == offset.y) return last_gzip_;
+  }
+  const auto body = answer_body(offset, keep);
+  auto deflated = std::make_shared<const detail::DeflatedPrefix>(
+      detail::deflate_prefix(std::string_view(*body).substr(0, body->size() - 1)));
+  if (!keep) return deflated;
+  const std::lock_guard<std::mutex> lock(mutex_);
+  gzip_offset_ = offset;
+  last_gzip_ = deflated;
+  return deflated;
+}
+
+namespace {
+
+/// What follows the body's last member: the per-request fields and the closing brace.
+std::string answer_tail(bool body_has_members, double total_ms, double sweep_ms,
+                        std::string_view cache, std::string_view request_id) {
   std::string out;
-  out.reserve(body->size() + 128 + request_id.size());
-  out.append(*body, 0, body->size() - 1);  // all but the closing brace
-  if (body->size() > 2) out += ',';
+  out.reserve(96 + request_id.size());
+  if (body_has_members) out += ',';
   out += "\"timing_ms\":{\"total\":";
   out += json(total_ms).dump();
   out += ",\"sweep\":";
@@ -66,6 +83,29 @@ std::string plan_answer_text(const CachedResult& entry, Vec2 offset, double tota
   out += request_id;
   out += "\"}";
   return out;
+}
+
+}  // namespace
+
+std::string plan_answer_text(const CachedResult& entry, Vec2 offset, double total_ms,
+                             double sweep_ms, std::string_view cache, std::string_view request_id,
+                             bool keep) {
+  const auto body = entry.answer_body(offset, keep);
+  const std::string tail = answer_tail(body->size() > 2, total_ms, sweep_ms, cache, request_id);
+  std::string out;
+  out.reserve(body->size() + tail.size());
+  out.append(*body, 0, body->size() - 1);  // all but the closing brace
+  out += tail;
+  return out;
+}
+
+std::string plan_answer_gzip(const CachedResult& entry, Vec2 offset, double total_ms,
+                             double sweep_ms, std::string_view cache, std::string_view request_id,
+                             bool keep) {
+  const auto deflated = entry.answer_gzip(offset, keep);
+  // The body is at least "{}"; its prefix (all but the brace) holds members past one byte.
+  return detail::gzip_with_suffix(
+      *deflated, answer_tail(deflated->length > 1, total_ms, sweep_ms, cache, request_id));
 }
 
 struct ResultCache::Flight {

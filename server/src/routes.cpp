@@ -337,7 +337,11 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
   }
   const api::PreparedPlan* plan = &prepared->plan;
   const Vec2 offset = plan->canonical.offset;
-  const std::string etag = detail::make_etag(plan->contour_hash, offset);
+  // Plan answers vary with Accept-Encoding (gzip or not); each coding has its own tag.
+  res.set_header("Vary", "Accept-Encoding");
+  const bool gzip = ctx.gzip && image_info.is_null();
+  std::string etag = detail::make_etag(plan->contour_hash, offset);
+  if (gzip) etag.insert(etag.size() - 1, "-gzip");
   if (not_modified(req, res, etag)) return;
   const auto deadline = ctx.start + std::chrono::milliseconds(prepared->deadline_ms);
   const std::string client = req.remote_addr;  // never a client-sent header
@@ -363,10 +367,17 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
     res.set_header("ETag", etag);
     res.status = 200;
     ctx.answered = true;
-    res.set_content(
-        plan_answer_text(*outcome.value, offset, ms_since(ctx.start), sweep_ms, ctx.cache, ctx.id,
-                         outcome.source != ResultCache::Source::kMiss),
-        "application/json");
+    const bool keep = outcome.source != ResultCache::Source::kMiss;
+    if (gzip) {
+      res.set_header("Content-Encoding", "gzip");
+      res.set_content(plan_answer_gzip(*outcome.value, offset, ms_since(ctx.start), sweep_ms,
+                                       ctx.cache, ctx.id, keep),
+                      "application/json");
+      return;
+    }
+    res.set_content(plan_answer_text(*outcome.value, offset, ms_since(ctx.start), sweep_ms,
+                                     ctx.cache, ctx.id, keep),
+                    "application/json");
     return;
   }
   json out = api::translate_result(outcome.value->result(), offset);

@@ -7,6 +7,7 @@
 #include <memory>
 #include <utility>
 
+#include "gzip_splice.h"
 #include "http_util.h"
 #include "redis_cache.h"
 #include "server_impl.h"
@@ -342,6 +343,18 @@ std::optional<api::Problem> Server::Impl::check_body_headers(const Request& req,
 HandlerResponse Server::Impl::pre_route(const Request& req, Response& res) {
   detail::RequestContext& ctx = begin(req, false);
   res.set_header("X-Request-Id", ctx.id);
+  // cpp-httplib compresses every text or JSON answer itself, per response, whenever the client
+  // accepts br or gzip: brotli took about 32 ms of CPU for one 47 KB plan answer (31 cache hits/s
+  // instead of 18 000). graspd takes the header off (httplib's own Request object is not const;
+  // handlers get it by const reference) and gzips plan answers itself, once per cached result
+  // (gzip_splice.h); everything else goes out uncompressed.
+  if (req.has_header("Accept-Encoding")) {
+    const std::size_t n = req.get_header_value_count("Accept-Encoding");
+    for (std::size_t k = 0; k < n; ++k) {
+      ctx.gzip = ctx.gzip || detail::accepts_gzip(req.get_header_value("Accept-Encoding", k));
+    }
+    const_cast<Request&>(req).headers.erase("Accept-Encoding");
+  }
   const detail::RouteInfo& r = ctx.route;
   const bool close = body_may_follow(req);
   if (req.headers.size() > kMaxHeaderFields + 4) {

@@ -65,6 +65,7 @@ struct RequestContext {
   std::string id;
   RouteInfo route;
   std::string cache;  ///< "hit" / "miss" for plan answers, else ""
+  bool gzip = false;  ///< the client accepts gzip (its Accept-Encoding, taken off in pre_route)
 };
 
 RequestContext& context();

@@ -13,6 +13,7 @@ import argparse
 import base64
 import http.client
 import importlib.metadata
+import gzip
 import json
 import math
 import os
@@ -435,6 +436,49 @@ class Endpoints(ServerCase):
         self.assertEqual(other.status, 200)
         self.assertEqual(other.json()["cache"], "hit")
         self.assertNotEqual(other.header("x-request-id"), "bad id with spaces")
+
+    def test_plan_answers_gzip_when_accepted_and_nothing_else_is_compressed(self):
+        body = plan_request(rectangle(64, 40), step=30)
+
+        def strip(d):
+            return {k: v for k, v in d.items() if k not in ("timing_ms", "request_id", "cache")}
+
+        # The first request (a miss, answered while the result is computed) asks for gzip.
+        first = self.g.request("POST", "/v1/grasps", body, headers={"Accept-Encoding": "gzip"}, check=False)
+        self.assertEqual(first.status, 200, first)
+        self.assertEqual(first.header("content-encoding"), "gzip")
+        self.assertEqual(json.loads(gzip.decompress(first.body))["cache"], "miss")
+        plain = self.g.request("POST", "/v1/grasps", body)
+        self.assertEqual(plain.status, 200, plain)
+        self.assertIsNone(plain.header("content-encoding"))
+        self.assertEqual(plain.header("vary"), "Accept-Encoding")
+        self.assertEqual(strip(json.loads(gzip.decompress(first.body))), strip(plain.json()))
+        for ae in ("gzip", "deflate, gzip, br", "*", "GZIP;q=0.5"):
+            z = self.g.request("POST", "/v1/grasps", body, headers={"Accept-Encoding": ae}, check=False)
+            self.assertEqual(z.status, 200, ae)
+            self.assertEqual(z.header("content-encoding"), "gzip", ae)
+            self.assertEqual(z.header("content-type"), "application/json", ae)
+            self.assertEqual(z.header("vary"), "Accept-Encoding", ae)
+            self.assertLess(len(z.body), len(plain.body) / 3, ae)
+            decoded = json.loads(gzip.decompress(z.body))  # one valid member: CRC and length checked
+            self.assertEqual(decoded["cache"], "hit", ae)
+            self.assertEqual(decoded["request_id"], z.header("x-request-id"), ae)
+            self.assertEqual(strip(decoded), strip(plain.json()), ae)
+            self.assertTrue(z.header("etag").endswith('-gzip"'), z.header("etag"))
+            self.assertNotEqual(z.header("etag"), plain.header("etag"))
+            same = self.g.request("POST", "/v1/grasps", body,
+                                  headers={"Accept-Encoding": ae, "If-None-Match": z.header("etag")}, check=False)
+            self.assertEqual(same.status, 304, ae)
+        for ae in ("br", "gzip;q=0", "identity", "*, gzip;q=0"):
+            r = self.g.request("POST", "/v1/grasps", body, headers={"Accept-Encoding": ae})
+            self.assertEqual(r.status, 200, ae)
+            self.assertIsNone(r.header("content-encoding"), ae)
+            self.assertEqual(strip(r.json()), strip(plain.json()), ae)
+        # Other answers go out as they are, whatever the client accepts (no per-response brotli).
+        got = self.g.request("GET", "/v1/grasps/" + plain.json()["contour_hash"], headers={"Accept-Encoding": "br, gzip"})
+        self.assertEqual(got.status, 200, got)
+        self.assertIsNone(got.header("content-encoding"))
+        self.assertEqual(got.json()["contour_hash"], plain.json()["contour_hash"])
 
     def test_cached_result_by_hash_in_the_canonical_frame(self):
         r = self.g.request("POST", "/v1/grasps", plan_request(disc(60, cx=100, cy=-20), step=30))

@@ -51,7 +51,9 @@ TEST(ResultCache, MissThenHitReturnsTheStoredResult) {
   EXPECT_EQ(s.misses, 1u);
   EXPECT_EQ(s.entries, 1u);
   EXPECT_EQ(s.bytes, first.value->bytes);
-  EXPECT_EQ(first.value->bytes, 2 * first.value->result().dump().size() + 1);  // text twice + key
+  // The text twice (text, answer body), a quarter of it (the gzipped body) and the key.
+  const std::size_t text = first.value->result().dump().size();
+  EXPECT_EQ(first.value->bytes, 2 * text + text / 4 + 1);
 }
 
 TEST(ResultCache, EvictsTheLeastRecentlyUsedPastTheEntryBound) {
@@ -71,8 +73,10 @@ TEST(ResultCache, EvictsTheLeastRecentlyUsedPastTheEntryBound) {
 
 TEST(ResultCache, EvictsPastTheByteBoundAndSkipsWhatCouldNeverFit) {
   Counted c;
-  // An entry counts its text twice (the text and its answer body) plus the key.
-  const std::size_t one = 2 * json{{"v", 1}, {"pad", std::string(1000, 'x')}}.dump().size() + 1;
+  // An entry counts its text twice (the text and its answer body), a quarter of it (the gzipped
+  // body) and the key.
+  const std::size_t text = json{{"v", 1}, {"pad", std::string(1000, 'x')}}.dump().size();
+  const std::size_t one = 2 * text + text / 4 + 1;
   ResultCache cache(100, 2 * one + one / 2);  // room for two
   cache.get_or_compute("a", c.make(1, 1000), far_future());
   cache.get_or_compute("b", c.make(2, 1000), far_future());

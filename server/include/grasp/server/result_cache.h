@@ -31,6 +31,10 @@
 
 namespace grasp::server {
 
+namespace detail {
+struct DeflatedPrefix;  // gzip_splice.h
+}
+
 class RedisCache;
 
 /// The shared level's counters since start (RedisCache); enabled false without --redis.
@@ -57,7 +61,7 @@ struct CachedResult {
   std::shared_ptr<const std::string> text;  ///< result.dump(): the Redis value
   double sweep_ms = 0;                      ///< result's timing_ms.sweep
   /// What counts against --cache-bytes: the text twice (it and the answer body of about the
-  /// same size, below) plus the key.
+  /// same size, below), a quarter of it (the gzipped body, about a fifth) and the key.
   std::size_t bytes = 0;
 
   /// The answer body in the frame of a caller whose contour sits at offset:
@@ -67,11 +71,16 @@ struct CachedResult {
   /// once never holds its body (half the memory of one that is asked for again; the byte bound
   /// counts both either way).
   std::shared_ptr<const std::string> answer_body(Vec2 offset, bool keep = true) const;
+  /// answer_body(offset, keep) without its closing brace, deflated once (gzip_splice.h); kept
+  /// alike for the most recent offset.
+  std::shared_ptr<const detail::DeflatedPrefix> answer_gzip(Vec2 offset, bool keep = true) const;
 
  private:
   mutable std::mutex mutex_;
   mutable Vec2 last_offset_{};
   mutable std::shared_ptr<const std::string> last_body_;
+  mutable Vec2 gzip_offset_{};
+  mutable std::shared_ptr<const detail::DeflatedPrefix> last_gzip_;
 };
 using CachedPtr = std::shared_ptr<const CachedResult>;
 
@@ -79,6 +88,10 @@ using CachedPtr = std::shared_ptr<const CachedResult>;
 /// "request_id" spliced in. request_id must need no JSON escaping ([A-Za-z0-9._-]).
 /// keep as in CachedResult::answer_body.
 std::string plan_answer_text(const CachedResult& entry, Vec2 offset, double total_ms,
+                             double sweep_ms, std::string_view cache, std::string_view request_id,
+                             bool keep = true);
+/// The same answer as one gzip member (Content-Encoding: gzip), from entry.answer_gzip(offset).
+std::string plan_answer_gzip(const CachedResult& entry, Vec2 offset, double total_ms,
                              double sweep_ms, std::string_view cache, std::string_view request_id,
                              bool keep = true);
 
