@@ -109,7 +109,9 @@ const std::vector<Option>& options() {
        [](Config& c, const std::string& v) {
          return parse_uint<std::size_t>(v, 0, std::size_t{1} << 32, c.cache_entries);
        }},
-      {"cache-bytes", "bytes of results kept in the cache: text and answer body (K, M, G suffixes)",
+      {"cache-bytes",
+       "bytes of results kept in the cache, 2.25 x each text: text, answer body, gzipped body (K, "
+       "M, G suffixes)",
        "64M",
        [](Config& c, const std::string& v) {
          return parse_bytes(v, 0, std::size_t{1} << 40, c.cache_bytes);

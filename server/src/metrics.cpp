@@ -236,7 +236,8 @@ std::string Metrics::render(const Gauges& g) const {
   counter(out, "graspd_cache_evictions_total", "Results evicted to stay within the cache bounds.",
           static_cast<double>(g.cache.evictions));
   gauge(out, "graspd_cache_entries", "Results in the cache.", static_cast<double>(g.cache.entries));
-  gauge(out, "graspd_cache_bytes", "Bytes of results in the cache (JSON text and answer bodies).",
+  gauge(out, "graspd_cache_bytes",
+        "Bytes of results in the cache (2.25 x each JSON text: text, answer body, gzipped body).",
         static_cast<double>(g.cache.bytes));
   gauge(out, "graspd_cache_max_entries", "Bound on results in the cache (--cache-entries).",
         static_cast<double>(g.cache_max_entries));
