@@ -343,6 +343,17 @@ std::optional<api::Problem> Server::Impl::check_body_headers(const Request& req,
 HandlerResponse Server::Impl::pre_route(const Request& req, Response& res) {
   detail::RequestContext& ctx = begin(req, false);
   res.set_header("X-Request-Id", ctx.id);
+  const detail::RouteInfo& r = ctx.route;
+  const bool close = body_may_follow(req);
+  if (req.headers.size() > kMaxHeaderFields + 4) {
+    problem(
+        res,
+        api::make_problem(400, "bad-request",
+                          "the request has " + std::to_string(req.headers.size() - 4) +
+                              " header fields; send at most " + std::to_string(kMaxHeaderFields)),
+        true);
+    return HandlerResponse::Handled;
+  }
   // cpp-httplib compresses every text or JSON answer itself, per response, whenever the client
   // accepts br or gzip: brotli took about 32 ms of CPU for one 47 KB plan answer (31 cache hits/s
   // instead of 18 000). graspd takes the header off (httplib's own Request object is not const;
@@ -354,17 +365,6 @@ HandlerResponse Server::Impl::pre_route(const Request& req, Response& res) {
       ctx.gzip = ctx.gzip || detail::accepts_gzip(req.get_header_value("Accept-Encoding", k));
     }
     const_cast<Request&>(req).headers.erase("Accept-Encoding");
-  }
-  const detail::RouteInfo& r = ctx.route;
-  const bool close = body_may_follow(req);
-  if (req.headers.size() > kMaxHeaderFields + 4) {
-    problem(
-        res,
-        api::make_problem(400, "bad-request",
-                          "the request has " + std::to_string(req.headers.size() - 4) +
-                              " header fields; send at most " + std::to_string(kMaxHeaderFields)),
-        true);
-    return HandlerResponse::Handled;
   }
   if (r.id == detail::RouteId::kNone) {
     problem(res,
