@@ -34,11 +34,14 @@ class FastCounter final : public OverlapCounter {
     const int i0 = object_.window.i0, i1 = object_.window.i0 + object_.window.width - 1;
     const double x0 = lattice_center(object_.window.i0, res);
     const double x1 = lattice_center(object_.window.i0 + object_.window.width - 1, res);
+    const double y0 = lattice_center(object_.window.j0, res);
+    const double y1 = lattice_center(object_.window.j0 + object_.window.height - 1, res);
     auto inside = [&](const std::array<Vec2, 4>& quad) {
       int64_t sum = 0;
       const auto [qx0, qx1] = std::minmax({quad[0].x, quad[1].x, quad[2].x, quad[3].x});
       if (qx1 < x0 || qx0 > x1) return sum;  // left or right of O's window
       const auto [qy0, qy1] = std::minmax({quad[0].y, quad[1].y, quad[2].y, quad[3].y});
+      if (qy1 < y0 || qy0 > y1) return sum;                   // below or above it
       if (object_.box_empty(qx0, qx1, qy0, qy1)) return sum;  // no object near the strip
       // Blocks of lines whose bounding box holds no object add nothing: skipped.
       for_each_run_skipping(

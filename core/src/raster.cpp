@@ -106,12 +106,17 @@ int64_t ObjectImage::box_sum(int i0, int i1, int j0, int j1) const {
 
 bool ObjectImage::box_empty(double x0, double x1, double y0, double y1) const {
   const double inv = 1.0 / resolution_mm;
-  // One pixel of slack each way: a conservative test (false only means "maybe").
-  const int i0 = static_cast<int>(std::floor(x0 * inv)) - 1,
-            i1 = static_cast<int>(std::floor(x1 * inv)) + 1;
-  const int j0 = static_cast<int>(std::floor(y0 * inv)) - 1,
-            j1 = static_cast<int>(std::floor(y1 * inv)) + 1;
-  return box_sum(i0, i1, j0, j1) == 0;
+  // One pixel of slack each way: a conservative test (false only means "maybe"), so truncation
+  // toward zero (at most one pixel off floor, always outward after the slack of 2) will do.
+  auto lo = [inv](double v) {
+    const double t = v * inv;
+    return t > -1e9 && t < 1e9 ? static_cast<int>(t) - 2 : static_cast<int>(std::floor(t)) - 1;
+  };
+  auto hi = [inv](double v) {
+    const double t = v * inv;
+    return t > -1e9 && t < 1e9 ? static_cast<int>(t) + 2 : static_cast<int>(std::floor(t)) + 1;
+  };
+  return box_sum(lo(x0), hi(x1), lo(y0), hi(y1)) == 0;
 }
 
 int64_t ObjectImage::total() const {
