@@ -3,13 +3,22 @@
 
 #include <spdlog/spdlog.h>
 
+#include <initializer_list>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string_view>
+#include <variant>
 
 #include "grasp/server/config.h"
 
 namespace grasp::server::detail {
+
+/// One field of a flat log line: a key (distinct from "ts", "level" and "event") and a string,
+/// integer or floating-point value.
+struct LogField {
+  std::string_view key;
+  std::variant<std::string_view, long long, double> value;
+};
 
 class EventLog {
  public:
@@ -26,6 +35,13 @@ class EventLog {
   }
   void emit(spdlog::level::level_enum level, std::string_view event,
             const nlohmann::ordered_json& fields) const;
+  /// The same line as emit() with these fields as a JSON object, built without one: the access
+  /// line of every request takes this path (no JSON tree, no allocation per field).
+  void info_flat(std::string_view event, std::initializer_list<LogField> fields) const {
+    emit_flat(spdlog::level::info, event, fields);
+  }
+  void emit_flat(spdlog::level::level_enum level, std::string_view event,
+                 std::initializer_list<LogField> fields) const;
 
  private:
   LogFormat format_;

@@ -370,14 +370,16 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
     const bool keep = outcome.source != ResultCache::Source::kMiss;
     if (gzip) {
       res.set_header("Content-Encoding", "gzip");
-      res.set_content(plan_answer_gzip(*outcome.value, offset, ms_since(ctx.start), sweep_ms,
-                                       ctx.cache, ctx.id, keep),
-                      "application/json");
+      move_content(res,
+                   plan_answer_gzip(*outcome.value, offset, ms_since(ctx.start), sweep_ms,
+                                    ctx.cache, ctx.id, keep),
+                   "application/json");
       return;
     }
-    res.set_content(plan_answer_text(*outcome.value, offset, ms_since(ctx.start), sweep_ms,
-                                     ctx.cache, ctx.id, keep),
-                    "application/json");
+    move_content(res,
+                 plan_answer_text(*outcome.value, offset, ms_since(ctx.start), sweep_ms, ctx.cache,
+                                  ctx.id, keep),
+                 "application/json");
     return;
   }
   json out = api::translate_result(outcome.value->result(), offset);

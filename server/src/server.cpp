@@ -425,18 +425,18 @@ void Server::Impl::problem(Response& res, api::Problem p, bool close) const {
   if (p.status == 503 || p.status == 429) res.set_header("Retry-After", "1");
   res.set_header("Cache-Control", "no-store");
   ctx.answered = true;
-  const std::string text = body.dump(-1, ' ', false, json::error_handler_t::replace);
+  std::string text = body.dump(-1, ' ', false, json::error_handler_t::replace);
   if (close) {
-    set_body_and_close(res, text, "application/problem+json");
+    set_body_and_close(res, std::move(text), "application/problem+json");
   } else {
-    res.set_content(text, "application/problem+json");
+    move_content(res, std::move(text), "application/problem+json");
   }
 }
 
 void Server::Impl::json_answer(Response& res, int status, const json& body) const {
   res.status = status;
   detail::context().answered = true;
-  res.set_content(body.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
+  move_content(res, body.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
 }
 
 void Server::Impl::on_error(const Request& req, Response& res) {
@@ -507,16 +507,15 @@ void Server::Impl::on_logged(const Request& req, const Response& res) {
   const double seconds = std::chrono::duration<double>(Clock::now() - ctx.start).count();
   metrics.observe_request(ctx.route.name, req.method, res.status, seconds);
   const std::size_t bytes = res.body.empty() ? res.content_length_ : res.body.size();
-  nlohmann::ordered_json line = {{"request_id", ctx.id},
-                                 {"method", req.method},
-                                 {"route", ctx.route.name},
-                                 {"path", req.path},
-                                 {"status", res.status},
-                                 {"bytes", bytes},
-                                 {"ms", std::round(seconds * 1e5) / 100},
-                                 {"cache", ctx.cache.empty() ? "-" : ctx.cache},
-                                 {"remote", req.remote_addr}};
-  log.info("access", line);
+  log.info_flat("access", {{"request_id", ctx.id},
+                           {"method", req.method},
+                           {"route", ctx.route.name},
+                           {"path", req.path},
+                           {"status", static_cast<long long>(res.status)},
+                           {"bytes", static_cast<long long>(bytes)},
+                           {"ms", std::round(seconds * 1e5) / 100},
+                           {"cache", ctx.cache.empty() ? std::string_view("-") : ctx.cache},
+                           {"remote", req.remote_addr}});
   watchdog.answered(req.remote_addr, req.remote_port);
   ctx = {};
 }

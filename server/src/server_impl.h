@@ -94,6 +94,13 @@ struct Server::Impl {
   /// close: end the connection after this answer (its body was not read).
   void problem(httplib::Response& res, api::Problem p, bool close = false) const;
   void json_answer(httplib::Response& res, int status, const nlohmann::json& body) const;
+  /// Response::set_content without its copy (cpp-httplib 0.11.4 takes only a const reference):
+  /// the body moves in and replaces any Content-Type.
+  static void move_content(httplib::Response& res, std::string body, const char* type) {
+    res.body = std::move(body);
+    res.headers.erase("Content-Type");
+    res.set_header("Content-Type", type);
+  }
   Gauges gauges() const;
   bool overloaded() const;
   detail::ConnectionWatchdog::Limits watchdog_limits() const;
