@@ -57,16 +57,22 @@ size=$(curl -s -o "$work/hit.out" -w '%{size_download}' -H 'Content-Type: applic
   --data-binary @"$work/hit.json" "$url/v1/grasps")
 first=$(python3 -c "import json; print(json.load(open('$work/hit.out'))['cache'])")
 
+# graspd's CPU time (user + system, clock ticks) around each run: CPU per hit is steadier than
+# latency on a machine whose speed drifts.
+ticks() { awk '{print $14 + $15}' "/proc/$pid/stat"; }
 run_wrk() {  # connections, script, output name
+  local t0; t0=$(ticks)
   wrk -t2 -c"$1" -d"$duration" --latency -s "$work/$2.lua" "$url/v1/grasps" >"$work/wrk$3.txt"
+  echo "$(( $(ticks) - t0 ))" >"$work/ticks$3.txt"
 }
 run_wrk 16 post 16
 run_wrk 64 post 64
 run_wrk 16 post_gzip 16gzip
 
-python3 - "$work" "$size" "$first" "$duration" "$rss0" "$rss1" <<'PY'
+python3 - "$work" "$size" "$first" "$duration" "$rss0" "$rss1" "$(getconf CLK_TCK)" <<'PY'
 import re, statistics, sys
 work, size, first, duration = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
+clk_tck = int(sys.argv[7])
 rss0, rss1 = int(sys.argv[5]), int(sys.argv[6])
 cold = [line.split() for line in open(f"{work}/cold.txt")]
 bad = [c for c in cold if c[0] != "200"]
@@ -80,17 +86,19 @@ def wrk(c):
     rps = re.search(r"Requests/sec:\s+(\S+)", text).group(1)
     errors = re.search(r"Non-2xx or 3xx responses: (\d+)", text)
     sockerr = re.search(r"Socket errors: (.*)", text)  # "connect 0, read 0, write 0, timeout N"
-    return lat["50"], lat["99"], rps, errors.group(1) if errors else "0", sockerr.group(1) if sockerr else "none", size
+    n = int(re.search(r"(\d+) requests in", text).group(1))
+    cpu_us = int(open(f"{work}/ticks{c}.txt").read()) / clk_tck / max(1, n) * 1e6
+    return lat["50"], lat["99"], rps, errors.group(1) if errors else "0", sockerr.group(1) if sockerr else "none", size, cpu_us
 print(f"\ncold plans (new contour, 360 angles, one at a time, curl): n={len(ms)}, "
       f"p50 {pct(ms, 50):.1f} ms, p99 {pct(ms, 99):.1f} ms, mean {statistics.mean(ms):.1f} ms, non-200: {len(bad)}")
 print(f"cache-hit answer: {size} bytes; the first repeat was a {first}")
 print(f"resident memory: {rss0 / 1024:.1f} MiB before the cold plans, {rss1 / 1024:.1f} MiB after: "
       f"{(rss1 - rss0) / max(1, len(ms)):.0f} KiB per cached result\n")
-print(f"| connections | Accept-Encoding | p50 | p99 | requests/s | read | non-2xx | socket errors |  (wrk -t2, {duration})")
-print("|---|---|---|---|---|---|---|---|")
+print(f"| connections | Accept-Encoding | p50 | p99 | requests/s | graspd CPU per hit | read | non-2xx | socket errors |  (wrk -t2, {duration})")
+print("|---|---|---|---|---|---|---|---|---|")
 for c, name, accept in ((16, "16", "-"), (64, "64", "-"), (16, "16gzip", "gzip, deflate, br")):
-    p50, p99, rps, non2xx, sock, size = wrk(name)
-    print(f"| {c} | {accept} | {p50} | {p99} | {rps} | {size} | {non2xx} | {sock} |")
+    p50, p99, rps, non2xx, sock, size, cpu_us = wrk(name)
+    print(f"| {c} | {accept} | {p50} | {p99} | {rps} | {cpu_us:.1f} us | {size} | {non2xx} | {sock} |")
 PY
 echo
 grep -c '"cache":"hit"\|cache=hit' "$work/log" | sed 's/^/access-log lines with cache=hit: /'
