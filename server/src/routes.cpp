@@ -330,8 +330,10 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
     if (!input) return problem(res, input.problem());
     auto made = api::prepare_plan(input->request, limits);
     if (!made) return problem(res, made.problem());
+    api::PreparedPlan fresh = std::move(made).value();
+    std::string tag = detail::make_etag(fresh.contour_hash, fresh.canonical.offset);
     prepared = std::make_shared<const PreparedPlans::Entry>(
-        PreparedPlans::Entry{std::move(made).value(), input->deadline_ms});
+        PreparedPlans::Entry{std::move(fresh), input->deadline_ms, std::move(tag)});
     if (json_body && input->image.is_null()) prepared_plans.put(req.body, prepared);
     image_info = std::move(input->image);
   }
@@ -340,7 +342,7 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
   // Plan answers vary with Accept-Encoding (gzip or not); each coding has its own tag.
   res.set_header("Vary", "Accept-Encoding");
   const bool gzip = ctx.gzip && image_info.is_null();
-  std::string etag = detail::make_etag(plan->contour_hash, offset);
+  std::string etag = prepared->etag;
   if (gzip) etag.insert(etag.size() - 1, "-gzip");
   if (not_modified(req, res, etag)) return;
   const auto deadline = ctx.start + std::chrono::milliseconds(prepared->deadline_ms);

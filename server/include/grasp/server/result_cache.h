@@ -169,6 +169,7 @@ class PreparedPlans {
   struct Entry {
     api::PreparedPlan plan;
     long deadline_ms = 0;  ///< the request's deadline (its own deadline_ms, or the default)
+    std::string etag;      ///< the plain answer's entity tag (hash and offset), made once
   };
   using EntryPtr = std::shared_ptr<const Entry>;
 
