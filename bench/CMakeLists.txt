@@ -41,3 +41,11 @@ grasp_warnings(mpeg7_validate)
 add_executable(q_vs_epsilon q_vs_epsilon.cpp)
 target_link_libraries(q_vs_epsilon PRIVATE grasp::api grasp::client)
 grasp_warnings(q_vs_epsilon)
+
+# httplib_floor: cpp-httplib with graspd's connection settings and an empty handler, the floor
+# under graspd's cache hits (FLOOR=1 bench/load.sh); not a test.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+add_executable(httplib_floor httplib_floor.cpp)
+target_link_libraries(httplib_floor PRIVATE PkgConfig::HTTPLIB Threads::Threads)
+grasp_warnings(httplib_floor)

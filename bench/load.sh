@@ -9,6 +9,9 @@
 #   GRASPD_WORKERS=4 bench/load.sh   any GRASPD_* variable reaches graspd
 #   HTTP_THREADS=16 bench/load.sh    graspd --http-threads (default: max(64, 2 x queue depth + 8))
 #   PRESET=h-redis bench/load.sh     another build folder; GRASPD_BIN=path/to/graspd any binary
+#   FLOOR=1 bench/load.sh            then the same hit runs against bench/httplib_floor (the same
+#                                    library and connection settings, an empty handler answering
+#                                    a body of the hit answer's size): the floor under graspd
 set -euo pipefail
 cd "$(dirname "$0")/.."
 preset=${PRESET:-release}
@@ -69,10 +72,26 @@ run_wrk 16 post 16
 run_wrk 64 post 64
 run_wrk 16 post_gzip 16gzip
 
-python3 - "$work" "$size" "$first" "$duration" "$rss0" "$rss1" "$(getconf CLK_TCK)" <<'PY'
+rows="16 64 16gzip"
+if [ -n "${FLOOR:-}" ]; then
+  floor=$(dirname "$graspd")/../bench/httplib_floor
+  [ -x "$floor" ] || { echo "load: $floor is missing (a release build makes it)" >&2; exit 1; }
+  kill -TERM "$pid"; wait "$pid" || true
+  "$floor" "$size" >"$work/floor.out" 2>&1 &
+  pid=$!
+  for _ in $(seq 200); do grep -q listening "$work/floor.out" 2>/dev/null && break; sleep 0.05; done
+  port=$(sed -n 's/^httplib_floor listening on 127\.0\.0\.1:\([0-9]*\)$/\1/p' "$work/floor.out")
+  [ -n "$port" ] || { echo "load: httplib_floor did not start:" >&2; cat "$work/floor.out" >&2; exit 1; }
+  url=http://127.0.0.1:$port
+  run_wrk 16 post 16floor
+  run_wrk 64 post 64floor
+  rows="$rows 16floor 64floor"
+fi
+
+python3 - "$work" "$size" "$first" "$duration" "$rss0" "$rss1" "$(getconf CLK_TCK)" "$rows" <<'PY'
 import re, statistics, sys
 work, size, first, duration = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
-clk_tck = int(sys.argv[7])
+clk_tck, rows = int(sys.argv[7]), sys.argv[8].split()
 rss0, rss1 = int(sys.argv[5]), int(sys.argv[6])
 cold = [line.split() for line in open(f"{work}/cold.txt")]
 bad = [c for c in cold if c[0] != "200"]
@@ -94,11 +113,14 @@ print(f"\ncold plans (new contour, 360 angles, one at a time, curl): n={len(ms)}
 print(f"cache-hit answer: {size} bytes; the first repeat was a {first}")
 print(f"resident memory: {rss0 / 1024:.1f} MiB before the cold plans, {rss1 / 1024:.1f} MiB after: "
       f"{(rss1 - rss0) / max(1, len(ms)):.0f} KiB per cached result\n")
-print(f"| connections | Accept-Encoding | p50 | p99 | requests/s | graspd CPU per hit | read | non-2xx | socket errors |  (wrk -t2, {duration})")
-print("|---|---|---|---|---|---|---|---|---|")
-for c, name, accept in ((16, "16", "-"), (64, "64", "-"), (16, "16gzip", "gzip, deflate, br")):
+print(f"| server | connections | Accept-Encoding | p50 | p99 | requests/s | server CPU per hit | read | non-2xx | socket errors |  (wrk -t2, {duration})")
+print("|---|---|---|---|---|---|---|---|---|---|")
+for name in rows:
+    c = re.match(r"\d+", name).group(0)
+    server = "httplib_floor" if name.endswith("floor") else "graspd"
+    accept = "gzip, deflate, br" if name.endswith("gzip") else "-"
     p50, p99, rps, non2xx, sock, size, cpu_us = wrk(name)
-    print(f"| {c} | {accept} | {p50} | {p99} | {rps} | {cpu_us:.1f} us | {size} | {non2xx} | {sock} |")
+    print(f"| {server} | {c} | {accept} | {p50} | {p99} | {rps} | {cpu_us:.1f} us | {size} | {non2xx} | {sock} |")
 PY
 echo
 grep -c '"cache":"hit"\|cache=hit' "$work/log" | sed 's/^/access-log lines with cache=hit: /'
