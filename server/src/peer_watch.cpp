@@ -2,7 +2,11 @@
 
 #include <arpa/inet.h>
 #include <dirent.h>
+#include <linux/inet_diag.h>
+#include <linux/netlink.h>
+#include <linux/sock_diag.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -12,18 +16,12 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <vector>
 
 namespace grasp::server::detail {
 namespace {
-
-/// A TCP socket of this process's network namespace, from /proc/self/net/tcp{,6}.
-struct TcpSocket {
-  std::string local_host, remote_host;  ///< numeric, as getnameinfo(NI_NUMERICHOST) writes them
-  int local_port = -1, remote_port = -1;
-  unsigned long inode = 0;
-};
 
 int hex_digit(char c) {
   if (c >= '0' && c <= '9') return c - '0';
@@ -56,9 +54,9 @@ bool parse_endpoint(const std::string& text, bool v6, std::string& host, int& po
   return end != nullptr && *end == '\0';
 }
 
-/// Every TCP socket of the process's namespace with its inode. Reads /proc files only: no call
-/// on a descriptor another thread may be closing.
-std::vector<TcpSocket> tcp_sockets() {
+}  // namespace
+
+std::vector<TcpSocket> tcp_sockets_proc() {
   std::vector<TcpSocket> out;
   for (const bool v6 : {false, true}) {
     std::ifstream in(v6 ? "/proc/self/net/tcp6" : "/proc/self/net/tcp");
@@ -82,6 +80,86 @@ std::vector<TcpSocket> tcp_sockets() {
   }
   return out;
 }
+
+std::optional<std::vector<TcpSocket>> tcp_sockets_netlink(int local_port) {
+  const int fd = socket(AF_NETLINK, SOCK_DGRAM | SOCK_CLOEXEC, NETLINK_SOCK_DIAG);
+  if (fd < 0) return std::nullopt;
+  struct Closer {
+    int fd;
+    ~Closer() { close(fd); }
+  } closer{fd};
+  timeval timeout{1, 0};  // the kernel answers at once; never wait on it for ever
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  // Every state but those without a descriptor of their own (TIME_WAIT, SYN_RECV) or without
+  // a peer (LISTEN, CLOSE): the kernel skips the others without formatting them.
+  constexpr std::uint32_t kAll = (1u << (TCP_CLOSING + 1)) - 1;
+  constexpr std::uint32_t kStates = kAll & ~((1u << TCP_TIME_WAIT) | (1u << TCP_SYN_RECV) |
+                                             (1u << TCP_LISTEN) | (1u << TCP_CLOSE));
+  std::vector<TcpSocket> out;
+  std::vector<char> buffer(64 * 1024);
+  for (const int family : {AF_INET, AF_INET6}) {
+    struct {
+      nlmsghdr header;
+      inet_diag_req_v2 request;
+    } message{};
+    message.header.nlmsg_len = sizeof message;
+    message.header.nlmsg_type = SOCK_DIAG_BY_FAMILY;
+    message.header.nlmsg_flags = NLM_F_REQUEST | NLM_F_DUMP;
+    message.request.sdiag_family = static_cast<std::uint8_t>(family);
+    message.request.sdiag_protocol = IPPROTO_TCP;
+    message.request.idiag_states = kStates;
+    // The kernel also filters a dump by source port when one is given.
+    if (local_port > 0 && local_port < 65536) {
+      message.request.id.idiag_sport = htons(static_cast<std::uint16_t>(local_port));
+    }
+    sockaddr_nl kernel{};
+    kernel.nl_family = AF_NETLINK;
+    if (sendto(fd, &message, sizeof message, 0, reinterpret_cast<const sockaddr*>(&kernel),
+               sizeof kernel) != static_cast<ssize_t>(sizeof message)) {
+      return std::nullopt;
+    }
+    for (bool done = false; !done;) {
+      const ssize_t n = recv(fd, buffer.data(), buffer.size(), 0);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) return std::nullopt;
+      int left = static_cast<int>(n);
+      for (auto* h = reinterpret_cast<const nlmsghdr*>(buffer.data()); NLMSG_OK(h, left);
+           h = NLMSG_NEXT(h, left)) {
+        if (h->nlmsg_type == NLMSG_DONE) {
+          done = true;
+          break;
+        }
+        if (h->nlmsg_type == NLMSG_ERROR) return std::nullopt;
+        if (h->nlmsg_type != SOCK_DIAG_BY_FAMILY ||
+            h->nlmsg_len < NLMSG_LENGTH(sizeof(inet_diag_msg))) {
+          continue;
+        }
+        const auto* d = static_cast<const inet_diag_msg*>(NLMSG_DATA(h));
+        if (d->idiag_inode == 0) continue;
+        char local[INET6_ADDRSTRLEN] = {}, remote[INET6_ADDRSTRLEN] = {};
+        if (inet_ntop(family, d->id.idiag_src, local, sizeof local) == nullptr ||
+            inet_ntop(family, d->id.idiag_dst, remote, sizeof remote) == nullptr) {
+          continue;
+        }
+        TcpSocket s;
+        s.local_host = local;
+        s.remote_host = remote;
+        s.local_port = ntohs(d->id.idiag_sport);
+        s.remote_port = ntohs(d->id.idiag_dport);
+        s.inode = d->idiag_inode;
+        out.push_back(std::move(s));
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<TcpSocket> tcp_sockets(int local_port) {
+  if (auto listed = tcp_sockets_netlink(local_port)) return std::move(*listed);
+  return tcp_sockets_proc();
+}
+
+namespace {
 
 /// The descriptor of this process whose link reads socket:[inode], or -1. readlink on
 /// /proc/self/fd/N: a path, not a call on the descriptor.
@@ -122,7 +200,7 @@ long long now_ns() {
 std::shared_ptr<PeerWatch> PeerWatch::find(const std::string& remote_addr, int remote_port,
                                            int local_port) {
   if (remote_addr.empty() || remote_port <= 0) return nullptr;
-  for (const TcpSocket& s : tcp_sockets()) {
+  for (const TcpSocket& s : tcp_sockets(local_port)) {
     if (s.remote_port != remote_port || s.remote_host != remote_addr) continue;
     if (local_port >= 0 && s.local_port != local_port) continue;
     const int fd = fd_of_inode(s.inode);
@@ -211,7 +289,7 @@ void ConnectionWatchdog::scan() {
   // The connections on the listening port, from /proc/self/net/tcp{,6}: the scan calls nothing
   // on descriptors, which the connection threads close and the kernel reuses at any time.
   std::vector<std::pair<unsigned long, std::string>> connections;  // inode, "addr:port"
-  for (const TcpSocket& s : tcp_sockets()) {
+  for (const TcpSocket& s : tcp_sockets(local_port_)) {
     if (accepted_on(s, local_port_)) {
       connections.emplace_back(s.inode, s.remote_host + ":" + std::to_string(s.remote_port));
     }

@@ -14,11 +14,31 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <unordered_map>
+#include <vector>
 
 namespace grasp::server::detail {
+
+/// A TCP socket of this process's network namespace that has a descriptor (inode != 0).
+struct TcpSocket {
+  std::string local_host, remote_host;  ///< numeric, as getnameinfo(NI_NUMERICHOST) writes them
+  int local_port = -1, remote_port = -1;
+  unsigned long inode = 0;
+};
+
+/// The TCP sockets of the namespace that have a descriptor, from the kernel's sock_diag netlink
+/// interface: the kernel skips sockets in TIME_WAIT, SYN_RECV, LISTEN and CLOSE without writing
+/// them out, and those not on local_port when it is > 0. nullopt when netlink is refused.
+/// Neither lister calls anything on a descriptor another thread may be closing.
+std::optional<std::vector<TcpSocket>> tcp_sockets_netlink(int local_port);
+/// The same from /proc/self/net/tcp{,6}, every socket of the namespace. The kernel formats a
+/// line for each, TIME_WAIT ones too: 13 ms for 8 500 sockets on the 2-core test VM.
+std::vector<TcpSocket> tcp_sockets_proc();
+/// tcp_sockets_netlink, or tcp_sockets_proc where netlink is refused.
+std::vector<TcpSocket> tcp_sockets(int local_port);
 
 class PeerWatch {
  public:
@@ -74,8 +94,8 @@ class Waiters {
 /// (slowloris) would hold an HTTP thread for ever, and nothing bounds the number of header lines.
 /// A thread scans the process's sockets on the listening port every `tick` and shuts down
 /// (SHUT_RDWR) a connection that has waited for its request's headers longer than `headers` or
-/// has been reading its body longer than `body`. The scan reads /proc/self/net/tcp{,6} and calls
-/// nothing on the connections' descriptors (the connection threads close them at any time; a
+/// has been reading its body longer than `body`. The scan lists sockets with tcp_sockets() and
+/// calls nothing on the connections' descriptors (the connection threads close them at any time; a
 /// cut finds the socket by its inode at that moment).
 /// The connection threads report the phases: body_phase() once the headers are parsed,
 /// handling() when the handler runs (no deadline: the sweep has its own), answered() after the
@@ -86,7 +106,7 @@ class ConnectionWatchdog {
   struct Limits {
     std::chrono::milliseconds headers{10000};
     std::chrono::milliseconds body{60000};
-    std::chrono::milliseconds tick{250};
+    std::chrono::milliseconds tick{1000};
   };
   /// Called on the watchdog's thread for each connection cut: peer "addr:port", phase
   /// ("headers" or "body").

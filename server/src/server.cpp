@@ -167,7 +167,9 @@ Server::Impl::Impl(Config c, Hooks h)
 }
 
 detail::ConnectionWatchdog::Limits Server::Impl::watchdog_limits() const {
-  return {kHeaderDeadline, kBodyDeadline, std::chrono::milliseconds(250)};
+  // A scan walks the kernel's whole TCP table (3 ms with 8 000 TIME_WAIT sockets on the 2-core
+  // VM, bench/README.md): once a second cuts within 11 s and costs the hits' p99 little.
+  return {kHeaderDeadline, kBodyDeadline, std::chrono::milliseconds(1000)};
 }
 
 void Server::Impl::on_cut(const std::string& peer, const char* phase) {

@@ -11,6 +11,7 @@ grasp_add_test(grasp_server_test
     config_test.cpp
     event_log_test.cpp
     gzip_splice_test.cpp
+    peer_watch_test.cpp
     plan_answer_test.cpp
     redis_cache_test.cpp
     result_cache_test.cpp
@@ -19,7 +20,7 @@ grasp_add_test(grasp_server_test
     Threads::Threads)
 target_compile_definitions(grasp_server_test PRIVATE GRASPD_PATH="$<TARGET_FILE:graspd>")
 add_dependencies(grasp_server_test graspd)
-# redis_cache.h, gzip_splice.h and event_log.h are private headers of grasp::server.
+# redis_cache.h, gzip_splice.h, event_log.h and peer_watch.h are private headers of grasp::server.
 target_include_directories(grasp_server_test PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
 # plan_answer_test starts graspd with tests/client/graspd_process.h (which uses grasp::Client).
 target_include_directories(grasp_server_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/client)
