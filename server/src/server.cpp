@@ -24,7 +24,7 @@ using nlohmann::json;
 constexpr time_t kReadTimeoutSec = 5;
 constexpr time_t kWriteTimeoutSec = 5;
 constexpr time_t kKeepAliveTimeoutSec = 2;
-constexpr std::size_t kKeepAliveMaxCount = 100;
+constexpr std::size_t kKeepAliveMaxCount = 1000;
 /// A request's headers must arrive within this (slowloris), its body within kBodyDeadline.
 constexpr std::chrono::milliseconds kHeaderDeadline{10000};
 constexpr std::chrono::milliseconds kBodyDeadline{60000};
