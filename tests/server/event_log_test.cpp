@@ -1,13 +1,23 @@
 // EventLog: the flat-field path (the access line of every request) writes exactly the line the
-// JSON-object path writes for the same fields, in both log formats.
+// JSON-object path writes for the same fields, in both log formats. The stderr logger: lines
+// keep their order across levels, arrive without a flush, and none is lost or torn when many
+// threads log at once (it takes no lock around its writes).
 #include "event_log.h"
 
 #include <gtest/gtest.h>
 #include <spdlog/sinks/ostream_sink.h>
+#include <unistd.h>
 
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <regex>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 namespace grasp::server::detail {
 namespace {
@@ -80,6 +90,113 @@ TEST(EventLog, TextFlatLineQuotesOnlyWhatNeedsIt) {
   Captured c(LogFormat::kText);
   c.log.info_flat("access", {{"path", "/v1/grasps"}, {"agent", "curl 8"}, {"cache", ""}});
   EXPECT_EQ(c.take(), "access path=/v1/grasps agent=\"curl 8\" cache=\"\"\n");
+}
+
+}  // namespace
+}  // namespace grasp::server::detail
+
+namespace grasp::server::detail {
+namespace {
+
+/// fd 2 pointed at a temporary file for the life of the object.
+class CapturedStderr {
+ public:
+  CapturedStderr() {
+    std::snprintf(path_, sizeof path_, "/tmp/graspd-stderr-XXXXXX");
+    file_ = mkstemp(path_);
+    saved_ = dup(STDERR_FILENO);
+    dup2(file_, STDERR_FILENO);
+  }
+  ~CapturedStderr() {
+    restore();
+    close(file_);
+    unlink(path_);
+  }
+  void restore() {
+    if (saved_ >= 0) {
+      dup2(saved_, STDERR_FILENO);
+      close(saved_);
+      saved_ = -1;
+    }
+  }
+  std::string text() const {
+    std::ifstream in(path_);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }
+
+ private:
+  char path_[64] = {};
+  int file_ = -1, saved_ = -1;
+};
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+TEST(StderrLogger, WarningsComeAfterEveryEarlierLineAndFlushWritesTheRest) {
+  CapturedStderr err;
+  auto logger = make_stderr_logger(LogFormat::kJson);
+  EventLog log(LogFormat::kJson, logger);
+  log.info_flat("first", {});
+  log.info_flat("second", {});
+  log.warn("third", nlohmann::ordered_json::object());
+  std::vector<std::string> lines = lines_of(err.text());
+  ASSERT_EQ(lines.size(), 3u) << err.text();
+  EXPECT_NE(lines[0].find("\"event\":\"first\""), std::string::npos);
+  EXPECT_NE(lines[1].find("\"event\":\"second\""), std::string::npos);
+  EXPECT_NE(lines[2].find("\"event\":\"third\""), std::string::npos);
+  log.info_flat("fourth", {});
+  logger->flush();
+  lines = lines_of(err.text());
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_NE(lines[3].find("\"event\":\"fourth\""), std::string::npos);
+}
+
+TEST(StderrLogger, InfoLinesArriveWithoutAFlush) {
+  CapturedStderr err;
+  auto logger = make_stderr_logger(LogFormat::kText);
+  EventLog log(LogFormat::kText, logger);
+  log.info_flat("access", {{"n", 1LL}});
+  // The wait is bounded at 5 s.
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (err.text().find("access n=1") == std::string::npos &&
+         std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  EXPECT_NE(err.text().find("access n=1"), std::string::npos);
+}
+
+TEST(StderrLogger, LinesFromManyThreadsArriveWholeAndAllOfThem) {
+  CapturedStderr err;
+  constexpr int kThreads = 8, kLines = 2000;
+  {
+    auto logger = make_stderr_logger(LogFormat::kJson);
+    EventLog log(LogFormat::kJson, logger);
+    std::vector<std::thread> threads;
+    for (int t = 0; t < kThreads; ++t) {
+      threads.emplace_back([&log, t] {
+        for (int k = 0; k < kLines; ++k) {
+          log.info_flat("access", {{"thread", static_cast<long long>(t)},
+                                   {"k", static_cast<long long>(k)},
+                                   {"pad", std::string_view("xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx")}});
+        }
+      });
+    }
+    for (auto& th : threads) th.join();
+    logger->flush();
+  }
+  const std::vector<std::string> lines = lines_of(err.text());
+  ASSERT_EQ(lines.size(), static_cast<size_t>(kThreads * kLines));
+  std::vector<int> next(kThreads, 0);
+  for (const std::string& line : lines) {
+    const auto j = nlohmann::json::parse(line);  // whole: parses
+    const int t = j.at("thread").get<int>();
+    EXPECT_EQ(j.at("k").get<int>(), next[static_cast<size_t>(t)]) << "in order per thread";
+    ++next[static_cast<size_t>(t)];
+  }
 }
 
 }  // namespace
