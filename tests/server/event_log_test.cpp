@@ -13,7 +13,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -39,9 +38,15 @@ struct Captured {
   }
 };
 
-/// The line without its timestamp (the two paths run a moment apart).
-std::string without_ts(const std::string& line) {
-  return std::regex_replace(line, std::regex(R"("ts":"[^"]*")"), R"("ts":"")");
+/// The line without its timestamp's value (the two paths run a moment apart).
+std::string without_ts(std::string line) {
+  const std::string key = "\"ts\":\"";
+  const std::size_t start = line.find(key);
+  if (start == std::string::npos) return line;
+  const std::size_t value = start + key.size();
+  const std::size_t end = line.find('"', value);
+  if (end != std::string::npos) line.erase(value, end - value);
+  return line;
 }
 
 // Values that take every branch: bare and quoted strings (space, '=', quote, backslash, tab,
