@@ -22,17 +22,12 @@ wrk.method = "POST"
 wrk.headers["Content-Type"] = "application/json"
 local f = io.open("$work/hit.json"); wrk.body = f:read("*a"); f:close()
 LUA
+. "$(dirname "$0")/start_graspd.sh"
 ticks() { awk '{print $14 + $15}' "/proc/$pid/stat"; }
 for round in $(seq "$rounds"); do
   for k in $(seq $#); do
     bin=${!k}
-    "$bin" --host 127.0.0.1 --port 0 --http-queue 1024 >"$work/out" 2>"$work/log" &
-    pid=$!
-    for _ in $(seq 400); do grep -q listening "$work/out" 2>/dev/null && break; sleep 0.05; done
-    port=$(sed -n 's/^graspd listening on 127\.0\.0\.1:\([0-9]*\)$/\1/p' "$work/out")
-    [ -n "$port" ] || { echo "ab: $bin did not start:" >&2; cat "$work/log" >&2; exit 1; }
-    url=http://127.0.0.1:$port
-    for _ in $(seq 200); do [ "$(curl -s -o /dev/null -w '%{http_code}' "$url/readyz")" = 200 ] && break; sleep 0.05; done
+    start_graspd ab "$bin" --http-queue 1024
     curl -s -o /dev/null -H 'Content-Type: application/json' --data-binary @"$work/hit.json" "$url/v1/grasps"
     t0=$(ticks)
     wrk -t2 -c16 -d"$duration" --latency -s "$work/post.lua" "$url/v1/grasps" >"$work/wrk.txt"

@@ -25,13 +25,8 @@ done
 
 work=$(mktemp -d)
 trap 'kill -TERM "$pid" 2>/dev/null || true; wait "$pid" 2>/dev/null || true; [ -n "${KEEP:-}" ] && echo "load: kept $work" >&2 || rm -rf "$work"' EXIT
-"$graspd" --host 127.0.0.1 --port 0 ${HTTP_THREADS:+--http-threads $HTTP_THREADS} --http-queue 1024 >"$work/out" 2>"$work/log" &
-pid=$!
-for _ in $(seq 200); do grep -q listening "$work/out" 2>/dev/null && break; sleep 0.05; done
-port=$(sed -n 's/^graspd listening on 127\.0\.0\.1:\([0-9]*\)$/\1/p' "$work/out")
-[ -n "$port" ] || { echo "load: graspd did not start:" >&2; cat "$work/log" >&2; exit 1; }
-url=http://127.0.0.1:$port
-for _ in $(seq 200); do [ "$(curl -s -o /dev/null -w '%{http_code}' "$url/readyz")" = 200 ] && break; sleep 0.05; done
+. bench/start_graspd.sh
+start_graspd load "$graspd" ${HTTP_THREADS:+--http-threads $HTTP_THREADS} --http-queue 1024
 
 # The request the hit runs repeat: a 70 x 50 mm rectangle, the default full search (360 angles).
 cat >"$work/hit.json" <<'JSON'
