@@ -1,5 +1,5 @@
 // httplib_floor: the HTTP floor under graspd's cache hits. The same cpp-httplib 0.11.4 with
-// graspd's connection settings (64 threads, TCP_NODELAY, keep-alive 2 s / 100 requests), whose
+// graspd's connection settings (64 threads, TCP_NODELAY, keep-alive 2 s / 1000 requests), whose
 // POST /v1/grasps answers a fixed JSON body of the size graspd's hit answer has, with no other
 // work. `FLOOR=1 bench/load.sh` drives it with the same wrk runs as graspd (bench/README.md).
 //
@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
   server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
   server.set_tcp_nodelay(true);
   server.set_keep_alive_timeout(2);
-  server.set_keep_alive_max_count(100);
+  server.set_keep_alive_max_count(1000);
   server.Post("/v1/grasps", [&body](const httplib::Request&, httplib::Response& res) {
     res.set_content(body, "application/json");
   });

@@ -181,7 +181,7 @@ class StderrLineSink final : public spdlog::sinks::sink {
 std::shared_ptr<spdlog::logger> make_stderr_logger(LogFormat format) {
   auto logger = std::make_shared<spdlog::logger>("graspd", std::make_shared<StderrLineSink>());
   logger->set_pattern(format == LogFormat::kJson ? "%v" : "[%Y-%m-%dT%H:%M:%S.%e] [%l] %v");
-  logger->flush_on(spdlog::level::info);
+  // No flush_on: StderrLineSink buffers nothing, each line is written as it is logged.
   return logger;
 }
 

@@ -286,8 +286,8 @@ void ConnectionWatchdog::run() {
 
 void ConnectionWatchdog::scan() {
   const auto now = std::chrono::steady_clock::now();
-  // The connections on the listening port, from /proc/self/net/tcp{,6}: the scan calls nothing
-  // on descriptors, which the connection threads close and the kernel reuses at any time.
+  // The connections on the listening port, from tcp_sockets(): the scan calls nothing on
+  // descriptors, which the connection threads close and the kernel reuses at any time.
   std::vector<std::pair<unsigned long, std::string>> connections;  // inode, "addr:port"
   for (const TcpSocket& s : tcp_sockets(local_port_)) {
     if (accepted_on(s, local_port_)) {

@@ -35,7 +35,7 @@ struct TcpSocket {
 /// Neither lister calls anything on a descriptor another thread may be closing.
 std::optional<std::vector<TcpSocket>> tcp_sockets_netlink(int local_port);
 /// The same from /proc/self/net/tcp{,6}, every socket of the namespace. The kernel formats a
-/// line for each, TIME_WAIT ones too: 13 ms for 8 500 sockets on the 2-core test VM.
+/// line for each, TIME_WAIT ones too: 13.6 ms with 8 200 of those on the 2-core test VM.
 std::vector<TcpSocket> tcp_sockets_proc();
 /// tcp_sockets_netlink, or tcp_sockets_proc where netlink is refused.
 std::vector<TcpSocket> tcp_sockets(int local_port);
