@@ -1,5 +1,5 @@
-// q_vs_epsilon: the paper's Q against the Ferrari-Canny epsilon over the MPEG-7 set (issue 6;
-// docs/method.md, "Q and epsilon over MPEG-7").
+// q_vs_epsilon: the paper's Q against the Ferrari-Canny epsilon over the MPEG-7 set
+// (docs/method.md, "Q and epsilon over MPEG-7").
 //
 //   q_vs_epsilon [DIR] [--threads N] [--fit-mm X] [--csv FILE] [--plot FILE] [--limit N]
 //   q_vs_epsilon --from-csv FILE [--plot FILE]

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Resident memory of graspd over many distinct plans (issue 8: <= 150 MB after 10,000).
+"""Resident memory of graspd over many distinct plans (target: <= 150 MB after 10,000).
 
 Starts graspd (default cache limits) on a free loopback port, sends N plans of distinct random
 star-shaped contours (24 vertices, 50-66 mm across, seeded: the same run every time) with the

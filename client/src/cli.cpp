@@ -136,7 +136,7 @@ poses [{"palm": {"x", "y", "angle_deg"}, "joints_deg": {"index": [t0, t1, t2], "
 constexpr std::string_view kQualityHelp =
     R"(Usage: graspctl quality [--server URL | --local] [--json] QUALITY.json|-
 
-Scores explicit contacts in wrench space (issue 6): first-order form closure, the Ferrari-Canny
+Scores explicit contacts in wrench space: first-order form closure, the Ferrari-Canny
 epsilon (L1) without friction and with Coulomb friction mu, and the friction-cone hull volume.
 Computed in this process unless --server is given (then POST /v1/quality). Prints a table; with
 --json the metrics object (as GRASP.closure, contacts with link -1).

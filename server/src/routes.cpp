@@ -25,7 +25,8 @@ double ms_since(Clock::time_point t0) {
 api::Problem no_image_decoder() {
   return api::make_problem(
       415, "unsupported-media-type",
-      "image decoding is not available yet in this graspd: send the object's outline as "
+      "this server has no image decoder (Hooks::image_decoder is empty): send the object's "
+      "outline as "
       "application/json {\"object\": {\"polygon\": [[x, y], ...]}} (mm unless \"units\" says "
       "otherwise)");
 }

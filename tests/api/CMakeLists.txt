@@ -5,7 +5,7 @@ grasp_add_test(grasp_api_test
     sha256_test.cpp
   DEPS grasp::api Threads::Threads)
 
-# Images and pictures (issue 4): the tests draw their images with OpenCV.
+# Images and pictures: the tests draw their images with OpenCV.
 grasp_add_test(grasp_image_test
   SOURCES
     image_test.cpp

@@ -1,4 +1,4 @@
-# libFuzzer targets (issue 9): clang only, built by the "fuzz" preset (GRASP_FUZZ=ON), which
+# libFuzzer targets: clang only, built by the "fuzz" preset (GRASP_FUZZ=ON), which
 # compiles every library with ASan + UBSan + fuzzer coverage (-fsanitize=fuzzer-no-link).
 # tests/fuzz/run.sh runs them (make fuzz-smoke, make fuzz); ctest --preset fuzz replays each
 # committed corpus once (every seed and every kept crash input must pass).

@@ -34,7 +34,7 @@ add_test(NAME graspd_topology
     --nginx-conf ${PROJECT_SOURCE_DIR}/docker/nginx.conf)
 set_tests_properties(graspd_topology PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 
-# The bad-input suite (issue 9): 70+ malformed, hostile and abandoned requests through real HTTP,
+# The bad-input suite: 70+ malformed, hostile and abandoned requests through real HTTP,
 # each with its documented status and problem type; slowloris and mid-sweep disconnects beside
 # valid traffic (docs/security.md lists the cases).
 add_test(NAME graspd_bad_input

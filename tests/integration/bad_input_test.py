@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The bad-input suite (issue 9): malformed, hostile and abandoned requests through real HTTP.
+"""The bad-input suite: malformed, hostile and abandoned requests through real HTTP.
 
 One graspd (graspd_test.Graspd: --port 0 on 127.0.0.1, the port read from its stdout through
 graspd_proc, /readyz awaited, SIGTERM and exit status 0 at the end, also on failure) takes every

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Soak and fault tests of graspd (issue 9), on loopback, bounded in time.
+"""Soak and fault tests of graspd, on loopback, bounded in time.
 
 --group soak: wrk at 64 connections for --duration seconds (default 120; ctest runs 20) against
 one graspd, mixing cache hits (8 warm contours) with misses (a new contour every --miss-every-th

@@ -10,19 +10,20 @@
 ///
 /// Statuses (RFC 9457 problems, see problem.h for the shared ones):
 ///
+// clang-format off
 ///   status  type slug                when
 ///   415     unsupported-media-type   the bytes are not PNG, JPEG, BMP, TIFF or PNM (PBM/PGM/PPM):
 ///                                    GIF, WebP, random bytes, ...; or the declared Content-Type is
 ///                                    not one of those, or names a different format than the bytes
 ///   413     image-too-large          width x height (read from the header, before decoding) is
-///   over
-///                                    ImageOptions::max_pixels
+///                                    over ImageOptions::max_pixels
 ///   422     invalid-image            zero bytes, a truncated or corrupt file, a header that
 ///                                    contradicts itself or the decoded image, a zero dimension
 ///   422     no-object                nothing but background once specks are removed (a blank or
 ///                                    1 x 1 image, a threshold that keeps nothing)
 ///   400/422 invalid-request /        image options of the wrong type / out of range
 ///           invalid-argument         (pointer under "/image")
+// clang-format on
 ///
 /// Extraction: grayscale (an alpha channel that is not fully opaque is the object mask); the
 /// threshold is Otsu's unless given (light means gray > threshold); the polarity is the one whose
@@ -63,10 +64,11 @@ const char* polarity_name(Polarity p);
 
 /// How an image becomes an object polygon. Give exactly one of pixels_per_mm and fit_mm.
 struct ImageOptions {
-  std::optional<double> pixels_per_mm;  ///< image scale, px per mm, (0, 1000]
-  std::optional<double> fit_mm;         ///< or: scale so the object's longer side is this long, mm,
-                                 ///< [1, 1000]; the side of its minimum-area bounding rectangle
-                                 ///< (so a rotated copy gets the same scale)
+  /// Image scale, px per mm, (0, 1000].
+  std::optional<double> pixels_per_mm;
+  /// Or: scale so the object's longer side is this long, mm, [1, 1000]; the side of its
+  /// minimum-area bounding rectangle (so a rotated copy gets the same scale).
+  std::optional<double> fit_mm;
   Polarity polarity = Polarity::kAuto;
   std::optional<int> threshold;  ///< gray level 0..254, light means gray > threshold; Otsu if unset
   int min_speck_px = 64;         ///< object components with fewer pixels are noise, [0, 1e9]

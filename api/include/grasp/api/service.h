@@ -2,10 +2,13 @@
 /// One-call operations shared by graspctl --local and the graspd HTTP service: request JSON in,
 /// response JSON or a Problem out. No I/O, no threads of their own (the Executor is injected).
 ///
-///   run_plan      REQUEST  -> RESULT
-///   run_evaluate  EVALUATE -> {"contour_hash", "object", "grasps": [GRASP...], "params",
-///   "timing_ms"} defaults_json          -> every default constant and limit (GET /v1/hand,
-///   graspctl hand)
+// clang-format off
+///   run_plan       REQUEST  -> RESULT
+///   run_evaluate   EVALUATE -> {"contour_hash", "object", "grasps": [GRASP...], "params",
+///                              "timing_ms"}
+///   run_quality    QUALITY  -> the closure metrics of explicit contacts (POST /v1/quality)
+///   defaults_json           -> every default constant and limit (GET /v1/hand, graspctl hand)
+// clang-format on
 ///
 /// The object is planned as its canonical contour (response.h), centred at its area centroid,
 /// and the answer is translated back into the caller's frame: equal contour_hash values give

@@ -42,8 +42,10 @@ using ImageDecoder = std::function<api::ApiResult<DecodedImage>(const ImageInput
 
 /// Extension points, empty by default.
 struct Hooks {
-  /// Empty: every image input (JSON {"image": ...}, a raw image/* body, a multipart "image"
-  /// part) gets 415 "image decoding is not available yet".
+  /// Empty (a Server built without one, as some tests do): every image input (JSON
+  /// {"image": ...}, a raw image/* body, a multipart "image" part) gets 415
+  /// unsupported-media-type. run_graspd installs api::extract_object when the hooks leave it
+  /// empty.
   ImageDecoder image_decoder;
 };
 
