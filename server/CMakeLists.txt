@@ -40,6 +40,7 @@ grasp_add_library(grasp_server ALIAS grasp::server
     src/memory_return.cpp
     src/metrics.cpp
     src/peer_watch.cpp
+    src/problem_pages.cpp
     src/redis_cache.cpp
     src/result_cache.cpp
     src/routes.cpp

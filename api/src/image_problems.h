@@ -1,6 +1,6 @@
 #pragma once
 // Internal: the problems of image input (statuses in grasp/api/image.h), shared by the header
-// reader and the decoder.
+// reader and the decoder. Titles come from the problem catalogue (problem.h).
 
 #include <cstdint>
 #include <string>
@@ -11,36 +11,25 @@
 
 namespace grasp::api::detail {
 
-inline Problem image_problem(int status, std::string_view slug, std::string_view title,
-                             std::string detail, std::string pointer = {}) {
-  Problem p;
-  p.status = status;
-  p.type = std::string(kProblemTypeBase) + std::string(slug);
-  p.title = std::string(title);
-  p.detail = std::move(detail);
-  p.pointer = std::move(pointer);
-  return p;
-}
-
 /// 415: not a format graspd reads, naming the ones it does.
 inline Problem unsupported(std::string detail) {
-  return image_problem(415, "unsupported-media-type", "Image format is not supported",
-                       std::move(detail) + "; send one of " + supported_image_types());
+  return make_problem(415, "unsupported-media-type",
+                      std::move(detail) + "; send one of " + supported_image_types());
 }
 
 /// 422: truncated, corrupt or self-contradictory image data.
 inline Problem invalid_image(std::string detail) {
-  return image_problem(422, "invalid-image", "Image data is invalid", std::move(detail));
+  return make_problem(422, "invalid-image", std::move(detail));
 }
 
 /// 422: nothing but background.
 inline Problem no_object(std::string detail) {
-  return image_problem(422, "no-object", "No object found in the image", std::move(detail));
+  return make_problem(422, "no-object", std::move(detail));
 }
 
 /// 413: over the pixel limit.
 inline Problem too_large(std::string detail) {
-  return image_problem(413, "image-too-large", "Image is too large", std::move(detail));
+  return make_problem(413, "image-too-large", std::move(detail));
 }
 
 /// Width x height ceiling of any image: 2^31 - 1 pixels.

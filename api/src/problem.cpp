@@ -5,33 +5,100 @@
 namespace grasp::api {
 namespace {
 
-std::string title_of(std::string_view slug) {
-  struct Entry {
-    std::string_view slug, title;
-  };
-  static constexpr Entry kTitles[] = {
-      {"malformed-json", "Request body is not valid JSON"},
-      {"invalid-request", "Request does not match the API schema"},
-      {"invalid-argument", "Request value is out of range or inconsistent"},
-      {"degenerate-object", "Object contour is degenerate"},
-      {"object-too-large", "Object is too large for the hand"},
-      {"object-too-small", "Object is too small to plan"},
-      {"cancelled", "Planning was cancelled"},
-      {"internal-error", "Internal error"},
-  };
-  for (const Entry& e : kTitles) {
-    if (e.slug == slug) return std::string(e.title);
-  }
-  return "Error";
-}
+// clang-format off
+constexpr ProblemType kProblemTypes[] = {
+    {"bad-request", 400, "Bad request",
+     "The HTTP request itself is broken: too many header fields, two Content-Length headers or "
+     "one that is not a number, a multipart body that does not parse. Fix the client's request; "
+     "the detail names the part."},
+    {"malformed-json", 400, "Request body is not valid JSON",
+     "The body is not JSON (the detail gives the parser's position), is nested deeper than the "
+     "limit, or repeats a key within one object. Send one well-formed JSON object."},
+    {"invalid-request", 400, "Request does not match the API schema",
+     "The JSON does not have the documented shape: an unknown field (the detail suggests the "
+     "nearest known one), a wrong type, a missing field, a string not among the allowed values, "
+     "an array of the wrong length, an unknown multipart part or query parameter. \"pointer\" "
+     "names the first offending field and \"errors\" lists every one; /openapi.json has the "
+     "schema."},
+    {"unauthorized", 401, "Missing or wrong bearer token",
+     "graspd runs with --api-token and the request under /v1 sent no \"Authorization: Bearer "
+     "<token>\" header, or another token. Send the token graspd was started with."},
+    {"not-found", 404, "Not found",
+     "No endpoint at this path (GET / lists them), no cached result under this contour hash "
+     "(plan it again with POST /v1/grasps), or no such file or problem page."},
+    {"method-not-allowed", 405, "Method not allowed",
+     "The path exists but does not take this method; the Allow header lists the ones it takes."},
+    {"length-required", 411, "Content-Length required",
+     "A POST came without a Content-Length header, or with Transfer-Encoding (chunked). Send the "
+     "body with its Content-Length."},
+    {"payload-too-large", 413, "Request body is too large",
+     "The body is over --max-body-bytes. Send a smaller image or polygon."},
+    {"image-too-large", 413, "Image is too large",
+     "The image's width x height (read from its header, before decoding) is over the pixel "
+     "limit (--max-image-pixels, or a lower image.max_pixels). Send a smaller image."},
+    {"unsupported-media-type", 415, "Unsupported media type",
+     "The Content-Type is not one the endpoint takes, the body has a Content-Encoding, or the "
+     "image bytes are not a format graspd decodes (PNG, JPEG, BMP, TIFF, PNM) or contradict the "
+     "declared image type. The detail lists what is accepted."},
+    {"invalid-argument", 422, "Request value is out of range or inconsistent",
+     "The request has the documented shape but a value cannot be planned: out of its range, "
+     "inconsistent with another (from_deg > to_deg), too many vertices, a pose outside the joint "
+     "limits. \"pointer\" names the field; the detail gives the allowed range."},
+    {"degenerate-object", 422, "Object contour is degenerate",
+     "The object has fewer than 3 distinct vertices, zero area, or crosses itself. Send a simple "
+     "polygon."},
+    {"object-too-large", 422, "Object is too large for the hand",
+     "The hand cannot wrap the object. Scale the object down (check \"units\") or give a larger "
+     "hand."},
+    {"object-too-small", 422, "Object is too small to plan",
+     "The object is below what the hand and the raster resolve. Scale it up (check \"units\") "
+     "or plan at a finer resolution."},
+    {"invalid-image", 422, "Image data is invalid",
+     "The image is empty, truncated or corrupt, its header contradicts itself or the decoded "
+     "image, or it has a zero dimension. Send the whole file."},
+    {"no-object", 422, "No object found in the image",
+     "Nothing but background is left once specks are removed: a blank image, or a threshold or "
+     "polarity that keeps nothing. Give image.threshold or image.polarity, or a lower "
+     "image.min_speck_px."},
+    {"too-many-requests", 429, "Too many sweeps from this client",
+     "This client already has as many sweeps queued or running as one client may. Retry after "
+     "the Retry-After seconds, or wait for the answers it is waiting for."},
+    {"internal-error", 500, "Internal error",
+     "A bug or resource exhaustion, never the caller's fault. The detail names the request id "
+     "under which graspd logged the cause; retry, and report the id if it persists."},
+    {"cancelled", 503, "Planning was cancelled",
+     "The request's deadline (deadline_ms, at most --max-deadline-ms) passed, or graspd stopped "
+     "the sweep while shutting down. Retry with a longer deadline or a coarser search."},
+    {"overloaded", 503, "Too many sweeps queued",
+     "Every sweep slot (--queue-depth) is taken, so a request that needs a new sweep is refused "
+     "at once. Retry after the Retry-After seconds; cached results are still answered."},
+    {"shutting-down", 503, "graspd is shutting down",
+     "graspd is draining and takes no new sweeps. Retry on another replica or after it restarts."},
+    {"not-ready", 503, "Not ready",
+     "GET /readyz: graspd has not finished its warm-up plan, is draining, or is overloaded. The "
+     "detail says which; a load balancer should send requests elsewhere meanwhile."},
+};
+// clang-format on
 
 }  // namespace
+
+std::span<const ProblemType> problem_types() {
+  return kProblemTypes;
+}
+
+const ProblemType* find_problem_type(std::string_view slug) {
+  for (const ProblemType& t : kProblemTypes) {
+    if (t.slug == slug) return &t;
+  }
+  return nullptr;
+}
 
 Problem make_problem(int status, std::string_view slug, std::string detail, std::string pointer) {
   Problem p;
   p.status = status;
   p.type = std::string(kProblemTypeBase) + std::string(slug);
-  p.title = title_of(slug);
+  const ProblemType* t = find_problem_type(slug);
+  p.title = t != nullptr ? std::string(t->title) : "Error";
   p.detail = std::move(detail);
   p.pointer = std::move(pointer);
   return p;

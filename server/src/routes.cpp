@@ -567,6 +567,7 @@ void Server::Impl::handle_root(const Request&, Response& res) {
       "  GET  /livez  /readyz  /metrics   health and Prometheus metrics\n"
       "  GET  /openapi.json               the OpenAPI 3.1 description of all of this\n"
       "  GET  /ui                         the web viewer: plan and look at grasps in a browser\n"
+      "  GET  /problems/{slug}            what an error's \"type\" means and what to do\n"
       "\n"
       "Docs: docs/api.md in the graspd repository.\n",
       "text/plain; charset=utf-8");

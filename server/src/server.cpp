@@ -32,31 +32,6 @@ constexpr std::chrono::milliseconds kBodyDeadline{60000};
 /// number; it adds REMOTE_ADDR, REMOTE_PORT, LOCAL_ADDR and LOCAL_PORT of its own).
 constexpr std::size_t kMaxHeaderFields = 100;
 
-/// Titles of the problems graspd adds to the api's (which has no HTTP-level ones).
-const char* server_title(std::string_view slug) {
-  struct Entry {
-    std::string_view slug;
-    const char* title;
-  };
-  static constexpr Entry kTitles[] = {
-      {"not-found", "Not found"},
-      {"method-not-allowed", "Method not allowed"},
-      {"unauthorized", "Missing or wrong bearer token"},
-      {"length-required", "Content-Length required"},
-      {"payload-too-large", "Request body is too large"},
-      {"unsupported-media-type", "Unsupported media type"},
-      {"overloaded", "Too many sweeps queued"},
-      {"too-many-requests", "Too many sweeps from this client"},
-      {"shutting-down", "graspd is shutting down"},
-      {"not-ready", "Not ready"},
-      {"bad-request", "Bad request"},
-  };
-  for (const Entry& e : kTitles) {
-    if (e.slug == slug) return e.title;
-  }
-  return nullptr;
-}
-
 bool has_token(std::string_view list, std::string_view method) {
   std::size_t pos = 0;
   while (pos <= list.size()) {
@@ -111,6 +86,10 @@ RouteInfo match_route(std::string_view path) {
   if (path == "/metrics") return {RouteId::kMetrics, "/metrics", "GET, HEAD", false};
   if (path == "/openapi.json") return {RouteId::kOpenApi, "/openapi.json", "GET, HEAD", false};
   if (path == "/ui" || path == "/ui/") return {RouteId::kUi, "/ui", "GET, HEAD", false};
+  if (path == "/problems") return {RouteId::kProblems, "/problems", "GET, HEAD", false};
+  if (path.starts_with("/problems/") && path.find('/', 10) == std::string_view::npos) {
+    return {RouteId::kProblems, "/problems/{slug}", "GET, HEAD", false};
+  }
   if (path.starts_with("/ui/") && path.find('/', 4) == std::string_view::npos) {
     return {RouteId::kUi, "/ui/{asset}", "GET, HEAD", false};
   }
@@ -215,6 +194,7 @@ void Server::Impl::install() {
   http.Get("/metrics", route(&Impl::handle_metrics));
   http.Get("/openapi.json", route(&Impl::handle_openapi));
   http.Get(R"(/ui(/[^/]*)?)", route(&Impl::handle_ui));
+  http.Get(R"(/problems(/[^/]*)?)", route(&Impl::handle_problem));
   http.Get("/v1/hand", route(&Impl::handle_hand));
   http.Post("/v1/grasps", route(&Impl::handle_plan));
   http.Post("/v1/grasps/evaluate", route(&Impl::handle_evaluate));
@@ -420,7 +400,6 @@ void Server::Impl::problem(Response& res, api::Problem p, bool close) const {
     p.pointer.clear();
     p.errors.clear();
   }
-  if (const char* title = server_title(api::problem_slug(p))) p.title = title;
   json body = api::to_json(p);
   body["request_id"] = ctx.id;
   res.status = p.status;

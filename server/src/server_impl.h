@@ -36,6 +36,7 @@ enum class RouteId {
   kMetrics,
   kOpenApi,
   kUi,
+  kProblems,
   kHand,
   kPlan,
   kEvaluate,
@@ -114,6 +115,8 @@ struct Server::Impl {
   void handle_openapi(const httplib::Request& req, httplib::Response& res);
   void handle_ui(const httplib::Request& req,
                  httplib::Response& res);  ///< the web viewer (docs/ui.md)
+  /// GET /problems, /problems/{slug}: the problem catalogue as HTML (problem_pages.cpp)
+  void handle_problem(const httplib::Request& req, httplib::Response& res);
   void handle_hand(const httplib::Request& req, httplib::Response& res);
   void handle_plan(const httplib::Request& req, httplib::Response& res);
   void handle_evaluate(const httplib::Request& req, httplib::Response& res);

@@ -1,5 +1,6 @@
 grasp_add_test(grasp_api_test
   SOURCES
+    problem_test.cpp
     request_test.cpp
     response_test.cpp
     sha256_test.cpp

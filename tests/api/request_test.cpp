@@ -619,7 +619,7 @@ TEST(ProblemJson, IsRfc9457WithErrors) {
   json request = coarse_request();
   request["search"]["step_deg"] = "1";
   const json j = to_json(plan_problem(request));
-  EXPECT_EQ(j["type"], "https://graspd.dev/problems/invalid-request");
+  EXPECT_EQ(j["type"], "/problems/invalid-request");
   EXPECT_EQ(j["status"], 400);
   EXPECT_TRUE(j["title"].is_string());
   EXPECT_TRUE(j["detail"].is_string());
@@ -635,7 +635,7 @@ TEST(ProblemJson, CoreCodesMapToStatuses) {
   EXPECT_EQ(http_status(ErrorCode::kObjectTooSmall), 422);
   EXPECT_EQ(http_status(ErrorCode::kCancelled), 503);
   const Problem p = problem_from_error({ErrorCode::kObjectTooLarge, "too big"}, "/object/polygon");
-  EXPECT_EQ(p.type, "https://graspd.dev/problems/object-too-large");
+  EXPECT_EQ(p.type, "/problems/object-too-large");
   EXPECT_EQ(p.detail, "too big");
   EXPECT_EQ(to_json(p)["pointer"], "/object/polygon");
 }

@@ -139,7 +139,7 @@ TEST(GraspctlPlan, InvalidRequestExits3WithProblemJsonOnStderr) {
   EXPECT_EQ(r.out, "");
   const json problem = json::parse(r.err);
   EXPECT_EQ(problem["status"], 400);
-  EXPECT_EQ(problem["type"], "https://graspd.dev/problems/invalid-request");
+  EXPECT_EQ(problem["type"], "/problems/invalid-request");
   EXPECT_EQ(problem["pointer"], "/serch");
 }
 
@@ -154,7 +154,7 @@ TEST(GraspctlPlan, UnplannableValuesExit3Too) {
 TEST(GraspctlPlan, MalformedJsonExits3) {
   const CliRun r = cli({"plan", "--local", "-"}, "{\"object\": [");
   EXPECT_EQ(r.code, kExitInvalidRequest);
-  EXPECT_EQ(json::parse(r.err)["type"], "https://graspd.dev/problems/malformed-json");
+  EXPECT_EQ(json::parse(r.err)["type"], "/problems/malformed-json");
 }
 
 TEST(GraspctlPlan, MissingFileExits4) {

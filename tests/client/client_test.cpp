@@ -99,7 +99,7 @@ TEST_F(ClientTest, InvalidArgumentIsAnErrorValueWithTheProblem) {
   const auto r = client_for(*server_).plan(request);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().status(), 422);
-  EXPECT_EQ(r.error().problem.type, "https://graspd.dev/problems/invalid-argument");
+  EXPECT_EQ(r.error().problem.type, "/problems/invalid-argument");
   EXPECT_FALSE(r.error().problem.title.empty());
   EXPECT_FALSE(r.error().problem.detail.empty());
   EXPECT_FALSE(r.error().request_id.empty());
@@ -176,7 +176,7 @@ TEST_F(ClientRetry, OverloadedWithoutRetryIs503WithRetryAfter) {
   const auto r = Client(o).plan(rectangle_request());
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().status(), 503);
-  EXPECT_EQ(r.error().problem.type, "https://graspd.dev/problems/overloaded");
+  EXPECT_EQ(r.error().problem.type, "/problems/overloaded");
   ASSERT_TRUE(r.error().retry_after_s.has_value());
   EXPECT_GE(*r.error().retry_after_s, 1);
   busy.wait();

@@ -18,6 +18,12 @@ foreach(group api images cache load overload lifecycle)
   set_tests_properties(graspd_integration_${group} PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endforeach()
 
+# The /problems pages every problem's type points at (problems_test.py, graspd_test's harness).
+add_test(NAME graspd_problems
+  COMMAND ${GRASP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/problems_test.py
+    --graspd $<TARGET_FILE:graspd> --openapi ${PROJECT_SOURCE_DIR}/server/openapi.json)
+set_tests_properties(graspd_problems PROPERTIES TIMEOUT 120)
+
 # End to end: graspctl and every examples/curl script against graspd (GRASPD_URL, or one it starts).
 add_test(NAME graspd_e2e
   COMMAND ${GRASP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/e2e_test.py

@@ -119,7 +119,10 @@ class OpenApi:
         op = self.doc["paths"][template].get(op_method)
         if op is None:
             assert status in (400, 405), f"{method} {template}: undocumented method answered {status}"
-            return "/components/responses/" + ("MethodNotAllowed" if status == 405 else "BadRequest")
+            # 405 is no operation's answer (info.description says every path gives it for the
+            # methods it lacks): its body is the same problem JSON as a 400's, its Allow header is
+            # required below.
+            return "/components/responses/BadRequest"
         base = "/paths/" + pointer_escape(template) + "/" + op_method + "/responses/"
         if str(status) in op["responses"]:
             return base + str(status)

@@ -2,8 +2,11 @@
 /// Every error graspd reports, as RFC 9457 problem details.
 ///
 /// Status mapping (one rule: 400 = the request does not have the documented shape, 422 = it has
-/// the shape but the values cannot be planned, 5xx = the service could not finish a valid request):
+/// the shape but the values cannot be planned, 5xx = the service could not finish a valid request).
+/// The core's and the request's problems (problem_types() lists every one graspd answers with,
+/// the HTTP and image ones too):
 ///
+// clang-format off
 ///   status  type slug           when
 ///   400     malformed-json      body is not JSON (parser position given), nesting deeper than
 ///                               RequestLimits::max_depth, or a key repeated within one object
@@ -18,14 +21,16 @@
 ///   422     object-too-small    the object is below what hand and raster resolve (kObjectTooSmall)
 ///   503     cancelled           the deadline or stop predicate fired (kCancelled): retry later
 ///   500     internal-error      a bug or resource exhaustion; never the caller's fault
+// clang-format on
 ///
-/// JSON form: {"type": "https://graspd.dev/problems/<slug>", "title", "status", "detail",
+/// JSON form: {"type": "/problems/<slug>", "title", "status", "detail",
 /// "pointer": first offending field as a JSON pointer (RFC 6901) when known, "errors":
 /// [{"pointer", "detail"}, ...] every offending field found (schema errors are all collected,
 /// up to a cap)}. "detail" always says what to change.
 
 #include <cstddef>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -36,7 +41,22 @@
 
 namespace grasp::api {
 
-inline constexpr std::string_view kProblemTypeBase = "https://graspd.dev/problems/";
+/// A problem's type is the relative URI reference "/problems/<slug>" (RFC 9457 section 3.1.1):
+/// resolved against the address the answer came from, it is the page graspd serves about that
+/// problem (GET /problems/{slug}), whatever host, port or proxy the client reached it through.
+inline constexpr std::string_view kProblemTypeBase = "/problems/";
+
+/// One problem type of the catalogue: the one home of each slug's status, title and description.
+struct ProblemType {
+  std::string_view slug;
+  int status;                    ///< the HTTP status it is answered with
+  std::string_view title;        ///< the problem JSON's "title"
+  std::string_view description;  ///< when graspd answers it and what the caller can do
+};
+/// Every problem type graspd answers with, by status.
+std::span<const ProblemType> problem_types();
+/// The catalogue entry of a slug; nullptr for a slug graspd does not use.
+const ProblemType* find_problem_type(std::string_view slug);
 
 /// One offending field of a request.
 struct FieldError {
@@ -54,10 +74,10 @@ struct Problem {
   std::vector<FieldError> errors;  ///< every bad field found; may be empty
 };
 
-/// A problem of the given slug ("invalid-request", ...); title from the slug's fixed table.
+/// A problem of the given slug ("invalid-request", ...); title from the catalogue.
 Problem make_problem(int status, std::string_view slug, std::string detail,
                      std::string pointer = {});
-/// Slug of a problem type URI ("https://graspd.dev/problems/cancelled" -> "cancelled").
+/// Slug of a problem type URI ("/problems/cancelled" -> "cancelled").
 std::string_view problem_slug(const Problem& p);
 
 /// HTTP status of a core error code (table above).
