@@ -2,6 +2,7 @@
 grasp_add_library(grasp_api ALIAS grasp::api
   SOURCES
     src/json_reader.cpp
+    src/media_type.cpp
     src/problem.cpp
     src/request.cpp
     src/response.cpp

@@ -12,6 +12,7 @@
 #include <string_view>
 
 #include "grasp/api/image.h"
+#include "grasp/api/media_type.h"
 #include "image_problems.h"
 
 namespace grasp::api {
@@ -78,43 +79,6 @@ Sniffed sniff(const Bytes& b) {
   if (b.starts_with("<?xml") || b.starts_with("<svg")) return {std::nullopt, "SVG"};
   if (b.starts_with(std::string_view("\0\0\1\0", 4))) return {std::nullopt, "ICO"};
   return {};
-}
-
-std::string lower_trimmed(std::string_view type) {
-  if (const auto semi = type.find(';'); semi != std::string_view::npos) type = type.substr(0, semi);
-  while (!type.empty() && (type.front() == ' ' || type.front() == '\t')) type.remove_prefix(1);
-  while (!type.empty() && (type.back() == ' ' || type.back() == '\t')) type.remove_suffix(1);
-  std::string out(type);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-/// The format a Content-Type names; nullopt for an unsupported type.
-std::optional<ImageFormat> declared_format(const std::string& type) {
-  struct Entry {
-    std::string_view type;
-    ImageFormat format;
-  };
-  static constexpr Entry kTypes[] = {
-      {"image/png", ImageFormat::kPng},
-      {"image/jpeg", ImageFormat::kJpeg},
-      {"image/jpg", ImageFormat::kJpeg},
-      {"image/pjpeg", ImageFormat::kJpeg},
-      {"image/bmp", ImageFormat::kBmp},
-      {"image/x-bmp", ImageFormat::kBmp},
-      {"image/x-ms-bmp", ImageFormat::kBmp},
-      {"image/tiff", ImageFormat::kTiff},
-      {"image/x-tiff", ImageFormat::kTiff},
-      {"image/x-portable-anymap", ImageFormat::kPnm},
-      {"image/x-portable-bitmap", ImageFormat::kPnm},
-      {"image/x-portable-graymap", ImageFormat::kPnm},
-      {"image/x-portable-greymap", ImageFormat::kPnm},
-      {"image/x-portable-pixmap", ImageFormat::kPnm},
-  };
-  for (const Entry& e : kTypes) {
-    if (e.type == type) return e.format;
-  }
-  return std::nullopt;
 }
 
 // ---------------------------------------------------------------- headers
@@ -501,10 +465,6 @@ const char* image_format_name(ImageFormat f) {
   return "?";
 }
 
-std::string supported_image_types() {
-  return "image/png, image/jpeg, image/bmp, image/tiff, image/x-portable-anymap (pbm, pgm, ppm)";
-}
-
 const char* polarity_name(Polarity p) {
   switch (p) {
     case Polarity::kAuto:
@@ -519,13 +479,14 @@ const char* polarity_name(Polarity p) {
 
 ApiResult<ImageHeader> read_image_header(std::string_view bytes, std::string_view declared_type,
                                          std::int64_t max_pixels) {
-  const std::string declared = lower_trimmed(declared_type);
-  const bool has_declared = !declared.empty() && declared != "application/octet-stream";
-  std::optional<ImageFormat> named;
-  if (has_declared) {
-    named = declared_format(declared);
-    if (!named)
-      return unsupported("Content-Type \"" + declared + "\" is not a supported image type");
+  const DeclaredImageType declared = classify_image_type(declared_type);
+  if (declared.claim == ImageClaim::kUndecodable) {
+    return unsupported("Content-Type \"" + declared.type +
+                       "\" names an image format graspd does "
+                       "not decode");
+  }
+  if (declared.claim == ImageClaim::kNotImage) {
+    return unsupported("Content-Type \"" + declared.type + "\" is not an image type");
   }
   if (bytes.empty()) return invalid_image("the image is empty (0 bytes)");
   if (bytes.size() > static_cast<std::size_t>(kMaxPixelsCeiling)) {
@@ -537,9 +498,9 @@ ApiResult<ImageHeader> read_image_header(std::string_view bytes, std::string_vie
     return unsupported(s.other.empty() ? "the bytes are not an image format graspd reads"
                                        : "the image is " + s.other + ", which is not supported");
   }
-  if (named && *named != *s.format) {
-    return unsupported("Content-Type \"" + declared + "\" does not match the bytes, which are " +
-                       image_format_name(*s.format));
+  if (declared.format && *declared.format != *s.format) {
+    return unsupported("Content-Type \"" + declared.type +
+                       "\" does not match the bytes, which are " + image_format_name(*s.format));
   }
   return read_header_of(*s.format, b, max_pixels);
 }

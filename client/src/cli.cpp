@@ -522,15 +522,10 @@ ClientOptions client_options(const Options& o) {
   return c;
 }
 
+/// From api's media type table; an unknown extension is sent as application/octet-stream and
+/// graspd (or --local) tells the format from the bytes.
 std::string media_type_of(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (ext == ".jpg" || ext == ".jpeg") return "image/jpeg";
-  if (ext == ".bmp") return "image/bmp";
-  if (ext == ".tif" || ext == ".tiff") return "image/tiff";
-  if (ext == ".pgm" || ext == ".pbm" || ext == ".ppm" || ext == ".pnm")
-    return "image/x-portable-graymap";
-  return "image/png";
+  return std::string(api::image_media_type_for_path(path));
 }
 
 /// Plans (or, for evaluate, scores) `request_path` ("" for none), or the picture `image_path`

@@ -7,6 +7,7 @@
 #include <memory>
 #include <utility>
 
+#include "grasp/api/media_type.h"
 #include "gzip_splice.h"
 #include "http_util.h"
 #include "redis_cache.h"
@@ -300,22 +301,14 @@ std::optional<api::Problem> Server::Impl::check_body_headers(const Request& req,
                                  req.get_header_value("Content-Type") + "\"");
   }
   if (r.id == detail::RouteId::kPlan) {
-    static constexpr std::string_view kImages[] = {"image/png",
-                                                   "image/jpeg",
-                                                   "image/bmp",
-                                                   "image/tiff",
-                                                   "image/x-portable-graymap",
-                                                   "image/x-portable-anymap",
-                                                   "image/x-portable-bitmap",
-                                                   "image/x-portable-pixmap"};
-    const bool image =
-        std::find(std::begin(kImages), std::end(kImages), media) != std::end(kImages);
+    // An image type or application/octet-stream: the header reader checks the bytes against it.
+    const bool image = api::is_image_body_type(media) && !media.empty();
     if (!json && !image && media != "multipart/form-data") {
       return api::make_problem(
           415, "unsupported-media-type",
           "POST /v1/grasps takes Content-Type application/json, multipart/form-data (an \"image\" "
-          "part) or a raw "
-          "image (image/png, image/jpeg, image/bmp, image/tiff, image/x-portable-graymap), got \"" +
+          "part) or a raw image (" +
+              api::supported_image_types() + ", or application/octet-stream), got \"" +
               req.get_header_value("Content-Type") + "\"");
     }
   }

@@ -1,5 +1,6 @@
 grasp_add_test(grasp_api_test
   SOURCES
+    media_type_test.cpp
     problem_test.cpp
     request_test.cpp
     response_test.cpp

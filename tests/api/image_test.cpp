@@ -471,6 +471,35 @@ TEST(ImageBad, ContentTypeThatDoesNotMatchTheBytesIs415) {
   EXPECT_TRUE(extract_object(png, "application/octet-stream", at_ppm(4)).ok());
 }
 
+TEST(ImageMediaTypes, AJpegLabelledByAnAliasOrNothingSpecificIsRead) {
+  const std::string jpeg = encode(disc_image(), ".jpg");
+  for (const char* type : {"image/jpeg", "image/jpg", "image/pjpeg", "application/octet-stream", "",
+                           "image/x-citrix-jpeg", "IMAGE/JPG; charset=binary"}) {
+    auto header = read_image_header(jpeg, type);
+    ASSERT_TRUE(header.ok()) << type << ": " << to_json(header.problem()).dump();
+    EXPECT_EQ(header->format, ImageFormat::kJpeg) << type;
+    const ImageObject o = extract_ok(jpeg, at_ppm(4), type);
+    EXPECT_NEAR(area(o.polygon_mm), kDiscArea, 0.02 * kDiscArea) << type;
+  }
+}
+
+TEST(ImageMediaTypes, BytesThatContradictASpecificTypeOrAreNoImageAre415) {
+  const std::string jpeg = encode(disc_image(), ".jpg");
+  for (const char* type : {"image/png", "image/tiff", "image/gif", "image/webp", "text/plain"}) {
+    const Problem p = extract_problem(jpeg, at_ppm(4), type);
+    EXPECT_EQ(p.status, 415) << type;
+    EXPECT_EQ(slug(p), "unsupported-media-type") << type;
+    EXPECT_NE(p.detail.find(type), std::string::npos) << "names the type: " << p.detail;
+  }
+  // An unlisted alias or octet-stream is sniffed: random bytes are still no image.
+  const std::string noise = "Z" + std::string(200, '\x17');
+  for (const char* type : {"image/x-foo", "application/octet-stream"}) {
+    const Problem p = extract_problem(noise, at_ppm(4), type);
+    EXPECT_EQ(p.status, 415) << type;
+    EXPECT_NE(p.detail.find("image/png"), std::string::npos) << "lists what is read: " << p.detail;
+  }
+}
+
 TEST(ImageBad, MutatedFilesGetAStatusNeverACrash) {
   // Truncations and byte flips of a valid file of every format: each answer is an object or a
   // documented 4xx (run under ASan by `make asan`).

@@ -24,6 +24,12 @@ add_test(NAME graspd_problems
     --graspd $<TARGET_FILE:graspd> --openapi ${PROJECT_SOURCE_DIR}/server/openapi.json)
 set_tests_properties(graspd_problems PROPERTIES TIMEOUT 120)
 
+# Image media types over HTTP (media_types_test.py): aliases and application/octet-stream sniffed.
+add_test(NAME graspd_media_types
+  COMMAND ${GRASP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/media_types_test.py
+    --graspd $<TARGET_FILE:graspd> --openapi ${PROJECT_SOURCE_DIR}/server/openapi.json)
+set_tests_properties(graspd_media_types PROPERTIES TIMEOUT 120)
+
 # End to end: graspctl and every examples/curl script against graspd (GRASPD_URL, or one it starts).
 add_test(NAME graspd_e2e
   COMMAND ${GRASP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/e2e_test.py

@@ -13,8 +13,8 @@
 // clang-format off
 ///   status  type slug                when
 ///   415     unsupported-media-type   the bytes are not PNG, JPEG, BMP, TIFF or PNM (PBM/PGM/PPM):
-///                                    GIF, WebP, random bytes, ...; or the declared Content-Type is
-///                                    not one of those, or names a different format than the bytes
+///                                    GIF, WebP, random bytes, ...; or the declared Content-Type
+///                                    names another format (media_type.h) or is not an image type
 ///   413     image-too-large          width x height (read from the header, before decoding) is
 ///                                    over ImageOptions::max_pixels
 ///   422     invalid-image            zero bytes, a truncated or corrupt file, a header that
@@ -39,6 +39,7 @@
 #include <string_view>
 #include <vector>
 
+#include "grasp/api/media_type.h"
 #include "grasp/api/problem.h"
 #include "grasp/api/request.h"
 #include "grasp/core/geometry.h"
@@ -46,12 +47,8 @@
 
 namespace grasp::api {
 
-enum class ImageFormat { kPng, kJpeg, kBmp, kTiff, kPnm };
-/// "png", "jpeg", "bmp", "tiff", "pnm".
+/// "png", "jpeg", "bmp", "tiff", "pnm" (ImageFormat and the media type table: media_type.h).
 const char* image_format_name(ImageFormat f);
-/// Content types accepted, for messages and the server's Accept lists:
-/// "image/png, image/jpeg, image/bmp, image/tiff, image/x-portable-anymap (pbm, pgm, ppm)".
-std::string supported_image_types();
 
 /// Which pixels are the object.
 enum class Polarity {
@@ -95,8 +92,9 @@ struct ImageHeader {
 /// Sniffs the magic bytes and reads the dimensions from the header (PNG IHDR, JPEG SOF, BMP
 /// info header, TIFF IFD tags 256/257, PNM header); also checks what can be checked without
 /// decoding (PNG chunk structure up to IEND, JPEG EOI after the scan, BMP and binary PNM pixel
-/// data present). declared_type: the Content-Type sent with the bytes, "" or
-/// "application/octet-stream" when unknown (parameters after ';' are ignored).
+/// data present). declared_type: the Content-Type sent with the bytes, classified by the media
+/// type table (media_type.h): a type naming a decoded format must match the bytes; "",
+/// application/octet-stream and unlisted image/* aliases let the bytes decide.
 /// Statuses as above (415, 413 for max_pixels, 422).
 ApiResult<ImageHeader> read_image_header(std::string_view bytes,
                                          std::string_view declared_type = {},
