@@ -389,22 +389,50 @@ function showMeta(r) {
   add('request_id', r.request_id ?? '–');
 }
 
-/// Closure metrics, when graspd sends them (a "closure" object on the grasp or the result).
+/// The closure object of a grasp (or of the result), when graspd sends one.
+function closureOf(g) {
+  const c = (g && g.closure) || (state.result && state.result.closure);
+  return c && typeof c === 'object' ? c : null;
+}
+
+/// The contacts of a closure object, each {point: [x, y], normal: [nx, ny], link}.
+function closureContacts(c) {
+  return ((c && c.contacts) || []).filter((k) => Array.isArray(k.point) && Array.isArray(k.normal));
+}
+
+/// Closure metrics as a table of values, and its contacts as a table of their own (drawn on the
+/// grasp picture by drawGrasp).
 function showClosure(g) {
-  const c = (g && g.closure) || state.result.closure;
+  const c = closureOf(g);
   const box = $('closure');
   const body = $('closure-table').querySelector('tbody');
+  const contactRows = $('contacts-table').querySelector('tbody');
   body.replaceChildren();
-  if (!c || typeof c !== 'object') {
+  contactRows.replaceChildren();
+  if (!c) {
     box.hidden = true;
     return;
   }
+  const linkName = (id) => {
+    const link = ((g && g.links) || []).find((l) => l.id === id);
+    return link ? link.name : id === -1 ? 'given' : String(id);
+  };
+  closureContacts(c).forEach((k, i) => {
+    const tr = html('tr', { 'data-link': k.link }, null, contactRows);
+    html('td', {}, i + 1, tr);
+    html('td', {}, linkName(k.link), tr);
+    for (const v of [k.point[0], k.point[1], k.normal[0], k.normal[1]]) html('td', { class: 'num' }, fmt(v, 2), tr);
+  });
+  $('contacts').hidden = contactRows.children.length === 0;
   const rows = [];
   const walk = (prefix, v) => {
+    if (prefix === 'contacts') return;  // the contacts table
     if (v && typeof v === 'object' && !Array.isArray(v)) {
       for (const [k, x] of Object.entries(v)) walk(prefix ? `${prefix}.${k}` : k, x);
     } else {
-      rows.push([prefix, typeof v === 'boolean' ? (v ? 'yes' : 'no') : typeof v === 'number' ? fmt(v) : JSON.stringify(v)]);
+      const point = Array.isArray(v) && v.every((x) => typeof x === 'number');
+      rows.push([prefix, typeof v === 'boolean' ? (v ? 'yes' : 'no') : typeof v === 'number' ? fmt(v)
+        : point ? `(${v.map((x) => fmt(x, 2)).join(', ')})` : String(v)]);
     }
   };
   walk('', c);
@@ -496,6 +524,20 @@ function drawGrasp() {
       svg('title', {}, dot).textContent =
         `${link.name} contact: ${fmt(c.length_mm, 2)} mm long, ${fmt(c.area_mm2, 2)} mm²`;
     }
+    // Closure contacts: a point and its inward normal (the direction the contact pushes).
+    const normals = svg('g', { class: 'closure' }, box);
+    const arrow = Math.max(w, h) / 14;
+    closureContacts(closureOf(grasp)).forEach((k, i) => {
+      const [cx, cy] = P(k.point);
+      const [nx, ny] = P(k.normal);
+      svg('line', {
+        class: 'closure-normal', x1: cx, y1: cy, x2: cx + arrow * nx, y2: cy + arrow * ny,
+        'stroke-width': 1.5, 'data-contact': i + 1,
+      }, normals);
+      const dot = svg('circle', { class: 'closure-contact', cx, cy, r: r * 0.8, 'stroke-width': 0.5, 'data-contact': i + 1 }, normals);
+      svg('title', {}, dot).textContent =
+        `contact ${i + 1}: (${fmt(k.point[0], 2)}, ${fmt(k.point[1], 2)}) mm, normal (${fmt(k.normal[0], 2)}, ${fmt(k.normal[1], 2)})`;
+    });
     if (grasp.palm) {
       const [px, py] = P([grasp.palm.x, grasp.palm.y]);
       svg('circle', { class: 'palm-pose', cx: px, cy: py, r: r * 1.6, 'stroke-width': 2 }, box);

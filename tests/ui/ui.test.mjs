@@ -174,6 +174,31 @@ async function assertShowsResult(page, r, flip) {
   });
   const contacts = r.best.links.filter((l) => l.contact && l.contact.area_mm2 > 0).length;
   assert.equal(await page.locator('#grasp-svg circle.contact').count(), contacts);
+
+  // Closure contacts: a table row, a point and its inward normal on the picture for each.
+  const closure = r.best.closure;
+  assert.ok(closure && closure.contacts.length > 0, 'the plan answer has closure contacts');
+  const cells = await page.$$eval('#contacts-table tbody tr', (trs) => trs.map((tr) => [...tr.children].map((td) => td.textContent)));
+  assert.equal(cells.length, closure.contacts.length);
+  closure.contacts.forEach((k, i) => {
+    assert.deepEqual(cells[i].slice(2).map(Number), [...k.point, ...k.normal].map((v) => Number(v.toFixed(2))), `contact ${i + 1}`);
+  });
+  assert.ok(await page.locator('#contacts-table').isVisible());
+  assert.doesNotMatch(await page.textContent('#closure-table'), /[[{]/, 'no JSON left in the closure table');
+  const marks = await page.$$eval('#grasp-svg line.closure-normal', (els) => els.map((e) =>
+    ['x1', 'y1', 'x2', 'y2'].map((a) => Number(e.getAttribute(a)))));
+  assert.equal(marks.length, closure.contacts.length);
+  assert.equal(await page.locator('#grasp-svg circle.closure-contact').count(), closure.contacts.length);
+  closure.contacts.forEach((k, i) => {
+    const [x1, y1, x2, y2] = marks[i];
+    assertClose(x1, k.point[0], 1e-6, `contact ${i + 1} x`);
+    assertClose(y1, flip * k.point[1], 1e-6, `contact ${i + 1} y`);
+    const [dx, dy] = [x2 - x1, y2 - y1];
+    const len = Math.hypot(dx, dy);
+    assert.ok(len > 0, `contact ${i + 1} normal drawn`);
+    assertClose(dx / len, k.normal[0], 1e-6, `contact ${i + 1} normal x`);
+    assertClose(dy / len, flip * k.normal[1], 1e-6, `contact ${i + 1} normal y`);
+  });
   assert.ok(await page.locator('#grasp-svg').isVisible());
 
   // The Q curve: one point per feasible approach angle, the best marked.
@@ -291,6 +316,7 @@ test('plans an example and shows the grasp and Q the API answers', { timeout: 60
   assert.equal(viaCurl.cache, 'hit', 'the same request again');
 
   // Hovering the curve reads Q at an angle; clicking an alternative shows it.
+  await page.locator('#curve-svg').scrollIntoViewIfNeeded();  // Copy curl scrolled the page
   const box = await page.locator('#curve-svg rect.hit').boundingBox();
   await page.mouse.move(box.x + box.width * 0.5, box.y + box.height * 0.5);
   const readAngle = Number(await page.getAttribute('#curve-readout', 'data-angle'));
