@@ -35,8 +35,10 @@ grasp_add_library(grasp_server ALIAS grasp::server
     src/app.cpp
     src/config.cpp
     src/event_log.cpp
+    src/fair_server.cpp
     src/gzip_splice.cpp
     src/http_util.cpp
+    src/idle_connections.cpp
     src/memory_return.cpp
     src/metrics.cpp
     src/peer_watch.cpp
@@ -45,6 +47,7 @@ grasp_add_library(grasp_server ALIAS grasp::server
     src/result_cache.cpp
     src/routes.cpp
     src/server.cpp
+    src/socket_stream.cpp
     src/ui_assets.cpp
     src/worker_pool.cpp
     ${GRASP_OPENAPI_CPP}

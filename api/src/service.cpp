@@ -69,18 +69,32 @@ ApiResult<json> plan_impl(const json& request, const Executor& exec, const StopP
 }
 
 ApiResult<json> evaluate_impl(const json& request, const RequestLimits& limits,
-                              const Executor& exec, Clock::time_point t0) {
+                              const Executor& exec, Clock::time_point t0,
+                              const StopPredicate& stop = {},
+                              std::vector<std::size_t>* not_scored = nullptr) {
   auto req = parse_evaluate_request(request, limits);
   if (!req) return req.problem();
   auto canonical = canonical_for(req->polygon);
   if (!canonical) return canonical.problem();
   const Vec2 offset = canonical->offset;
+  if (stop && stop()) {  // before the raster is made: nothing scored
+    if (not_scored) {
+      not_scored->resize(req->poses.size());
+      for (std::size_t k = 0; k < not_scored->size(); ++k) (*not_scored)[k] = k;
+    }
+    return make_problem(503, "cancelled", "no pose was scored: the evaluation was stopped");
+  }
   auto planner = make_planner(canonical->contour, req->params);
   if (!planner) return planner.problem();
   const ClosureFrame closure = closure_frame(canonical->contour, req->closure_mu);
   const auto sweep_start = Clock::now();
   std::vector<json> each(req->poses.size());
+  std::vector<char> skipped(each.size(), 0);  // written by one index each
   exec(each.size(), [&](std::size_t k) {
+    if (stop && stop()) {
+      skipped[k] = 1;
+      return;
+    }
     HandPose pose = req->poses[k];
     pose.palm = pose.palm - offset;  // into the canonical frame
     Grasp g = planner->evaluate(pose);
@@ -88,6 +102,17 @@ ApiResult<json> evaluate_impl(const json& request, const RequestLimits& limits,
     each[k] = grasp_json(g, *planner, &closure);
   });
   const double sweep_ms = ms_since(sweep_start);
+  std::vector<std::size_t> left;
+  for (std::size_t k = 0; k < skipped.size(); ++k) {
+    if (skipped[k]) left.push_back(k);
+  }
+  if (!left.empty()) {
+    const std::string detail = std::to_string(left.size()) + " of " +
+                               std::to_string(skipped.size()) +
+                               " poses were not scored: the evaluation was stopped";
+    if (not_scored) *not_scored = std::move(left);
+    return make_problem(503, "cancelled", detail);
+  }
   json out = translate_result(
       json{{"contour_hash", canonical_hash(canonical->contour, req->params, req->closure_mu)},
            {"algorithm_version", kAlgorithmVersion},
@@ -170,10 +195,10 @@ ApiResult<json> run_plan(const json& request, const Executor& exec, const StopPr
   return guarded([&] { return plan_impl(request, exec, stop, limits, t0); });
 }
 
-ApiResult<json> run_evaluate(const json& request, const RequestLimits& limits,
-                             const Executor& exec) {
+ApiResult<json> run_evaluate(const json& request, const RequestLimits& limits, const Executor& exec,
+                             const StopPredicate& stop, std::vector<std::size_t>* not_scored) {
   const auto t0 = Clock::now();
-  return guarded([&] { return evaluate_impl(request, limits, exec, t0); });
+  return guarded([&] { return evaluate_impl(request, limits, exec, t0, stop, not_scored); });
 }
 
 ApiResult<PreparedPlan> prepare_plan(const json& request, const RequestLimits& limits) {

@@ -2,6 +2,7 @@
 
 #include <pthread.h>
 #include <signal.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <atomic>
@@ -93,6 +94,19 @@ ImageDecoder make_image_decoder(std::int64_t max_pixels) {
   };
 }
 
+/// Raises the soft limit on open descriptors to the hard one (often 1 024 of 524 288): each
+/// connection, idle or not, is one. Returns the limit in force.
+long raise_open_file_limit() {
+  rlimit r{};
+  if (getrlimit(RLIMIT_NOFILE, &r) != 0) return -1;
+  if (r.rlim_cur < r.rlim_max) {
+    rlimit raised = r;
+    raised.rlim_cur = r.rlim_max;
+    if (setrlimit(RLIMIT_NOFILE, &raised) == 0) r = raised;
+  }
+  return r.rlim_cur == RLIM_INFINITY ? -1 : static_cast<long>(r.rlim_cur);
+}
+
 }  // namespace
 
 int run_graspd(int argc, char** argv, const Hooks& hooks) {
@@ -123,6 +137,7 @@ int run_graspd(int argc, char** argv, const Hooks& hooks) {
   spdlog::set_default_logger(logger);
   const detail::EventLog log(config.log_format, logger);
 
+  const long open_files = raise_open_file_limit();
   Hooks real = hooks;
   if (!real.image_decoder) real.image_decoder = make_image_decoder(config.max_image_pixels);
   Server server(config, real);
@@ -139,6 +154,7 @@ int run_graspd(int argc, char** argv, const Hooks& hooks) {
                          {"workers", config.workers},
                          {"queue_depth", config.queue_depth},
                          {"http_threads", config.http_threads},
+                         {"open_files", open_files},
                          {"auth", config.api_token.empty() ? "none" : "bearer"}});
   // One machine-readable line on stdout (tests and scripts read the port from it).
   std::cout << "graspd listening on " << config.host << ":" << port << std::endl;

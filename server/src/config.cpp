@@ -99,12 +99,20 @@ const std::vector<Option>& options() {
       {"client-sweeps",
        "sweeps one client address may hold queued + running, past it 429; 0: no limit", "0",
        [](Config& c, const std::string& v) { return parse_uint(v, 0u, 100000u, c.client_sweeps); }},
-      {"http-threads", "HTTP connection threads (a keep-alive connection holds one)",
+      {"http-threads",
+       "HTTP connection threads (a connection holds one while it is served; an idle keep-alive "
+       "one gives it back when they run short)",
        "max(64, 2 x queue-depth + 8)",
        [](Config& c, const std::string& v) { return parse_uint(v, 2u, 4096u, c.http_threads); }},
-      {"http-queue", "accepted connections waiting for an HTTP thread (then accepting pauses)",
-       "256",
+      {"http-queue", "connections waiting for an HTTP thread (then accepting pauses)", "256",
        [](Config& c, const std::string& v) { return parse_uint(v, 1u, 1000000u, c.http_queue); }},
+      {"client-connections",
+       "open connections one client address may hold; one past it gets 429 and is closed; 0: no "
+       "limit (behind a proxy every connection comes from the proxy's address)",
+       "0",
+       [](Config& c, const std::string& v) {
+         return parse_uint(v, 0u, 1000000u, c.client_connections);
+       }},
       {"cache-entries", "results kept in the cache (LRU)", "1024",
        [](Config& c, const std::string& v) {
          return parse_uint<std::size_t>(v, 0, std::size_t{1} << 32, c.cache_entries);

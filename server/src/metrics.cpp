@@ -223,8 +223,23 @@ std::string Metrics::render(const Gauges& g) const {
   gauge(out, "graspd_workers", "Sweep worker threads.", static_cast<double>(g.workers));
   gauge(out, "graspd_http_threads", "HTTP connection threads.",
         static_cast<double>(g.http_threads));
-  gauge(out, "graspd_http_connections_queued", "Accepted connections waiting for an HTTP thread.",
+  gauge(out, "graspd_http_connections_queued", "Connections waiting for an HTTP thread.",
         static_cast<double>(g.http_connections_queued));
+  gauge(out, "graspd_http_connections_open",
+        "Connections accepted and not closed: on a thread, idle or queued.",
+        static_cast<double>(g.http_connections_open));
+  gauge(out, "graspd_http_connections_idle",
+        "Keep-alive connections waiting for their next request without an HTTP thread.",
+        static_cast<double>(g.http_connections_idle));
+  gauge(out, "graspd_http_threads_busy", "HTTP threads serving a connection.",
+        static_cast<double>(g.http_threads_busy));
+  counter(out, "graspd_http_threads_returned_total",
+          "Times a keep-alive connection gave its HTTP thread back (threads ran short, or others "
+          "waited) instead of holding it until its next request.",
+          static_cast<double>(g.http_threads_returned));
+  counter(out, "graspd_http_connections_closed_for_fairness_total",
+          "Connections answered 429 and closed for being past --client-connections.",
+          static_cast<double>(g.http_connections_over_client_limit));
   counter(out, "graspd_cache_hits_total", "Plan requests answered from the cache.",
           static_cast<double>(g.cache.hits));
   counter(out, "graspd_cache_misses_total",

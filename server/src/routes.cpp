@@ -239,6 +239,34 @@ api::ApiResult<Server::Impl::PlanInput> Server::Impl::read_plan_input(const Requ
 
 // ------------------------------------------------------------------ sweeps
 
+std::shared_ptr<const detail::PeerWatch> Server::Impl::peer_of(const Request& req) const {
+  if (const detail::ServedConnection* c = detail::this_connection()) {
+    return std::make_shared<detail::PeerWatch>(c->stream.socket());
+  }
+  return detail::PeerWatch::find(req.remote_addr, req.remote_port, req.local_port);
+}
+
+api::Problem Server::Impl::evaluate_stopped(bool client_gone, std::size_t poses,
+                                            const std::vector<std::size_t>& not_scored) const {
+  const std::string counts = std::to_string(not_scored.size()) + " of " + std::to_string(poses) +
+                             " poses were not scored (\"not_scored\" lists their indices)";
+  if (client_gone) {
+    return api::make_problem(
+        503, "cancelled",
+        "the client closed its connection before every pose was scored: " + counts);
+  }
+  if (cancel_all.load()) {
+    return api::make_problem(503, "cancelled",
+                             "graspd is shutting down and stopped this evaluation: " + counts +
+                                 "; retry them on another instance");
+  }
+  return api::make_problem(503, "cancelled",
+                           "the request's deadline passed before every pose was scored: " + counts +
+                               "; send those again, raise deadline_ms (at most " +
+                               std::to_string(config.max_deadline_ms) +
+                               ") or use a coarser resolution_mm");
+}
+
 std::optional<api::Problem> Server::Impl::admit(const std::string& client,
                                                 Admission::Ticket& ticket) {
   if (draining.load()) {
@@ -353,9 +381,7 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
       plan->contour_hash,
       [&] {
         // Only a leader looks for its socket: one scan of the descriptors per sweep.
-        return sweep_plan(
-            *plan, client, deadline,
-            detail::PeerWatch::find(req.remote_addr, req.remote_port, req.local_port));
+        return sweep_plan(*plan, client, deadline, peer_of(req));
       },
       deadline);
   ctx.cache = outcome.source == ResultCache::Source::kHit ? "hit" : "miss";
@@ -429,10 +455,34 @@ void Server::Impl::handle_evaluate(const Request& req, Response& res) {
                             "the request's deadline passed before its poses were evaluated: retry "
                             "later or raise deadline_ms"));
   }
+  // Between poses: the deadline, a shutdown's cancel, and the client (it may leave mid-way).
+  const auto deadline = ctx.start + std::chrono::milliseconds(*deadline_ms);
+  auto gone = std::make_shared<std::atomic<bool>>(false);
+  const StopPredicate stop = [this, deadline, gone, peer = peer_of(req)] {
+    if (cancel_all.load(std::memory_order_relaxed) || Clock::now() >= deadline) return true;
+    if (peer && peer->gone()) {
+      gone->store(true);
+      return true;
+    }
+    return false;
+  };
   const auto t0 = Clock::now();
-  auto r = api::run_evaluate(request, limits, pool.executor());
-  metrics.observe_sweep("evaluate", outcome_label(r),
+  std::vector<std::size_t> not_scored;
+  auto r = api::run_evaluate(request, limits, pool.executor(), stop, &not_scored);
+  const bool stopped = !r && !not_scored.empty();
+  metrics.observe_sweep("evaluate", stopped && gone->load() ? "abandoned" : outcome_label(r),
                         std::chrono::duration<double>(Clock::now() - t0).count());
+  if (stopped) {
+    const std::size_t poses = request["poses"].size();
+    if (gone->load()) {
+      log.info("sweep_abandoned", {{"request_id", ctx.id},
+                                   {"not_scored", not_scored.size()},
+                                   {"ms", std::round(ms_since(t0) * 100) / 100}});
+    }
+    return problem(
+        res, evaluate_stopped(gone->load(), poses, not_scored), false,
+        {{"poses", poses}, {"scored", poses - not_scored.size()}, {"not_scored", not_scored}});
+  }
   if (!r) return problem(res, r.problem());
   json out = std::move(r).value();
   if (!info.is_null()) out["image"] = std::move(info);
@@ -586,7 +636,7 @@ void Server::Impl::handle_readyz(const Request&, Response& res) {
   } else if (admission.admitted() >= admission.capacity()) {
     why = "overloaded: " + std::to_string(admission.capacity()) +
           " sweeps are queued or running (--queue-depth)";
-  } else if (http_queued.load() >= config.http_queue) {
+  } else if (http.queued() >= config.http_queue) {
     why = "overloaded: " + std::to_string(config.http_queue) +
           " connections wait for an HTTP thread (--http-queue)";
   }

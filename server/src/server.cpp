@@ -33,6 +33,18 @@ constexpr std::chrono::milliseconds kBodyDeadline{60000};
 /// number; it adds REMOTE_ADDR, REMOTE_PORT, LOCAL_ADDR and LOCAL_PORT of its own).
 constexpr std::size_t kMaxHeaderFields = 100;
 
+detail::FairServer::Options http_options(const Config& c) {
+  detail::FairServer::Options o;
+  o.threads = c.http_threads;
+  o.queue_capacity = c.http_queue;
+  o.client_connections = c.client_connections;
+  o.keep_alive = std::chrono::seconds(kKeepAliveTimeoutSec);
+  o.keep_alive_max = kKeepAliveMaxCount;
+  o.read_timeout = std::chrono::seconds(kReadTimeoutSec);
+  o.write_timeout = std::chrono::seconds(kWriteTimeoutSec);
+  return o;
+}
+
 bool has_token(std::string_view list, std::string_view method) {
   std::size_t pos = 0;
   while (pos <= list.size()) {
@@ -139,10 +151,13 @@ Server::Impl::Impl(Config c, Hooks h)
       pool(config.workers),
       admission(config.queue_depth, config.client_sweeps),
       cache(config.cache_entries, config.cache_bytes,
-            make_redis_cache(config, [this](bool up, const std::string& detail) {
-              if (up) return log.info("redis_up", {{"redis", detail}});
-              log.warn("redis_down", {{"detail", detail}, {"action", "serving without Redis"}});
-            })) {
+            make_redis_cache(
+                config,
+                [this](bool up, const std::string& detail) {
+                  if (up) return log.info("redis_up", {{"redis", detail}});
+                  log.warn("redis_down", {{"detail", detail}, {"action", "serving without Redis"}});
+                })),
+      http(http_options(config)) {
   install();
 }
 
@@ -158,13 +173,10 @@ void Server::Impl::on_cut(const std::string& peer, const char* phase) {
 }
 
 void Server::Impl::install() {
-  http.new_task_queue = [this] {
-    return new detail::BoundedTaskQueue(config.http_threads, config.http_queue, http_queued);
-  };
+  // The HTTP threads, keep-alive and the connection limits are the FairServer's (fair_server.h);
+  // cpp-httplib's accept loop still sets these timeouts on each accepted socket.
   http.set_read_timeout(kReadTimeoutSec, 0);
   http.set_write_timeout(kWriteTimeoutSec, 0);
-  http.set_keep_alive_timeout(kKeepAliveTimeoutSec);
-  http.set_keep_alive_max_count(kKeepAliveMaxCount);
   http.set_payload_max_length(config.max_body_bytes);
   http.set_tcp_nodelay(true);  // headers and body go out in two writes
   // SO_REUSEADDR only: cpp-httplib's default adds SO_REUSEPORT, with which a second graspd on the
@@ -320,6 +332,17 @@ HandlerResponse Server::Impl::pre_route(const Request& req, Response& res) {
   res.set_header("X-Request-Id", ctx.id);
   const detail::RouteInfo& r = ctx.route;
   const bool close = body_may_follow(req);
+  if (const detail::ServedConnection* c = detail::this_connection(); c && c->over_limit) {
+    api::Problem p = api::make_problem(
+        429, "too-many-connections",
+        "this client (" + req.remote_addr + ") already has " +
+            std::to_string(config.client_connections) +
+            " connections open to graspd, the most one address may (--client-connections): "
+            "reuse them (keep-alive) instead of opening more");
+    p.title = "Too many connections from this client";
+    problem(res, std::move(p), true);
+    return HandlerResponse::Handled;
+  }
   if (req.headers.size() > kMaxHeaderFields + 4) {
     problem(
         res,
@@ -383,7 +406,7 @@ int Server::Impl::expect_continue(const Request& req, Response& res) {
   return 100;
 }
 
-void Server::Impl::problem(Response& res, api::Problem p, bool close) const {
+void Server::Impl::problem(Response& res, api::Problem p, bool close, const json& extension) const {
   detail::RequestContext& ctx = detail::context();
   if (p.status >= 500 && api::problem_slug(p) == "internal-error") {
     log.error("internal_error",
@@ -394,6 +417,7 @@ void Server::Impl::problem(Response& res, api::Problem p, bool close) const {
     p.errors.clear();
   }
   json body = api::to_json(p);
+  if (extension.is_object()) body.update(extension);
   body["request_id"] = ctx.id;
   res.status = p.status;
   if (p.status == 503 || p.status == 429) res.set_header("Retry-After", "1");
@@ -505,7 +529,13 @@ Gauges Server::Impl::gauges() const {
   g.queue_capacity = admission.capacity();
   g.workers = pool.threads();
   g.http_threads = config.http_threads;
-  g.http_connections_queued = http_queued.load();
+  const detail::FairServer::Stats http_stats = http.stats();
+  g.http_connections_queued = http_stats.queued;
+  g.http_connections_open = http_stats.open;
+  g.http_connections_idle = http_stats.idle;
+  g.http_threads_busy = http_stats.busy;
+  g.http_threads_returned = http_stats.parked_total;
+  g.http_connections_over_client_limit = http_stats.client_limit_total;
   g.memory_trims = memory_return.trims();
   g.memory_trim_seconds = static_cast<double>(memory_return.trim_micros()) / 1e6;
   g.ready = warmed.load() && !draining.load() && !overloaded();
@@ -514,7 +544,7 @@ Gauges Server::Impl::gauges() const {
 }
 
 bool Server::Impl::overloaded() const {
-  return admission.admitted() >= admission.capacity() || http_queued.load() >= config.http_queue;
+  return admission.admitted() >= admission.capacity() || http.queued() >= config.http_queue;
 }
 
 // ------------------------------------------------------------------ Server
@@ -540,7 +570,7 @@ bool Server::listen() {
       [this](const std::string& peer, const char* phase) { impl_->on_cut(peer, phase); });
   impl_->in_listen.store(true);
   // A stop() that came before (a signal right after start) must not be lost.
-  const bool ok = impl_->stop_requested.load() || impl_->http.listen_after_bind();
+  const bool ok = impl_->stop_requested.load() || impl_->http.serve();
   impl_->in_listen.store(false);
   impl_->watchdog.stop();
   impl_->warm_up_thread.join();
@@ -566,6 +596,7 @@ void Server::stop() {
   while (impl_->in_listen.load() && !impl_->http.is_running()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
+  impl_->http.stop_idle();  // parked keep-alive connections close; in-flight requests go on
   impl_->http.stop();
 }
 

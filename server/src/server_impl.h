@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "event_log.h"
+#include "fair_server.h"
 #include "grasp/api/problem.h"
 #include "grasp/api/request.h"
 #include "grasp/api/service.h"
@@ -92,8 +93,10 @@ struct Server::Impl {
                                                  const detail::RouteInfo& r) const;
 
   /// Writes p as application/problem+json (500 details replaced by a generic text and logged);
-  /// close: end the connection after this answer (its body was not read).
-  void problem(httplib::Response& res, api::Problem p, bool close = false) const;
+  /// close: end the connection after this answer (its body was not read); extension: members
+  /// added to the problem object (RFC 9457 extension members).
+  void problem(httplib::Response& res, api::Problem p, bool close = false,
+               const nlohmann::json& extension = nullptr) const;
   void json_answer(httplib::Response& res, int status, const nlohmann::json& body) const;
   /// Response::set_content without its copy (cpp-httplib 0.11.4 takes only a const reference):
   /// the body moves in and replaces any Content-Type.
@@ -143,6 +146,11 @@ struct Server::Impl {
   std::optional<api::Problem> decode_into(nlohmann::json& request, const ImageInput& image,
                                           nlohmann::json* info) const;
   api::ApiResult<long> take_deadline(nlohmann::json& request) const;
+  /// The request's connection, watched for its client going away (null: not found).
+  std::shared_ptr<const detail::PeerWatch> peer_of(const httplib::Request& req) const;
+  /// 503 for an evaluate stopped before every pose was scored.
+  api::Problem evaluate_stopped(bool client_gone, std::size_t poses,
+                                const std::vector<std::size_t>& not_scored) const;
   /// peer: the leader's connection (null: not found); the sweep stops once it is gone and no
   /// other request waits for the same contour_hash.
   api::ApiResult<nlohmann::json> sweep_plan(const api::PreparedPlan& plan,
@@ -172,8 +180,7 @@ struct Server::Impl {
   detail::Waiters waiters;  ///< requests per contour_hash in get_or_compute (peer_watch.h)
   detail::ConnectionWatchdog watchdog;  ///< cuts slow-header / slow-body connections
   int bound_port = -1;
-  httplib::Server http;
-  std::atomic<std::size_t> http_queued{0};
+  detail::FairServer http;
   std::atomic<bool> warmed{false};
   std::atomic<bool> draining{false};
   std::atomic<bool> cancel_all{false};

@@ -65,3 +65,10 @@ add_test(NAME graspd_faults
   COMMAND ${GRASP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/soak_test.py
     --graspd $<TARGET_FILE:graspd> --openapi ${PROJECT_SOURCE_DIR}/server/openapi.json --group faults)
 set_tests_properties(graspd_faults PROPERTIES TIMEOUT 180)
+
+# Connection fairness (docs/operations.md): 400 keep-alive clients beside another client's
+# requests, idle connections, --client-connections, and evaluate's deadline and disconnect.
+add_test(NAME graspd_fairness
+  COMMAND ${GRASP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/fairness_test.py
+    --graspd $<TARGET_FILE:graspd> --openapi ${PROJECT_SOURCE_DIR}/server/openapi.json)
+set_tests_properties(graspd_fairness PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)

@@ -126,8 +126,11 @@ class OpenApi:
         base = "/paths/" + pointer_escape(template) + "/" + op_method + "/responses/"
         if str(status) in op["responses"]:
             return base + str(status)
-        # Broken HTTP framing (400) can meet any operation; 500 is every operation's default.
-        assert status in (400, 500), f"{method} {template}: status {status} is not documented"
+        # Broken HTTP framing (400) and a connection past --client-connections (429) can meet any
+        # operation; 500 is every operation's default.
+        assert status in (400, 429, 500), f"{method} {template}: status {status} is not documented"
+        if status == 429:  # too-many-connections: the same problem body as too-many-requests
+            return "/components/responses/TooManyRequests"
         return base + "default" if status == 500 else "/components/responses/BadRequest"
 
     def validate_value(self, pointer, value, what):

@@ -10,6 +10,7 @@ grasp_add_test(grasp_server_test
   SOURCES
     config_test.cpp
     event_log_test.cpp
+    fair_server_test.cpp
     gzip_splice_test.cpp
     peer_watch_test.cpp
     plan_answer_test.cpp
@@ -20,7 +21,7 @@ grasp_add_test(grasp_server_test
     Threads::Threads)
 target_compile_definitions(grasp_server_test PRIVATE GRASPD_PATH="$<TARGET_FILE:graspd>")
 add_dependencies(grasp_server_test graspd)
-# redis_cache.h, gzip_splice.h, event_log.h and peer_watch.h are private headers of grasp::server.
+# redis_cache.h, gzip_splice.h, event_log.h, peer_watch.h and the connection headers are private headers of grasp::server.
 target_include_directories(grasp_server_test PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
 # plan_answer_test starts graspd with tests/client/graspd_process.h (which uses grasp::Client).
 target_include_directories(grasp_server_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/client)

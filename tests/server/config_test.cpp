@@ -34,10 +34,11 @@ TEST(Config, HelpListsEveryFlagWithItsVariableAndDefault) {
   const ParsedConfig p = parse({"--help"});
   EXPECT_FALSE(p.config);
   EXPECT_TRUE(p.error.empty());
-  for (const char* flag : {"--host", "--port", "--workers", "--queue-depth", "--client-sweeps",
-                           "--http-threads", "--http-queue", "--cache-entries", "--cache-bytes",
-                           "--max-body-bytes", "--deadline-ms", "--max-deadline-ms", "--max-poses",
-                           "--max-vertices", "--max-image-pixels", "--api-token", "--log-format"}) {
+  for (const char* flag :
+       {"--host", "--port", "--workers", "--queue-depth", "--client-sweeps", "--http-threads",
+        "--http-queue", "--client-connections", "--cache-entries", "--cache-bytes",
+        "--max-body-bytes", "--deadline-ms", "--max-deadline-ms", "--max-poses", "--max-vertices",
+        "--max-image-pixels", "--api-token", "--log-format"}) {
     EXPECT_NE(p.output.find(flag), std::string::npos) << flag;
   }
   EXPECT_NE(p.output.find("GRASPD_QUEUE_DEPTH"), std::string::npos);
@@ -113,6 +114,19 @@ TEST(Config, MaxImagePixelsFromFlagAndEnvironment) {
   ASSERT_TRUE(e.config) << e.error;
   EXPECT_EQ(e.config->max_image_pixels, 2000);
   EXPECT_FALSE(parse({"--max-image-pixels", "0"}).config);
+}
+
+TEST(Config, ClientConnectionsFromFlagAndEnvironment) {
+  EXPECT_EQ(parse({}).config->client_connections, 0u);  // no limit unless asked
+  const ParsedConfig f = parse({"--client-connections=16"});
+  ASSERT_TRUE(f.config) << f.error;
+  EXPECT_EQ(f.config->client_connections, 16u);
+  const ParsedConfig e = parse({}, {{"GRASPD_CLIENT_CONNECTIONS", "8"}});
+  ASSERT_TRUE(e.config) << e.error;
+  EXPECT_EQ(e.config->client_connections, 8u);
+  const ParsedConfig bad = parse({"--client-connections", "some"});
+  EXPECT_FALSE(bad.config);
+  EXPECT_NE(bad.error.find("--client-connections expects a whole number"), std::string::npos);
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <string_view>
+#include <vector>
 
 #include "grasp/api/problem.h"
 #include "grasp/api/request.h"
@@ -31,10 +32,14 @@ ApiResult<nlohmann::json> run_plan(const nlohmann::json& request, const Executor
                                    const StopPredicate& stop = {},
                                    const RequestLimits& limits = {});
 /// Poses are independent: exec spreads them (each index exactly once; the answer does not
-/// depend on the executor).
+/// depend on the executor). stop is asked before each pose: once it answers true, the poses not
+/// yet started are not scored, their indices go to *not_scored (ascending) and the answer is a
+/// 503 "cancelled" problem.
 ApiResult<nlohmann::json> run_evaluate(const nlohmann::json& request,
                                        const RequestLimits& limits = {},
-                                       const Executor& exec = serial_executor());
+                                       const Executor& exec = serial_executor(),
+                                       const StopPredicate& stop = {},
+                                       std::vector<std::size_t>* not_scored = nullptr);
 
 /// The same from JSON text (timing_ms.total then includes parsing).
 ApiResult<nlohmann::json> run_plan_text(std::string_view body, const Executor& exec,

@@ -21,6 +21,7 @@ struct Config {
   unsigned client_sweeps = 0;  ///< sweeps one client address may hold; 0: no limit (429 past it)
   unsigned http_threads = 0;   ///< connection threads; 0: max(64, 2 x queue_depth + 8)
   unsigned http_queue = 256;   ///< accepted connections waiting for a thread
+  unsigned client_connections = 0;  ///< open connections per client address; 0: no limit
   std::size_t cache_entries = 1024;
   std::size_t cache_bytes = 64u << 20;
   std::size_t max_body_bytes = 8u << 20;

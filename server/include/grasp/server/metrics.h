@@ -41,8 +41,13 @@ struct Gauges {
   std::size_t workers = 0;
   std::size_t http_threads = 0;
   std::size_t http_connections_queued = 0;
-  std::uint64_t memory_trims = 0;  ///< malloc_trim calls (memory_return.h)
-  double memory_trim_seconds = 0;  ///< time spent in them
+  std::size_t http_connections_open = 0;    ///< accepted, not closed (serving, idle or queued)
+  std::size_t http_connections_idle = 0;    ///< keep-alive, waiting for a request without a thread
+  std::size_t http_threads_busy = 0;        ///< HTTP threads serving a connection
+  std::uint64_t http_threads_returned = 0;  ///< times an idle connection gave its thread back
+  std::uint64_t http_connections_over_client_limit = 0;  ///< closed past --client-connections
+  std::uint64_t memory_trims = 0;                        ///< malloc_trim calls (memory_return.h)
+  double memory_trim_seconds = 0;                        ///< time spent in them
   bool ready = false;
   double uptime_seconds = 0;
 };
