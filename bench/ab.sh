@@ -5,11 +5,13 @@
 #
 #   bench/ab.sh OLD_GRASPD NEW_GRASPD            4 rounds of 6 s
 #   N=6 D=10s bench/ab.sh a/graspd b/graspd c/graspd
+#   C=64 bench/ab.sh a/graspd b/graspd           64 connections instead of 16
 #   a binary may be a wrapper script (for example one that sets an environment variable)
 set -euo pipefail
 [ $# -ge 1 ] || { echo "usage: bench/ab.sh GRASPD [GRASPD...]" >&2; exit 2; }
 rounds=${N:-4}
 duration=${D:-6s}
+connections=${C:-16}
 for tool in wrk curl python3; do
   command -v "$tool" >/dev/null || { echo "ab: $tool is missing (scripts/install-deps installs it)" >&2; exit 1; }
 done
@@ -30,7 +32,7 @@ for round in $(seq "$rounds"); do
     start_graspd ab "$bin" --http-queue 1024
     curl -s -o /dev/null -H 'Content-Type: application/json' --data-binary @"$work/hit.json" "$url/v1/grasps"
     t0=$(ticks)
-    wrk -t2 -c16 -d"$duration" --latency -s "$work/post.lua" "$url/v1/grasps" >"$work/wrk.txt"
+    wrk -t2 -c"$connections" -d"$duration" --latency -s "$work/post.lua" "$url/v1/grasps" >"$work/wrk.txt"
     t1=$(ticks)
     kill -TERM "$pid"; wait "$pid" || true; pid=
     echo "$k $round $((t1 - t0)) $(tr '\n' ' ' <"$work/wrk.txt")" >>"$work/runs.txt"

@@ -449,12 +449,6 @@ void Server::Impl::handle_evaluate(const Request& req, Response& res) {
     return problem(res, checked.problem());
   Admission::Ticket ticket;
   if (auto p = admit(req.remote_addr, ticket)) return problem(res, *p);
-  if (Clock::now() >= ctx.start + std::chrono::milliseconds(*deadline_ms)) {
-    return problem(res, api::make_problem(
-                            503, "cancelled",
-                            "the request's deadline passed before its poses were evaluated: retry "
-                            "later or raise deadline_ms"));
-  }
   // Between poses: the deadline, a shutdown's cancel, and the client (it may leave mid-way).
   const auto deadline = ctx.start + std::chrono::milliseconds(*deadline_ms);
   auto gone = std::make_shared<std::atomic<bool>>(false);
