@@ -43,6 +43,12 @@ FairServer::FairServer(Options options)
     // connections nobody waited for and cost the 64-connection hits p50 and hits/s.
     auto* q = new BoundedTaskQueue(options_.threads, options_.queue_capacity, options_.threads + 1,
                                    queued_, busy_, open_);
+    // However the accept loop ends, the idle lot stops before the queue it resumes into goes.
+    q->set_before_shutdown([this] {
+      stop_idle();
+      const std::lock_guard<std::mutex> lock(queue_mutex_);
+      queue_.store(nullptr);
+    });
     queue_.store(q);
     return q;
   };
@@ -62,14 +68,16 @@ bool FairServer::serve() {
   if (listening != INVALID_SOCKET) ::listen(listening, kListenBacklog);
   idle_.start();
   const bool ok = listen_after_bind();
-  stop_idle();
-  queue_.store(nullptr);
+  stop_idle();  // the queue is gone: its before_shutdown hook has stopped the lot already
   return ok;
 }
 
 void FairServer::stop_idle() {
   stopping_.store(true);
-  if (BoundedTaskQueue* q = queue_.load()) q->close_idle();
+  {
+    const std::lock_guard<std::mutex> lock(queue_mutex_);
+    if (BoundedTaskQueue* q = queue_.load()) q->close_idle();
+  }
   idle_.stop();
 }
 

@@ -79,7 +79,9 @@ class FairServer : public httplib::Server {
   std::atomic<std::size_t> open_{0};
   std::atomic<std::uint64_t> parked_total_{0}, client_limit_total_{0};
   std::atomic<bool> stopping_{false};
-  std::atomic<BoundedTaskQueue*> queue_{nullptr};  ///< set by new_task_queue, for resume()
+  /// Set by new_task_queue, for resume(); null again once the queue shuts down.
+  std::atomic<BoundedTaskQueue*> queue_{nullptr};
+  std::mutex queue_mutex_;  ///< between close_idle() on the queue and its shutdown
   IdleConnections idle_;
   mutable std::mutex clients_mutex_;
   std::map<std::string, std::size_t> clients_;  ///< open connections per address

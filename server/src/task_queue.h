@@ -23,6 +23,7 @@
 #include <functional>
 #include <mutex>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace grasp::server::detail {
@@ -65,8 +66,13 @@ class BoundedTaskQueue : public httplib::TaskQueue {
     not_empty_.notify_one();
   }
 
+  /// Called once when shutdown() begins, before it waits for the threads (FairServer stops its
+  /// idle connections there, so nothing resumes into a queue that is going away).
+  void set_before_shutdown(std::function<void()> f) { before_shutdown_ = std::move(f); }
+
   /// Runs what is queued, then joins the threads.
   void shutdown() override {
+    if (auto f = std::exchange(before_shutdown_, nullptr)) f();
     {
       const std::lock_guard<std::mutex> lock(mutex_);
       if (stopping_ && threads_.empty()) return;
@@ -145,6 +151,7 @@ class BoundedTaskQueue : public httplib::TaskQueue {
   std::atomic<std::size_t>& open_;
   const int pressure_fd_;
   std::atomic<bool> short_{false};
+  std::function<void()> before_shutdown_;
   std::vector<std::thread> threads_;
   std::deque<std::function<void()>> jobs_;
   std::size_t busy_count_ = 0;  ///< guarded by mutex_

@@ -104,7 +104,11 @@ TEST(BoundedTaskQueue, ResumedJobsNeverWaitAndCloseIdleStaysShort) {
   ASSERT_TRUE(eventually([&] { return ran.load() == 6; }));
   EXPECT_TRUE(q.short_of_threads());  // for good once closing
   EXPECT_TRUE(readable(q.pressure_fd()));
+  int hooked = 0;
+  q.set_before_shutdown([&] { ++hooked; });
   q.shutdown();
+  q.shutdown();
+  EXPECT_EQ(hooked, 1);        // once, before the threads are joined
   EXPECT_EQ(open.load(), 2u);  // resume() is not a new connection
 }
 
