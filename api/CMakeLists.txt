@@ -18,5 +18,6 @@ target_sources(grasp_api PRIVATE
   src/image_header.cpp
   src/render_png.cpp
   src/render_scene.cpp
-  src/render_svg.cpp)
+  src/render_svg.cpp
+  src/subpixel_outline.cpp)
 target_link_libraries(grasp_api PRIVATE opencv::core opencv::imgproc opencv::imgcodecs)

@@ -42,7 +42,9 @@ struct Args {
   double fit_mm = 60;
   std::string sheet = "docs/validation-sheet.png";
   std::string csv;
-  std::size_t limit = 0;  // 0: all
+  std::size_t limit = 0;          // 0: all
+  std::size_t every = 1;          // every k-th file (sorted by name): a sample across the classes
+  json request = json::object();  // further request fields (quality constants, search, ...)
 };
 
 struct Outcome {
@@ -70,6 +72,10 @@ bool parse_args(int argc, char** argv, Args& a) {
       a.csv = value();
     } else if (s == "--limit") {
       a.limit = std::stoul(value());
+    } else if (s == "--every") {
+      a.every = std::max<std::size_t>(1, std::stoul(value()));
+    } else if (s == "--request") {
+      a.request = json::parse(value());
     } else if (s == "-h" || s == "--help") {
       return false;
     } else {
@@ -102,7 +108,8 @@ Outcome plan_one(const fs::path& file, const Args& args, const grasp::Executor& 
   o.file = file.filename().string();
   o.klass = class_of(file.stem().string());
   const std::string bytes = read_file(file);
-  const json options = {{"image", {{"fit_mm", args.fit_mm}}}};
+  json options = args.request;
+  options["image"] = {{"fit_mm", args.fit_mm}};
   const auto t0 = Clock::now();
   const auto deadline = t0 + std::chrono::duration<double>(kDeadlineSeconds);
   auto r = grasp::api::plan_image(bytes, "image/png", options, exec,
@@ -213,7 +220,7 @@ int main(int argc, char** argv) {
   Args args;
   if (!parse_args(argc, argv, args)) {
     std::cout << "usage: mpeg7_validate [DIR] [--threads N] [--fit-mm X] [--sheet FILE] [--csv "
-                 "FILE] [--limit N]\n";
+                 "FILE] [--limit N] [--every K] [--request JSON]\n";
     return 0;
   }
   if (!fs::is_directory(args.dir)) {
@@ -225,6 +232,11 @@ int main(int argc, char** argv) {
     if (e.is_regular_file() && e.path().extension() == ".png") files.push_back(e.path());
   }
   std::sort(files.begin(), files.end());
+  if (args.every > 1) {
+    std::vector<fs::path> sample;
+    for (std::size_t k = 0; k < files.size(); k += args.every) sample.push_back(files[k]);
+    files.swap(sample);
+  }
   if (args.limit && files.size() > args.limit) files.resize(args.limit);
   const grasp::Executor exec = grasp::client::thread_executor(args.threads);
 

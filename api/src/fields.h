@@ -20,10 +20,11 @@ struct IntField {
   int P::*member;
 };
 
-inline constexpr std::array<DoubleField<QualityParams>, 3> kQualityFields = {{
+inline constexpr std::array<DoubleField<QualityParams>, 4> kQualityFields = {{
     {"s_ind", &QualityParams::s_ind},
     {"s_th", &QualityParams::s_th},
     {"s_p", &QualityParams::s_p},
+    {"contact_depth_mm", &QualityParams::contact_depth_mm},
 }};
 
 inline constexpr std::array<DoubleField<GeneratorParams>, 13> kGeneratorDoubles = {{

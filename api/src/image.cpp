@@ -17,6 +17,7 @@
 #include "grasp/api/service.h"
 #include "image_problems.h"
 #include "json_reader.h"
+#include "subpixel_outline.h"
 
 namespace grasp::api {
 namespace {
@@ -206,9 +207,10 @@ Polygon region_outline(const std::vector<cv::Point>& contour, cv::Size image) {
 }
 
 struct Region {
-  Polygon outline;  ///< pixel units
+  Polygon outline;  ///< pixel units: the pixel outline (sub-pixel for the planned one)
   double area = 0;  ///< px^2
   cv::Rect box;     ///< of the contour's pixels
+  std::vector<cv::Point> contour;  ///< pixel contour (cv::findContours)
 };
 
 std::vector<Region> regions_of(const cv::Mat& mask) {
@@ -220,6 +222,7 @@ std::vector<Region> regions_of(const cv::Mat& mask) {
     r.outline = region_outline(c, mask.size());
     r.area = std::abs(shoelace(r.outline));
     r.box = cv::boundingRect(c);
+    r.contour = c;
     out.push_back(std::move(r));
   }
   std::stable_sort(out.begin(), out.end(),
@@ -446,10 +449,13 @@ ApiResult<ImageObject> extract_object(std::string_view bytes, std::string_view d
                      "): check the polarity and threshold");
   }
   const Region& object = regions.front();
-  out.polygon_px = object.outline;
-  out.area_px = object.area;
+  const std::optional<Polygon> fine = detail::subpixel_outline(
+      gray, mask, object.contour, out.polarity == Polarity::kLightOnDark,
+      options.threshold ? std::optional<double>(*options.threshold + 0.5) : std::nullopt);
+  out.polygon_px = fine ? *fine : object.outline;
+  out.area_px = std::abs(shoelace(out.polygon_px));
   out.pixels_per_mm = options.pixels_per_mm ? *options.pixels_per_mm
-                                            : longer_side(object.outline) / *options.fit_mm;
+                                            : longer_side(out.polygon_px) / *options.fit_mm;
   out.polygon_mm.reserve(out.polygon_px.size());
   for (const Vec2& v : out.polygon_px) out.polygon_mm.push_back((1.0 / out.pixels_per_mm) * v);
   if (regions.size() > 1) out.warnings.push_back(others_warning(regions, out.pixels_per_mm));
@@ -512,7 +518,9 @@ ApiResult<json> plan_image(std::string_view bytes, std::string_view declared_typ
     move_result_to(out, area_centroid(object->polygon_mm));
     add_palm_px(out, object->pixels_per_mm);
     out["image"] = image_info_json(*object);
-    out["warnings"] = object->warnings;
+    json warnings = object->warnings;  // the image's first, then the plan's
+    for (const json& w : out.value("warnings", json::array())) warnings.push_back(w);
+    out["warnings"] = std::move(warnings);
     json& timing = out["timing_ms"];
     timing["image"] = image_ms;
     timing["total"] = ms_since(t0);

@@ -135,8 +135,9 @@ void check_derived(const ObjectReader& hand, std::string_view key, double derive
 }
 
 void read_hand(const ObjectReader& root, HandModel& hand) {
-  const ObjectReader h = root.object("hand", {"link_length_mm", "strip_mm", "joint_limits_deg",
-                                              "max_object_extent_mm", "min_object_extent_mm"});
+  const ObjectReader h =
+      root.object("hand", {"link_length_mm", "strip_mm", "joint_limits_deg", "max_object_extent_mm",
+                           "min_object_extent_mm", "min_wrap_extent_mm"});
   const ObjectReader lengths = h.object("link_length_mm", kLinkNames);
   for (std::size_t n = 0; n < kLinkNames.size(); ++n)
     lengths.number(kLinkNames[n], hand.link_length_mm[n]);
@@ -153,6 +154,10 @@ void read_hand(const ObjectReader& root, HandModel& hand) {
   check_derived(h, "max_object_extent_mm", hand.max_object_extent_mm(),
                 "palm + index_proximal + thumb_proximal");
   check_derived(h, "min_object_extent_mm", hand.min_object_extent_mm(), "2 strip_mm");
+  if (h.errors().empty() && !hand.validate()) {  // derived from valid lengths and limits only
+    check_derived(h, "min_wrap_extent_mm", hand.min_wrap_extent_mm(),
+                  "the smallest disc both fully flexed fingers reach");
+  }
 }
 
 void read_quality(const ObjectReader& root, QualityParams& quality) {

@@ -44,7 +44,10 @@ json contact_json(const std::optional<Contact>& c) {
   return {{"center", xy(c->center)},
           {"l_mid_mm", c->l_mid_mm},
           {"length_mm", c->length_mm},
-          {"area_mm2", c->area_mm2}};
+          {"area_mm2", c->area_mm2},
+          {"depth_mm", c->depth_mm},
+          {"weight", c->weight},
+          {"span_mm", json::array({c->s_begin_mm, c->s_end_mm})}};
 }
 
 const char* coverage_name(Coverage c) {
@@ -156,7 +159,8 @@ json hand_json(const HandModel& hand) {
           {"strip_mm", hand.strip_mm},
           {"joint_limits_deg", limits},
           {"max_object_extent_mm", hand.max_object_extent_mm()},
-          {"min_object_extent_mm", hand.min_object_extent_mm()}};
+          {"min_object_extent_mm", hand.min_object_extent_mm()},
+          {"min_wrap_extent_mm", hand.min_wrap_extent_mm()}};
 }
 
 json params_json(const PlanParams& params) {
@@ -196,7 +200,7 @@ json object_json(const ObjectInfo& info) {
 
 ClosureFrame closure_frame(const Polygon& contour, double mu) {
   ClosureFrame f;
-  f.contour = &contour;
+  f.outline = std::make_shared<const Outline>(contour);
   f.reference = area_centroid(contour);
   const double r = max_radius(contour, f.reference);
   f.torque_scale = r > 0 ? 1.0 / r : 1.0;
@@ -222,9 +226,10 @@ json closure_json(const ClosureMetrics& m) {
 namespace {
 
 /// Metrics of a grasp's contacts; a grasp with too few contacts gets zeros (no closure).
-ClosureMetrics grasp_closure(const std::array<LinkFrame, kLinkCount>& frames,
-                             const ClosureFrame& f) {
-  std::vector<WrenchContact> contacts = grasp_contacts(*f.contour, frames);
+ClosureMetrics grasp_closure(const std::array<LinkFrame, kLinkCount>& frames, const ClosureFrame& f,
+                             const PlanParams& params) {
+  std::vector<WrenchContact> contacts =
+      grasp_contacts(*f.outline, frames, params.hand.strip_mm, params.quality.contact_depth_mm);
   auto m = closure_metrics(contacts, f.reference, f.torque_scale, f.mu);
   if (m) return std::move(m).value();
   ClosureMetrics out;
@@ -262,11 +267,38 @@ json grasp_json(const Grasp& g, const Planner& planner, const ClosureFrame* clos
       {"xi_thumb", g.quality.xi_thumb},
       {"w", w},
       {"feasible", g.feasible},
+      {"enveloping", g.enveloping},
       {"converged", g.converged},
       {"iterations", g.iterations},
       {"links", links}};
-  if (closure != nullptr && closure->contour != nullptr)
-    out["closure"] = closure_json(grasp_closure(frames, *closure));
+  if (closure != nullptr && closure->outline != nullptr)
+    out["closure"] = closure_json(grasp_closure(frames, *closure, planner.params()));
+  return out;
+}
+
+std::vector<std::string> result_warnings(const SearchResult& result, const Planner& planner) {
+  std::vector<std::string> out;
+  if (result.best.enveloping) return out;
+  const Contacts& c = result.best.contacts;
+  std::string touching;
+  for (const auto& [yes, name] :
+       {std::pair{touches_palm(c), "the palm"}, std::pair{touches_index(c), "the index finger"},
+        std::pair{touches_thumb(c), "the thumb"}}) {
+    if (yes) touching += (touching.empty() ? "" : " and ") + std::string(name);
+  }
+  const HandModel& hand = planner.params().hand;
+  const Box& b = planner.object().bbox;
+  char buf[640];
+  std::snprintf(
+      buf, sizeof buf,
+      "no enveloping grasp: at no approach angle do the palm, the index finger and the thumb all "
+      "touch the object (the best grasp touches %s). The object is %.1f x %.1f mm; this hand "
+      "wraps objects from about %.1f mm across (a disc on its %.0f mm palm, fingers fully "
+      "flexed): plan a larger object, or use a hand with a shorter palm "
+      "(hand.link_length_mm.palm) or longer thumb and index links",
+      touching.empty() ? "nothing" : touching.c_str(), b.max.x - b.min.x, b.max.y - b.min.y,
+      hand.min_wrap_extent_mm(), hand.length(kPalm));
+  out.emplace_back(buf);
   return out;
 }
 
@@ -284,9 +316,11 @@ json result_json(const Planner& planner, const SearchResult& result, const std::
     curve.push_back({{"approach_deg", c.approach_deg},
                      {"q", c.q},
                      {"feasible", c.feasible},
+                     {"enveloping", c.enveloping},
                      {"iterations", c.iterations}});
   }
   return {{"contour_hash", hash},
+          {"warnings", result_warnings(result, planner)},
           {"algorithm_version", kAlgorithmVersion},
           {"object", object_json(planner.object())},
           {"best", grasp_json(result.best, planner, closure)},

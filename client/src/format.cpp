@@ -50,12 +50,14 @@ void print_grasp(const json& g, std::ostream& out) {
       << "  Q          " << fixed(g.at("q").get<double>(), 6) << "   (xi_ind "
       << fixed(g.at("xi_index").get<double>(), 6) << ", xi_th "
       << fixed(g.at("xi_thumb").get<double>(), 6) << ")\n"
-      << "  feasible   " << yes_no(g.at("feasible")) << "   converged " << yes_no(g.at("converged"))
+      << "  feasible   " << yes_no(g.at("feasible")) << "   enveloping "
+      << yes_no(g.at("enveloping")) << "   converged " << yes_no(g.at("converged"))
       << "   iterations " << g.at("iterations").get<int>() << "\n"
       << "  palm       " << palm_text(g.at("palm")) << "\n"
       << "  joints     index " << angles(g.at("joints_deg").at("index")) << " deg   thumb "
       << angles(g.at("joints_deg").at("thumb")) << " deg\n"
-      << "  contacts   " << pad("link", 16) << pad("l_mid mm", 10) << "length mm\n";
+      << "  contacts   " << pad("link", 16) << pad("l_mid mm", 10) << pad("length mm", 11)
+      << pad("depth mm", 10) << "weight\n";
   for (const json& link : g.at("links")) {
     const json& c = link.at("contact");
     out << "             " << pad(link.at("name").get<std::string>(), 16);
@@ -63,7 +65,9 @@ void print_grasp(const json& g, std::ostream& out) {
       out << "-\n";
     } else {
       out << pad(fixed(c.at("l_mid_mm").get<double>(), 3), 10)
-          << fixed(c.at("length_mm").get<double>(), 3) << "\n";
+          << pad(fixed(c.at("length_mm").get<double>(), 3), 11)
+          << pad(fixed(c.at("depth_mm").get<double>(), 3), 10)
+          << fixed(c.at("weight").get<double>(), 3) << "\n";
     }
   }
 }
@@ -104,7 +108,12 @@ void print_plan_text(const json& result, std::ostream& out) {
   for (const json& g : alts) {
     out << "  #" << rank++ << "  approach " << lpad(fixed(g.at("approach_deg").get<double>(), 2), 7)
         << " deg  Q " << fixed(g.at("q").get<double>(), 6) << "  feasible "
-        << yes_no(g.at("feasible")) << "  palm " << palm_text(g.at("palm")) << "\n";
+        << yes_no(g.at("feasible")) << "  enveloping " << yes_no(g.at("enveloping")) << "  palm "
+        << palm_text(g.at("palm")) << "\n";
+  }
+  if (!result.contains("image")) {  // an image plan's warnings are printed with the image
+    for (const json& w : result.value("warnings", json::array()))
+      out << "warning    " << w.get<std::string>() << "\n";
   }
   print_timing(result, out);
 }

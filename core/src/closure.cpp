@@ -100,64 +100,33 @@ Result<ClosureMetrics> closure_metrics(const std::vector<WrenchContact>& contact
   }
   const Hull h0 = hull3(frictionless);
   m.epsilon_frictionless = epsilon_of(h0);
-  m.form_closure = m.epsilon_frictionless > 0;
+  m.form_closure = m.epsilon_frictionless >= kFormClosureMinEpsilon;
   const Hull h = mu > 0 ? hull3(cone) : h0;
   m.epsilon = epsilon_of(h);
   m.volume = h.ok ? h.volume : 0.0;
   return m;
 }
 
-namespace {
-
-/// Clips segment a-b to a convex quad (Cyrus-Beck); false when nothing is inside.
-bool clip_to_quad(const std::array<Vec2, 4>& q, Vec2& a, Vec2& b) {
-  const double orient = cross(q[1] - q[0], q[2] - q[1]) >= 0 ? 1.0 : -1.0;
-  double t0 = 0, t1 = 1;
-  const Vec2 d = b - a;
-  for (size_t e = 0; e < 4; ++e) {
-    const Vec2 p = q[e], edge = q[(e + 1) % 4] - q[e];
-    // Inside when orient * cross(edge, x - p) >= 0.
-    const double num = orient * cross(edge, a - p), den = orient * cross(edge, d);
-    if (den == 0) {
-      if (num < 0) return false;
-      continue;
-    }
-    const double t = -num / den;
-    if (den > 0) {
-      t0 = std::max(t0, t);
-    } else {
-      t1 = std::min(t1, t);
-    }
-    if (t0 > t1) return false;
-  }
-  const Vec2 a0 = a;
-  a = a0 + t0 * d;
-  b = a0 + t1 * d;
-  return true;
-}
-
-}  // namespace
-
-std::vector<WrenchContact> grasp_contacts(const Polygon& poly,
-                                          const std::array<LinkFrame, kLinkCount>& links) {
+std::vector<WrenchContact> grasp_contacts(const Outline& object,
+                                          const std::array<LinkFrame, kLinkCount>& links,
+                                          double strip_mm, double contact_depth_mm) {
   std::vector<WrenchContact> out;
-  if (poly.size() < 3) return out;
-  const double sign = signed_area(poly) >= 0 ? 1.0 : -1.0;  // interior on the left when CCW
+  const double h = strip_mm, firm = strip_mm - contact_depth_mm;
   for (int n = 0; n < kLinkCount; ++n) {
     const LinkFrame& f = links[static_cast<size_t>(n)];
+    // The outline deeper than δ in A_n: offsets [0, h - δ] from the axis, the part where the
+    // link presses (outline.h). u below is the depth beyond δ.
+    const std::vector<StripSegment> segs =
+        object.clip_to_strip(f.base, f.dir, f.normal, f.length_mm, 0.0, firm);
     struct Hit {
       Vec2 p, normal;
       double s, depth;
     };
     std::vector<Hit> hits;
-    for (size_t k = 0; k < poly.size(); ++k) {
-      Vec2 a = poly[k], b = poly[(k + 1) % poly.size()];
-      const Vec2 edge = b - a;
-      const double len = norm(edge);
-      if (len == 0 || !clip_to_quad(f.inner, a, b)) continue;
-      const Vec2 inward = (sign / len) * rot90(edge);
-      for (Vec2 p : {a, b}) {
-        hits.push_back({p, inward, dot(p - f.base, f.dir), dot(p - f.base, f.normal)});
+    for (const StripSegment& g : segs) {
+      for (Vec2 su : {g.a, g.b}) {
+        const Vec2 p = f.base + su.x * f.dir + (h - contact_depth_mm - su.y) * f.normal;
+        hits.push_back({p, g.inward, su.x, su.y});
       }
     }
     // Keep the boundary that faces the link (the object's inward normal along the link's push):
@@ -174,7 +143,7 @@ std::vector<WrenchContact> grasp_contacts(const Polygon& poly,
       out.push_back({lo->p, lo->normal, n});
       out.push_back({hi->p, hi->normal, n});
     } else {
-      const auto deepest = std::min_element(
+      const auto deepest = std::max_element(
           hits.begin(), hits.end(), [](const Hit& x, const Hit& y) { return x.depth < y.depth; });
       out.push_back({deepest->p, deepest->normal, n});
     }

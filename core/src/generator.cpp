@@ -190,10 +190,15 @@ void limit_travel(const HandModel& hand, const GeneratorParams& p, const Forces&
 
 }  // namespace
 
-GraspGenerator::GraspGenerator(const ObjectImage& object, double object_radius_mm,
-                               const HandModel& hand, const GeneratorParams& params,
-                               const QualityParams& quality)
-    : object_(object), radius_(object_radius_mm), hand_(hand), params_(params), quality_(quality) {
+GraspGenerator::GraspGenerator(const ObjectImage& object, const Outline& outline,
+                               double object_radius_mm, const HandModel& hand,
+                               const GeneratorParams& params, const QualityParams& quality)
+    : object_(object),
+      outline_(outline),
+      radius_(object_radius_mm),
+      hand_(hand),
+      params_(params),
+      quality_(quality) {
   counter_ = make_counter(params_.implementation, object_, canvas_half_mm());
   // The map reaches as far as a clearance can still shrink a free part's cap.
   const double margin = params_.approach_fraction > 0
@@ -349,7 +354,8 @@ Grasp GraspGenerator::evaluate(const HandPose& pose) const {
   for (int n = 0; n < kLinkCount; ++n) {
     if (h[static_cast<size_t>(label_outer(n) + 1)] != 0) g.feasible = false;
   }
-  g.contacts = measure_contacts(object_, links);
+  g.contacts = measure_contacts(outline_, links, hand_.strip_mm, quality_.contact_depth_mm);
+  g.enveloping = enveloping(g.contacts);
   g.quality = quality(hand_, pose.joint_deg, g.contacts, quality_);
   return g;
 }

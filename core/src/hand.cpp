@@ -1,6 +1,8 @@
 #include "grasp/core/hand.h"
 
+#include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <string>
 
 namespace grasp {
@@ -13,6 +15,42 @@ const char* link_name(int link) {
 
 double HandModel::max_object_extent_mm() const {
   return link_length_mm[kPalm] + link_length_mm[2] + link_length_mm[5];
+}
+
+namespace {
+
+double distance_to_segment(Vec2 p, Vec2 a, Vec2 b) {
+  const Vec2 d = b - a;
+  const double len2 = dot(d, d);
+  const double t = len2 > 0 ? std::clamp(dot(p - a, d) / len2, 0.0, 1.0) : 0.0;
+  return norm(p - (a + t * d));
+}
+
+}  // namespace
+
+double HandModel::min_wrap_extent_mm() const {
+  HandPose pose;
+  pose.palm_angle_deg = 90;  // the palm's inner face on the x axis, facing +y
+  for (int n : kJoints)
+    pose.joint_deg[static_cast<size_t>(n)] = joint_max_deg[static_cast<size_t>(n)];
+  const auto links = place_links(*this, pose);
+  auto reaches = [&](std::initializer_list<int> finger, Vec2 centre, double r) {
+    for (int n : finger) {
+      const LinkFrame& f = links[static_cast<size_t>(n)];
+      const Vec2 a = f.base + strip_mm * f.normal, b = a + f.length_mm * f.dir;
+      if (distance_to_segment(centre, a, b) <= r) return true;
+    }
+    return false;
+  };
+  const double smallest = min_object_extent_mm(), largest = max_object_extent_mm();
+  if (!std::isfinite(smallest) || !std::isfinite(largest) || largest <= smallest) return largest;
+  // 0.5 mm steps, at most 4000 of them (a valid hand spans at most 2 000 mm).
+  const double step = std::max(0.5, (largest - smallest) / 4000.0);
+  for (double d = smallest; d <= largest; d += step) {
+    const Vec2 centre = pose.palm + Vec2{0, 0.5 * d};
+    if (reaches({0, 1, 2}, centre, 0.5 * d) && reaches({4, 5}, centre, 0.5 * d)) return d;
+  }
+  return largest;
 }
 
 Problem HandModel::validate() const {

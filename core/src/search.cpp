@@ -75,6 +75,12 @@ Problem PlanParams::validate() const {
   if (auto p = raster.validate()) return p;
   if (auto p = generator.validate()) return p;
   if (auto p = search.validate()) return p;
+  if (2.0 * quality.contact_depth_mm > hand.strip_mm) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "quality.contact_depth_mm (" + num(quality.contact_depth_mm) +
+                     ") must be at most half the strip depth hand.strip_mm (" + num(hand.strip_mm) +
+                     "): a link presses fully at twice the contact depth"};
+  }
   if (raster.resolution_mm > hand.strip_mm) {
     return Error{ErrorCode::kInvalidArgument,
                  "resolution_mm (" + num(raster.resolution_mm) +
@@ -119,8 +125,9 @@ Result<Planner> Planner::create(const Polygon& contour, const PlanParams& params
   auto img = rasterize(centred, params.raster);
   if (!img) return img.error();
   pl.image_ = std::make_shared<ObjectImage>(std::move(img).value());
-  pl.generator_ = std::make_shared<GraspGenerator>(*pl.image_, pl.info_.max_radius_mm, params.hand,
-                                                   params.generator, params.quality);
+  pl.outline_ = std::make_shared<Outline>(std::move(centred));
+  pl.generator_ = std::make_shared<GraspGenerator>(*pl.image_, *pl.outline_, pl.info_.max_radius_mm,
+                                                   params.hand, params.generator, params.quality);
   return pl;
 }
 
@@ -153,21 +160,12 @@ double angular_distance(double a, double b) {
   return std::min(d, 360.0 - d);
 }
 
-/// Index of the best grasp: highest Q among feasible ones (any if none is feasible), lowest
-/// angle on ties.
-size_t pick_best(const std::vector<Grasp>& all) {
-  const bool any_feasible =
-      std::any_of(all.begin(), all.end(), [](const Grasp& g) { return g.feasible; });
-  size_t best = 0;
-  bool have = false;
-  for (size_t k = 0; k < all.size(); ++k) {
-    if (any_feasible && !all[k].feasible) continue;
-    if (!have || all[k].quality.q > all[best].quality.q) {
-      best = k;
-      have = true;
-    }
-  }
-  return best;
+/// The ranking of grasps: feasible before infeasible, then enveloping (palm, index finger and
+/// thumb touch) before not, then higher Q. Strict weak order; ties keep the lower angle.
+bool ranks_above(const Grasp& a, const Grasp& b) {
+  if (a.feasible != b.feasible) return a.feasible;
+  if (a.enveloping != b.enveloping) return a.enveloping;
+  return a.quality.q > b.quality.q;
 }
 
 }  // namespace
@@ -205,18 +203,19 @@ Result<SearchResult> Planner::search(const Executor& exec, const StopPredicate& 
   SearchResult out;
   out.curve.reserve(n);
   for (const Grasp& g : all) {
-    out.curve.push_back({g.approach_deg, g.quality.q, g.feasible, g.iterations});
+    out.curve.push_back({g.approach_deg, g.quality.q, g.feasible, g.enveloping, g.iterations});
   }
-  const size_t best = pick_best(all);
-  out.best = to_caller(all[best]);
   std::vector<size_t> order(n);
   std::iota(order.begin(), order.end(), size_t{0});
   std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return all[a].quality.q > all[b].quality.q; });
+                   [&](size_t a, size_t b) { return ranks_above(all[a], all[b]); });
+  const size_t best = order.front();
+  out.best = to_caller(all[best]);
   std::vector<double> taken = {all[best].approach_deg};
   for (size_t k : order) {
     if (static_cast<int>(out.alternatives.size()) >= sp.alternatives) break;
     if (k == best || !all[k].feasible || all[k].quality.q <= 0) continue;
+    if (all[best].enveloping && !all[k].enveloping) continue;
     const bool far = std::all_of(taken.begin(), taken.end(), [&](double a) {
       return angular_distance(a, all[k].approach_deg) >= sp.alternative_separation_deg;
     });

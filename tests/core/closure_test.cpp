@@ -84,7 +84,7 @@ TEST(Closure, ContactsOfAPalmOnASquareFaceAreItsEnds) {
   HandPose pose;
   pose.palm_angle_deg = 90;
   pose.palm = {0, -10 + 1.0};
-  const auto c = grasp_contacts(square, place_links(hand, pose));
+  const auto c = grasp_contacts(Outline(square), place_links(hand, pose), hand.strip_mm, 0.25);
   std::vector<WrenchContact> palm;
   for (const auto& x : c)
     if (x.link == kPalm) palm.push_back(x);
@@ -97,7 +97,10 @@ TEST(Closure, ContactsOfAPalmOnASquareFaceAreItsEnds) {
 
 ClosureMetrics grasp_metrics(const Planner& planner, const Polygon& p, const Grasp& g, double mu) {
   const Vec2 c = area_centroid(p);
-  auto m = closure_metrics(grasp_contacts(p, planner.links(g)), c, 1.0 / max_radius(p, c), mu);
+  const PlanParams& pp = planner.params();
+  auto m = closure_metrics(
+      grasp_contacts(Outline(p), planner.links(g), pp.hand.strip_mm, pp.quality.contact_depth_mm),
+      c, 1.0 / max_radius(p, c), mu);
   EXPECT_TRUE(m.ok()) << m.error().message;
   return m.ok() ? m.value() : ClosureMetrics{};
 }
@@ -118,18 +121,24 @@ std::vector<Grasp> returned_grasps(const Planner& planner) {
   return grasps;
 }
 
-// Best grasp and every alternative, of the tests' rectangle fixture (80 x 70) and the README's
-// (70 x 50): frictionless form closure, and friction only widens the hull.
-TEST(Closure, EveryReturnedGraspOfTheRectanglesIsInFormClosure) {
+// The best grasp of the tests' rectangle fixture (80 x 70) and of the README's (70 x 50) wraps
+// three faces: frictionless form closure; and for every returned grasp friction only widens the
+// hull. (An alternative whose fingers only pinch two opposite faces, the palm on the third and
+// the fourth free, is honestly not in form closure: the object slides out along that face.)
+TEST(Closure, TheRectanglesBestGraspsAreInFormClosure) {
   for (const Polygon& p : {testing::rectangle(80, 70), testing::rectangle(70, 50)}) {
     const Planner planner = coarse_planner(p);
     const std::vector<Grasp> grasps = returned_grasps(planner);
     ASSERT_GE(grasps.size(), 2u);  // the best and at least one alternative
+    const ClosureMetrics best = grasp_metrics(planner, p, grasps.back(), 0.5);
+    EXPECT_TRUE(best.form_closure) << "approach " << grasps.back().approach_deg;
+    EXPECT_GT(best.epsilon_frictionless, 0.0);
     for (const Grasp& g : grasps) {
       const ClosureMetrics m = grasp_metrics(planner, p, g, 0.5);
-      EXPECT_TRUE(m.form_closure) << "approach " << g.approach_deg;
-      EXPECT_GT(m.epsilon_frictionless, 0.0) << "approach " << g.approach_deg;
-      EXPECT_GT(m.epsilon, m.epsilon_frictionless) << "approach " << g.approach_deg;
+      EXPECT_GE(m.epsilon, m.epsilon_frictionless) << "approach " << g.approach_deg;
+      if (m.form_closure) {
+        EXPECT_GT(m.epsilon, m.epsilon_frictionless) << g.approach_deg;
+      }
     }
   }
 }

@@ -39,9 +39,10 @@ TEST(Generator, FastCountsEqualLiteralHistogramOn500RandomPoses) {
       RasterParams rp;
       rp.coverage = cov;
       auto img = rasterize(poly, rp);
+      const Outline outline(poly);
       ASSERT_TRUE(img.ok());
       const double radius = max_radius(poly, {0, 0});
-      GraspGenerator gen(*img, radius, hand, {}, {});
+      GraspGenerator gen(*img, outline, radius, hand, {}, {});
       auto fast = make_counter(Implementation::kFast, *img, gen.canvas_half_mm());
       auto literal = make_counter(Implementation::kLiteral, *img, gen.canvas_half_mm());
       for (int k = 0; k < 50; ++k, ++poses) {
@@ -100,10 +101,11 @@ TEST_P(GeneratorRuns, LimitsHoldNoNaNAndTheLoopStopsWithinItsCap) {
   std::mt19937 rng(static_cast<unsigned>(GetParam()));
   const Polygon poly = random_blob(rng, 28);
   auto img = rasterize(poly, {});
+  const Outline outline(poly);
   ASSERT_TRUE(img.ok());
   HandModel hand;
   GeneratorParams gp;
-  GraspGenerator gen(*img, max_radius(poly, {0, 0}), hand, gp, {});
+  GraspGenerator gen(*img, outline, max_radius(poly, {0, 0}), hand, gp, {});
   for (double a = 0; a < 360; a += 45) {
     const Grasp g = gen.run(a + GetParam());
     EXPECT_LE(g.iterations, gp.max_iterations + gp.feasibility_iterations + 1);
@@ -140,12 +142,14 @@ TEST(Generator, LiteralAndFastFollowTheSameTrajectory) {
   const Vec2 c = area_centroid(poly);
   for (Vec2 p : poly) centred.push_back(p - c);
   auto img = rasterize(centred, rp);
+  const Outline outline(centred);
   ASSERT_TRUE(img.ok());
   HandModel hand;
   GeneratorParams fast_p, literal_p;
   literal_p.implementation = Implementation::kLiteral;
   const double r = max_radius(centred, {0, 0});
-  GraspGenerator fast(*img, r, hand, fast_p, {}), literal(*img, r, hand, literal_p, {});
+  GraspGenerator fast(*img, outline, r, hand, fast_p, {}),
+      literal(*img, outline, r, hand, literal_p, {});
   for (double a : {0.0, 95.0, 200.0}) {
     const Grasp f = fast.run(a), l = literal.run(a);
     EXPECT_EQ(f.iterations, l.iterations);
@@ -158,8 +162,9 @@ TEST(Generator, LiteralAndFastFollowTheSameTrajectory) {
 TEST(Generator, FeasibleGraspsKeepTheObjectOutOfEveryOuterStrip) {
   const Polygon poly = testing::ellipse(70, 45);
   auto img = rasterize(poly, {});
+  const Outline outline(poly);
   ASSERT_TRUE(img.ok());
-  GraspGenerator gen(*img, max_radius(poly, {0, 0}), HandModel{}, {}, {});
+  GraspGenerator gen(*img, outline, max_radius(poly, {0, 0}), HandModel{}, {}, {});
   int feasible = 0;
   for (double a = 0; a < 360; a += 30) feasible += gen.run(a).feasible ? 1 : 0;
   EXPECT_EQ(feasible, 12);
@@ -200,8 +205,9 @@ GeneratorParams one_raw_step() {
 
 TEST(GeneratorEquations, FirstStepFromTheOpenHandByHand) {
   auto img = rasterize(testing::disc(40), {});
+  const Outline outline(testing::disc(40));
   ASSERT_TRUE(img.ok());
-  GraspGenerator gen(*img, 20.0, HandModel{}, one_raw_step(), {});
+  GraspGenerator gen(*img, outline, 20.0, HandModel{}, one_raw_step(), {});
   const Grasp g = gen.run(0);
   for (int n : kJoints) EXPECT_NEAR(g.pose.joint_deg[static_cast<size_t>(n)], 1.5, 1e-12) << n;
   EXPECT_NEAR(norm(g.pose.palm), gen.start_distance_mm() - 1.5, 1e-12);
@@ -211,10 +217,11 @@ TEST(GeneratorEquations, FirstStepFromTheOpenHandByHand) {
 // Eq. (11): what θ0 cannot absorb (its limit is [0, 0]) passes to θ1.
 TEST(GeneratorEquations, ResidualOfASaturatedJointPassesTowardThePalm) {
   auto img = rasterize(testing::disc(40), {});
+  const Outline outline(testing::disc(40));
   ASSERT_TRUE(img.ok());
   HandModel hand;
   hand.joint_max_deg[0] = 0;
-  GraspGenerator gen(*img, 20.0, hand, one_raw_step(), {});
+  GraspGenerator gen(*img, outline, 20.0, hand, one_raw_step(), {});
   const Grasp g = gen.run(0);
   EXPECT_EQ(g.pose.joint_deg[0], 0.0);
   EXPECT_NEAR(g.pose.joint_deg[1], 3.0, 1e-12);  // own 1.5° + 1.5° passed on
@@ -225,12 +232,13 @@ TEST(GeneratorEquations, ResidualOfASaturatedJointPassesTowardThePalm) {
 // Eq. (12): residuals at θ2 and θ5 move the palm along links 2 and 5's inner normals, γ per degree.
 TEST(GeneratorEquations, ResidualAtThePalmJointMovesThePalm) {
   auto img = rasterize(testing::disc(40), {});
+  const Outline outline(testing::disc(40));
   ASSERT_TRUE(img.ok());
   HandModel hand;
   for (int n : kJoints) hand.joint_max_deg[static_cast<size_t>(n)] = 0;  // nothing can flex
   GeneratorParams gp = one_raw_step();
   gp.lambda = 0;  // isolate t2 and t5
-  GraspGenerator gen(*img, 20.0, hand, gp, {});
+  GraspGenerator gen(*img, outline, 20.0, hand, gp, {});
   const HandPose start = gen.start_pose(90);  // palm faces +y; flat hand: every normal is +y
   const Grasp g = gen.run(90);
   // Index residual 3 x 1.5° = 4.5°, thumb 2 x 1.5° = 3°: t = 0.4 mm/deg x 7.5° = 3 mm along +y.
@@ -241,13 +249,14 @@ TEST(GeneratorEquations, ResidualAtThePalmJointMovesThePalm) {
 // The step cap: with the defaults no point of the hand moves more than 0.5 h in one iteration.
 TEST(GeneratorEquations, TheFirstStepIsCappedAtHalfAStrip) {
   auto img = rasterize(testing::disc(40), {});
+  const Outline outline(testing::disc(40));
   ASSERT_TRUE(img.ok());
   HandModel hand;
   GeneratorParams gp = one_raw_step();
   gp.max_step_fraction = 0.5;
   gp.contact_step_fraction = 0.2;
   gp.approach_fraction = 0.2;
-  GraspGenerator gen(*img, 20.0, hand, gp, {});
+  GraspGenerator gen(*img, outline, 20.0, hand, gp, {});
   const HandPose start = gen.start_pose(0);
   const Grasp g = gen.run(0);
   const auto before = place_links(hand, start), after = place_links(hand, g.pose);

@@ -13,6 +13,7 @@ Contact at(double l_mid, double length) {
   Contact c;
   c.l_mid_mm = l_mid;
   c.length_mm = length;
+  c.weight = 1;
   return c;
 }
 
@@ -69,24 +70,11 @@ TEST(Quality, ThumbPushingModeScoresOnContactLengthAlone) {
   EXPECT_GT(t.q, 0.0);
 }
 
-TEST(Quality, MeasuredContactSitsWhereTheObjectTouches) {
-  // A 20 x 20 square; the palm's inner strip lies along its bottom edge, penetrating 1 mm,
-  // off-centre by 10 mm toward the index end.
-  auto img = rasterize(testing::rectangle(20, 20), {});
-  ASSERT_TRUE(img.ok());
+TEST(Quality, CentralityScalesWithHowFirmlyTheLinkPresses) {
   HandModel hand;
-  HandPose pose;
-  pose.palm_angle_deg = 90;      // faces +y
-  pose.palm = {-10, -10 + 1.0};  // inner surface 1 mm inside the square
-  const auto links = place_links(hand, pose);
-  const Contacts c = measure_contacts(*img, links);
-  ASSERT_TRUE(c[kPalm].has_value());
-  EXPECT_NEAR(c[kPalm]->center.y, -9.5, 0.05);
-  EXPECT_NEAR(c[kPalm]->center.x, 0.0, 0.05);
-  EXPECT_NEAR(c[kPalm]->length_mm, 20.0, 0.1);
-  EXPECT_NEAR(c[kPalm]->l_mid_mm, 10.0, 0.05);
-  EXPECT_NEAR(c[kPalm]->area_mm2, 20.0, 0.1);
-  for (int n : {0, 1, 2, 4, 5}) EXPECT_FALSE(c[static_cast<size_t>(n)].has_value()) << n;
+  Contact c = at(5, 5);
+  c.weight = 0.5;
+  EXPECT_DOUBLE_EQ(centrality(hand, 0, c), 0.25);
 }
 
 TEST(Quality, ParamsValidate) {

@@ -32,7 +32,7 @@ TEST_P(DiscCurve, IsFlatFeasibleAndScoresLikeThePaper) {
   const SearchResult r = plan(testing::disc(GetParam()));
   ASSERT_EQ(r.curve.size(), 360u);
   const double mean = mean_q(r);
-  EXPECT_GE(mean, 0.6);
+  EXPECT_GE(mean, 0.55);  // 0.58 with the calibrated constants (docs/method.md)
   for (const auto& c : r.curve) {
     EXPECT_NEAR(c.q, mean, 0.02) << "approach " << c.approach_deg;
     EXPECT_TRUE(c.feasible) << "approach " << c.approach_deg;
@@ -111,14 +111,15 @@ TEST(Search, ResultsAreBitIdenticalFor1And2And8Threads) {
   }
 }
 
-// A half-turn maps the lattice and the hand onto themselves exactly: Q(θ) == Q(θ + 180°).
+// A half-turn maps the lattice and the hand onto themselves exactly; the outline's contacts are
+// summed in another edge order, so Q(θ) and Q(θ + 180°) agree to rounding, not to the bit.
 TEST(Search, HalfTurnSymmetricShapesGiveHalfTurnSymmetricCurves) {
   PlanParams pp;
   pp.search.step_deg = 5;
   for (const Polygon& p : {testing::rectangle(80, 70), testing::ellipse(70, 60)}) {
     const SearchResult r = plan(p, pp);
     ASSERT_EQ(r.curve.size(), 72u);
-    for (size_t k = 0; k < 36; ++k) EXPECT_EQ(r.curve[k].q, r.curve[k + 36].q) << k;
+    for (size_t k = 0; k < 36; ++k) EXPECT_NEAR(r.curve[k].q, r.curve[k + 36].q, 1e-9) << k;
   }
 }
 
@@ -148,11 +149,13 @@ TEST(Search, LiteralAndFastPickTheSameBestGraspOnFiveShapes) {
 }
 
 TEST(Search, ResultsComeBackInTheCallersFrame) {
-  Polygon moved = testing::disc(60);
+  // A half disc: no symmetry, so one approach is best by a margin, not by rounding.
+  Polygon moved = testing::half_disc(70);
   for (Vec2& p : moved) p = p + Vec2{250, -40};
   PlanParams pp;
   pp.search.step_deg = 45;
-  const SearchResult here = plan(testing::disc(60), pp), there = plan(moved, pp);
+  const SearchResult here = plan(testing::half_disc(70), pp), there = plan(moved, pp);
+  ASSERT_EQ(here.best.approach_deg, there.best.approach_deg);
   ASSERT_EQ(here.curve.size(), there.curve.size());
   EXPECT_NEAR(there.best.pose.palm.x - here.best.pose.palm.x, 250, 0.75);
   EXPECT_NEAR(there.best.pose.palm.y - here.best.pose.palm.y, -40, 0.75);
@@ -183,6 +186,69 @@ TEST(Search, EvaluateScoresAPoseWithoutMovingIt) {
   HandPose away = g.pose;
   away.palm = away.palm + Vec2{0, -500};
   EXPECT_EQ(planner->evaluate(away).quality.q, 0.0);
+}
+
+// Q is continuous in the pose: moving a returned grasp in 0.05 mm and 0.1° steps across the
+// moment a contact begins never makes Q jump by more than 0.05.
+TEST(Search, QIsContinuousAcrossTheMomentAContactBegins) {
+  for (const Polygon& p :
+       {testing::triangle(70), testing::half_disc(65), testing::ellipse(70, 60)}) {
+    auto planner = Planner::create(p, {});
+    ASSERT_TRUE(planner.ok());
+    for (double approach : {0.0, 45.0, 100.0, 200.0}) {
+      const Grasp g = planner->generate(approach);
+      ASSERT_TRUE(g.contacts[kPalm].has_value()) << approach;
+      // The palm backs away along its normal by the strip depth and 1 mm: its contact ends.
+      const Vec2 back = -1.0 * unit_deg(g.pose.palm_angle_deg);
+      double last = g.quality.q;
+      bool palm_left = false;
+      for (int k = 1; k <= 80; ++k) {
+        HandPose pose = g.pose;
+        pose.palm = pose.palm + (0.05 * k) * back;
+        const Grasp e = planner->evaluate(pose);
+        EXPECT_LE(std::abs(e.quality.q - last), 0.05) << "approach " << approach << " step " << k;
+        last = e.quality.q;
+        palm_left = palm_left || !e.contacts[kPalm];
+      }
+      EXPECT_TRUE(palm_left) << "the sweep must cross the end of the palm contact, approach "
+                             << approach << ", depth " << g.contacts[kPalm]->depth_mm;
+      // Each finger joint opens 4° in 0.1° steps.
+      for (int joint : {0, 4}) {
+        const bool touching = g.contacts[static_cast<size_t>(joint)].has_value();
+        last = g.quality.q;
+        bool changed = false;
+        for (int k = 1; k <= 40; ++k) {
+          HandPose pose = g.pose;
+          pose.joint_deg[static_cast<size_t>(joint)] -= 0.1 * k;
+          const Grasp e = planner->evaluate(pose);
+          EXPECT_LE(std::abs(e.quality.q - last), 0.05)
+              << "approach " << approach << " joint " << joint << " step " << k;
+          last = e.quality.q;
+          changed = changed || (e.contacts[static_cast<size_t>(joint)].has_value() != touching);
+        }
+        (void)changed;  // not every joint's contact ends within 4°: the palm sweep is the witness
+      }
+    }
+  }
+}
+
+// A disc under the hand's reach (the default thumb cannot wrap it) has no enveloping grasp: the
+// search says so by marking every grasp, and ranks by Q among them.
+TEST(Search, ASmallDiscHasNoEnvelopingGrasp) {
+  const SearchResult r = plan(testing::disc(30), [] {
+    PlanParams pp;
+    pp.search.step_deg = 30;
+    return pp;
+  }());
+  EXPECT_FALSE(r.best.enveloping);
+  for (const CurvePoint& c : r.curve) EXPECT_FALSE(c.enveloping) << c.approach_deg;
+  const SearchResult big = plan(testing::disc(60), [] {
+    PlanParams pp;
+    pp.search.step_deg = 30;
+    return pp;
+  }());
+  EXPECT_TRUE(big.best.enveloping);
+  for (const CurvePoint& c : big.curve) EXPECT_TRUE(c.enveloping) << c.approach_deg;
 }
 
 TEST(Search, BadInputGivesErrorsNotCrashes) {

@@ -72,3 +72,12 @@ add_test(NAME graspd_fairness
   COMMAND ${GRASP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/fairness_test.py
     --graspd $<TARGET_FILE:graspd> --openapi ${PROJECT_SOURCE_DIR}/server/openapi.json)
 set_tests_properties(graspd_fairness PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+
+# Scores true of the object (honest_scores_test.py): Q recomputed from each answer's own links and
+# outline by an independent route, image discs without form closure, image against polygon plans,
+# no enveloping grasp said; every 35th MPEG-7 silhouette too when ../shared/data/mpeg7 exists.
+add_test(NAME graspd_honest_scores
+  COMMAND ${GRASP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/honest_scores_test.py
+    --graspd $<TARGET_FILE:graspd> --openapi ${PROJECT_SOURCE_DIR}/server/openapi.json
+    --mpeg7 ${PROJECT_SOURCE_DIR}/../shared/data/mpeg7 --every 35)
+set_tests_properties(graspd_honest_scores PROPERTIES TIMEOUT 300)

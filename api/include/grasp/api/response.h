@@ -3,9 +3,11 @@
 /// Every length is mm and every angle degrees (from +x toward +y of the caller frame).
 /// Deterministic: the same inputs give the same bytes (timing_ms aside).
 
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "grasp/core/closure.h"
 #include "grasp/core/search.h"
@@ -14,7 +16,7 @@ namespace grasp::api {
 
 /// Version of the algorithm behind the answers; part of contour_hash.
 inline constexpr std::string_view kAlgorithmVersion =
-    "graspd-core/2";  // 2: free_speedup 4, max_step_fraction 2 (a3bab7e)
+    "graspd-core/3";  // 3: contacts and closure measured on the exact outline
 
 /// Default Coulomb friction coefficient of the wrench-space metrics ("closure": {"mu": ...}).
 inline constexpr double kDefaultClosureMu = 0.5;
@@ -58,10 +60,10 @@ nlohmann::json hand_json(const HandModel& hand);
 nlohmann::json params_json(const PlanParams& params);
 /// vertices, area_mm2, centroid, bbox, max_radius_mm.
 nlohmann::json object_json(const ObjectInfo& info);
-/// What a GRASP's "closure" is computed against: the polygon the planner plans (same frame as
+/// What a GRASP's "closure" is computed against: the outline the planner plans (same frame as
 /// its links), the torque reference (its area centroid), λ = 1 / max_radius and μ.
 struct ClosureFrame {
-  const Polygon* contour = nullptr;
+  std::shared_ptr<const Outline> outline;
   Vec2 reference;
   double torque_scale = 1;
   double mu = kDefaultClosureMu;
@@ -82,6 +84,10 @@ struct Timing {
   double sweep_ms = 0;  ///< the search over approach angles (or the evaluations)
 };
 nlohmann::json timing_json(const Timing& t);
+
+/// What a plan's answer must say beside its numbers: no enveloping grasp (why, and what to
+/// change). Empty when the best grasp envelops the object.
+std::vector<std::string> result_warnings(const SearchResult& result, const Planner& planner);
 
 /// RESULT of a plan.
 nlohmann::json result_json(const Planner& planner, const SearchResult& result,

@@ -12,6 +12,7 @@
 
 #include "grasp/core/geometry.h"
 #include "grasp/core/hand.h"
+#include "grasp/core/outline.h"
 #include "grasp/core/status.h"
 
 namespace grasp {
@@ -23,8 +24,16 @@ struct WrenchContact {
   int link = -1;
 };
 
+/// The frictionless ε a grasp needs before it is certified as form closure. A contact normal
+/// wrong by 1° (0.017 rad) moves a wrench by about that much, so a smaller ε is within what the
+/// outline's own uncertainty can make or unmake: a disc's grasps (every normal through the
+/// centre) score 0.004-0.014 on sub-pixel image outlines and 0.011 on a 180-gon.
+inline constexpr double kFormClosureMinEpsilon = 0.02;
+
 struct ClosureMetrics {
-  bool form_closure = false;  ///< frictionless wrenches positively span R^3
+  /// Frictionless wrenches positively span R^3 with a margin: epsilon_frictionless >=
+  /// kFormClosureMinEpsilon.
+  bool form_closure = false;
   double epsilon_frictionless =
       0;               ///< ε of the frictionless wrench hull, 0 if the origin is outside
   double epsilon = 0;  ///< ε of the friction-cone wrench hull (μ)
@@ -40,12 +49,14 @@ struct ClosureMetrics {
 Result<ClosureMetrics> closure_metrics(const std::vector<WrenchContact>& contacts, Vec2 reference,
                                        double torque_scale, double mu);
 
-/// The contacts of a hand pose on a polygon (same frame): for each link whose inner strip A_n
-/// holds part of the polygon's boundary, the boundary points inside A_n that lie farthest apart
-/// along the link (one contact when they are within 1 mm of each other: the deepest point),
-/// each with the inward normal of its edge. Only edges facing the link (inward normal within
-/// ~78° of the link's push) count when there are any, so a corner's side edges do not.
-std::vector<WrenchContact> grasp_contacts(const Polygon& poly,
-                                          const std::array<LinkFrame, kLinkCount>& links);
+/// The contacts of a hand pose on an outline (same frame): for each link, the outline inside
+/// A_n deeper than the contact depth δ (where the link presses, outline.h); of it, the points
+/// that lie farthest apart along the link (one contact when they are within 1 mm of each other:
+/// the deepest point), each with the inward normal of its edge. Only edges facing the link
+/// (inward normal within ~78° of the link's push) count when there are any, so a corner's side
+/// edges do not.
+std::vector<WrenchContact> grasp_contacts(const Outline& object,
+                                          const std::array<LinkFrame, kLinkCount>& links,
+                                          double strip_mm, double contact_depth_mm);
 
 }  // namespace grasp

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "grasp/core/hand.h"
+#include "grasp/core/outline.h"
 #include "grasp/core/quality.h"
 #include "grasp/core/raster.h"
 
@@ -82,9 +83,10 @@ struct Grasp {
   HandPose pose;
   QualityTerms quality;
   Contacts contacts;
-  bool feasible = false;   ///< no object in any outer strip B_n
-  bool converged = false;  ///< the main loop met the stopping rule before its cap
-  int iterations = 0;      ///< main loop + feasibility pass
+  bool feasible = false;    ///< no object in any outer strip B_n
+  bool enveloping = false;  ///< palm, index finger and thumb all touch the object (outline.h)
+  bool converged = false;   ///< the main loop met the stopping rule before its cap
+  int iterations = 0;       ///< main loop + feasibility pass
   /// Step-control gains where the main loop ended (joints by number, then the palm), in (0, 1]:
   /// what a warm start from this grasp carries on.
   std::array<double, kLinkCount + 1> gains = {1, 1, 1, 1, 1, 1, 1};
@@ -93,9 +95,12 @@ struct Grasp {
 /// Algorithm 1 for one object image; reusable across approach angles and threads (const).
 class GraspGenerator {
  public:
+  /// object: the raster that moves the links; outline: the same object's exact outline (same
+  /// frame), which the contacts and Q are measured on. Both must outlive the generator.
   /// object_radius_mm: largest distance from the origin (centroid) to the contour.
-  GraspGenerator(const ObjectImage& object, double object_radius_mm, const HandModel& hand,
-                 const GeneratorParams& params, const QualityParams& quality);
+  GraspGenerator(const ObjectImage& object, const Outline& outline, double object_radius_mm,
+                 const HandModel& hand, const GeneratorParams& params,
+                 const QualityParams& quality);
   /// Runs Algorithm 1 at approach angle θp (degrees) from start_pose(θp).
   Grasp run(double approach_deg) const;
   /// Runs Algorithm 1 from a given pose (its palm angle is the approach angle), e.g. a warm start
@@ -115,6 +120,7 @@ class GraspGenerator {
 
  private:
   const ObjectImage& object_;
+  const Outline& outline_;
   double radius_;
   HandModel hand_;
   GeneratorParams params_;

@@ -43,6 +43,10 @@ struct HandModel {
   double max_object_extent_mm() const;
   /// Smallest object extent (mm) worth planning: two strips.
   double min_object_extent_mm() const { return 2.0 * strip_mm; }
+  /// Smallest disc (diameter, mm) this hand wraps: resting on the middle of the palm, it is
+  /// reached by the inner faces of both fingers with every joint at its upper limit. Smaller
+  /// objects get no enveloping grasp (palm, index finger and thumb all touching); 0.5 mm steps.
+  double min_wrap_extent_mm() const;
   Problem validate() const;
 };
 

@@ -61,6 +61,7 @@ struct CurvePoint {
   double approach_deg = 0;
   double q = 0;
   bool feasible = false;
+  bool enveloping = false;
   int iterations = 0;
 };
 
@@ -85,6 +86,8 @@ class Planner {
   const ObjectInfo& object() const { return info_; }
   const PlanParams& params() const { return params_; }
   const ObjectImage& image() const { return *image_; }
+  /// The exact outline contacts are measured on (object frame: centroid at the origin).
+  const Outline& outline() const { return *outline_; }
   const GraspGenerator& generator() const { return *generator_; }
   /// Link frames of a grasp (caller frame).
   std::array<LinkFrame, kLinkCount> links(const Grasp& g) const;
@@ -95,6 +98,7 @@ class Planner {
   PlanParams params_;
   ObjectInfo info_;
   std::shared_ptr<ObjectImage> image_;
+  std::shared_ptr<Outline> outline_;
   std::shared_ptr<GraspGenerator> generator_;
 };
 
