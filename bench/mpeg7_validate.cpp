@@ -125,9 +125,12 @@ Outcome plan_one(const fs::path& file, const Args& args, const grasp::Executor& 
   o.warnings = static_cast<int>(r->at("warnings").size());
   const bool feasible = best.at("feasible").get<bool>();
   const bool index = touches(best, 0, 2), thumb = touches(best, 4, 5);
-  o.ok = feasible && index && thumb && o.q > 0;
+  const bool palm = touches(best, 3, 3);
+  o.ok = feasible && palm && index && thumb && o.q > 0;
   if (!feasible) {
     o.reason = "infeasible";
+  } else if (!palm) {
+    o.reason = "no palm contact";
   } else if (!index || !thumb) {
     o.reason = !index && !thumb ? "no finger contact"
                : !index         ? "no index contact"
@@ -266,6 +269,16 @@ int main(int argc, char** argv) {
             << files.size() << " objects in " << fixed(wall, 1) << " s on " << args.threads
             << " threads; fit_mm " << args.fit_mm << "; " << total.slow << " over " << kFloorSeconds
             << " s; " << total.errors << " errors\n";
+  {
+    std::vector<double> q = total.q;
+    std::sort(q.begin(), q.end());
+    const auto high = std::count_if(q.begin(), q.end(), [](double v) { return v >= 0.95; });
+    std::cout << "best Q: median " << fixed(Summary::median(q), 3) << ", 10th percentile "
+              << fixed(q.empty() ? 0 : q[q.size() / 10], 3) << ", 90th percentile "
+              << fixed(q.empty() ? 0 : q[q.size() * 9 / 10], 3) << ", >= 0.95: " << high << " of "
+              << q.size() << " (" << fixed(q.empty() ? 0 : 100.0 * static_cast<double>(high) / static_cast<double>(q.size()), 1)
+              << " %)\n";
+  }
   for (const Outcome& o : outcomes) {
     if (!o.ok)
       std::cout << "not ok: " << o.file << " Q " << fixed(o.q, 3) << " " << o.reason << "\n";

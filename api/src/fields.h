@@ -51,16 +51,18 @@ inline constexpr std::array<IntField<GeneratorParams>, 4> kGeneratorInts = {{
 }};
 
 /// "alternatives" (an int that may also be given top-level) is handled on its own.
-inline constexpr std::array<DoubleField<SearchParams>, 5> kSearchDoubles = {{
+inline constexpr std::array<DoubleField<SearchParams>, 7> kSearchDoubles = {{
     {"from_deg", &SearchParams::from_deg},
     {"to_deg", &SearchParams::to_deg},
     {"step_deg", &SearchParams::step_deg},
     {"alternative_separation_deg", &SearchParams::alternative_separation_deg},
     {"warm_gain_floor", &SearchParams::warm_gain_floor},
+    {"robust_window_deg", &SearchParams::robust_window_deg},
+    {"robust_offset_mm", &SearchParams::robust_offset_mm},
 }};
 inline constexpr std::array<IntField<SearchParams>, 1> kSearchInts = {{
     {"warm_chunk", &SearchParams::warm_chunk},
 }};
-/// "warm_start" (a bool) is read and written next to these.
+/// "warm_start" (a bool) and "rank" ("q_robust" or "q") are read and written next to these.
 
 }  // namespace grasp::api::detail

@@ -491,6 +491,9 @@ ApiResult<std::string> render_sheet_svg(const json& result, const Polygon& polyg
   });
 }
 
+/// Stroke of the robust-score line of the curve picture.
+constexpr const char* kRobustHex = "#e6550d";
+
 ApiResult<std::string> render_curve_svg(const json& result, const RenderOptions& options) {
   if (auto p = check_options(options)) return *p;
   return detail::guard_result([&]() -> ApiResult<std::string> {
@@ -501,11 +504,15 @@ ApiResult<std::string> render_curve_svg(const json& result, const RenderOptions&
     }
     const double w = options.width_px, h = 0.6 * w;
     const double font = std::clamp(w / 50.0, 10.0, 18.0);
-    std::vector<Vec2> pts;  // (angle, q)
+    std::vector<Vec2> pts;       // (angle, q)
+    std::vector<double> robust;  // q_robust per point, when every point has one
     std::vector<bool> feasible;
     double qmax = 0;
+    bool has_robust = true;
     for (const json& c : curve) {
       pts.push_back({c.at("approach_deg").get<double>(), c.at("q").get<double>()});
+      has_robust = has_robust && c.contains("q_robust");
+      if (has_robust) robust.push_back(c.at("q_robust").get<double>());
       feasible.push_back(c.at("feasible").get<bool>());
       qmax = std::max(qmax, pts.back().y);
     }
@@ -533,6 +540,13 @@ ApiResult<std::string> render_curve_svg(const json& result, const RenderOptions&
     for (const Vec2& p : pts) line.push_back({x(p.x), y(p.y)});
     out += "<polyline id=\"curve\" points=\"" + points_attr(line) +
            "\" fill=\"none\" stroke=\"#2171b5\" stroke-width=\"1.8\" stroke-linejoin=\"round\"/>\n";
+    if (has_robust) {
+      std::vector<Vec2> low;
+      for (std::size_t k = 0; k < pts.size(); ++k) low.push_back({line[k].x, y(robust[k])});
+      out += "<polyline id=\"curve-robust\" points=\"" + points_attr(low) +
+             "\" fill=\"none\" stroke=\"" + kRobustHex +
+             "\" stroke-width=\"1.4\" stroke-dasharray=\"4 2\" stroke-linejoin=\"round\"/>\n";
+    }
     std::string bad;
     for (std::size_t k = 0; k < pts.size(); ++k) {
       if (feasible[k]) continue;
@@ -549,7 +563,7 @@ ApiResult<std::string> render_curve_svg(const json& result, const RenderOptions&
     out += mark(x, y, worst->x, worst->y, "worst", detail::kBad, font, worst->y > 0.5 * y.hi);
     out += mark(x, y, best_deg, best_q, "best", detail::kGood, font, false);
     // Legend, top right.
-    const double lx = x.px1 - 15.0 * font, ly = top - 0.2 * font;
+    const double lx = x.px1 - (has_robust ? 22.0 : 15.0) * font, ly = top - 0.2 * font;
     out += "<g id=\"curve-legend\">\n<line x1=\"" + n2(lx) + "\" y1=\"" + n2(ly - 0.35 * font) +
            "\" x2=\"" + n2(lx + 1.8 * font) + "\" y2=\"" + n2(ly - 0.35 * font) +
            "\" stroke=\"#2171b5\" stroke-width=\"1.8\"/>\n" +
@@ -557,8 +571,14 @@ ApiResult<std::string> render_curve_svg(const json& result, const RenderOptions&
            n2(lx + 7.4 * font) + "\" cy=\"" + n2(ly - 0.35 * font) +
            "\" r=\"2.6\" fill=\"none\" stroke=\"" + detail::kBad.hex() +
            "\" stroke-width=\"1.2\"/>\n" +
-           text({lx + 8.0 * font, ly}, 0.9 * font, "infeasible", detail::kText) + "</g>\n";
-    return out + "</svg>\n";
+           text({lx + 8.0 * font, ly}, 0.9 * font, "infeasible", detail::kText);
+    if (has_robust) {
+      out += "<line x1=\"" + n2(lx + 14.0 * font) + "\" y1=\"" + n2(ly - 0.35 * font) + "\" x2=\"" +
+             n2(lx + 15.8 * font) + "\" y2=\"" + n2(ly - 0.35 * font) + "\" stroke=\"" +
+             kRobustHex + "\" stroke-width=\"1.4\" stroke-dasharray=\"4 2\"/>\n" +
+             text({lx + 16.2 * font, ly}, 0.9 * font, "q_robust", detail::kText);
+    }
+    return out + "</g>\n</svg>\n";
   });
 }
 

@@ -75,7 +75,7 @@ std::vector<std::string_view> generator_names() {
 }
 
 std::vector<std::string_view> search_names() {
-  std::vector<std::string_view> out = {"alternatives", "warm_start"};
+  std::vector<std::string_view> out = {"alternatives", "warm_start", "rank"};
   for (const auto& f : detail::kSearchDoubles) out.push_back(f.name);
   for (const auto& f : detail::kSearchInts) out.push_back(f.name);
   return out;
@@ -201,6 +201,10 @@ void read_search(const ObjectReader& root, SearchParams& search) {
   for (const auto& f : detail::kSearchDoubles) s.number(f.name, search.*f.member);
   for (const auto& f : detail::kSearchInts) s.integer(f.name, search.*f.member);
   s.boolean("warm_start", search.warm_start);
+  std::string rank;
+  if (s.choice("rank", {"q_robust", "q"}, rank)) {
+    search.rank = rank == "q" ? Rank::kQ : Rank::kQRobust;
+  }
   int alt_top = 0, alt_in = 0;
   const bool have_top = root.integer("alternatives", alt_top);
   const bool have_in = s.integer("alternatives", alt_in);

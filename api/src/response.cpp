@@ -177,6 +177,7 @@ json params_json(const PlanParams& params) {
     search[std::string(f.name)] = params.search.*f.member;
   for (const auto& f : detail::kSearchInts) search[std::string(f.name)] = params.search.*f.member;
   search["warm_start"] = params.search.warm_start;
+  search["rank"] = rank_name(params.search.rank);
   const RasterParams& r = params.raster;
   return {{"hand", hand_json(params.hand)},
           {"quality", quality},
@@ -263,6 +264,7 @@ json grasp_json(const Grasp& g, const Planner& planner, const ClosureFrame* clos
       {"joints_deg",
        {{"index", json::array({j[0], j[1], j[2]})}, {"thumb", json::array({j[4], j[5]})}}},
       {"q", g.quality.q},
+      {"q_robust", g.q_robust},
       {"xi_index", g.quality.xi_index},
       {"xi_thumb", g.quality.xi_thumb},
       {"w", w},
@@ -315,6 +317,7 @@ json result_json(const Planner& planner, const SearchResult& result, const std::
   for (const CurvePoint& c : result.curve) {
     curve.push_back({{"approach_deg", c.approach_deg},
                      {"q", c.q},
+                     {"q_robust", c.q_robust},
                      {"feasible", c.feasible},
                      {"enveloping", c.enveloping},
                      {"iterations", c.iterations}});

@@ -43,7 +43,58 @@ double turn(double from, double to) {
   return std::abs(d);
 }
 
+/// A least-squares line through points: a point on it and its unit direction; false when the
+/// points are not close to a line (rms distance over kStraightPx).
+bool fit_line(const std::vector<Vec2>& pts, Vec2& at, Vec2& dir) {
+  if (pts.size() < 4) return false;
+  Vec2 m{0, 0};
+  for (const Vec2& p : pts) m = m + p;
+  m = (1.0 / static_cast<double>(pts.size())) * m;
+  double xx = 0, yy = 0, xy = 0;
+  for (const Vec2& p : pts) {
+    const Vec2 d = p - m;
+    xx += d.x * d.x;
+    yy += d.y * d.y;
+    xy += d.x * d.y;
+  }
+  const double angle = 0.5 * std::atan2(2 * xy, xx - yy);
+  dir = {std::cos(angle), std::sin(angle)};
+  double off = 0;
+  for (const Vec2& p : pts) off += std::pow(cross(dir, p - m), 2);
+  at = m;
+  constexpr double kStraightPx = 0.35;
+  return std::sqrt(off / static_cast<double>(pts.size())) <= kStraightPx;
+}
+
 }  // namespace
+
+Vec2 sharp_corner(const Polygon& q, int i, double step, Polygon* edges) {
+  const int n = static_cast<int>(q.size());
+  auto at = [&](int k) { return q[static_cast<std::size_t>(((k % n) + n) % n)]; };
+  // The edges beside a corner, 4 to 8 px away (beyond the blur), extended to where they meet.
+  const int near = static_cast<int>(std::lround(4.0 / step)), far = static_cast<int>(std::lround(8.0 / step));
+  std::vector<Vec2> before, after;
+  for (int k = near; k <= far; ++k) {
+    before.push_back(at(i - k));
+    after.push_back(at(i + k));
+  }
+  Vec2 a, da, b, db;
+  if (!fit_line(before, a, da) || !fit_line(after, b, db)) return at(i);
+  const double den = cross(da, db);
+  if (std::abs(den) < std::sin(kCornerDeg * M_PI / 180.0)) return at(i);
+  const Vec2 x = a + (cross(b - a, db) / den) * da;
+  if (norm(x - at(i)) > 3.0) return at(i);
+  if (edges != nullptr) {  // the samples up to 8 px on either side, put onto their edge's line
+    auto onto = [](Vec2 p, Vec2 o, Vec2 d) { return o + dot(p - o, d) * d; };
+    for (int k = 1; k <= far; ++k) {
+      Vec2& p = (*edges)[static_cast<std::size_t>(((i - k) % n + n) % n)];
+      p = onto(p, a, da);
+      Vec2& r = (*edges)[static_cast<std::size_t>(((i + k) % n + n) % n)];
+      r = onto(r, b, db);
+    }
+  }
+  return x;
+}
 
 Polygon smooth_outline(const Polygon& loop) {
   const double step = 0.5;  // px
@@ -94,7 +145,69 @@ Polygon smooth_outline(const Polygon& loop) {
     }
     out.push_back((1.0 / weight) * sum);
   }
+  for (int i = 0; i < n; ++i) {
+    if (fixed[static_cast<std::size_t>(i)]) {
+      out[static_cast<std::size_t>(i)] = sharp_corner(q, i, step, &out);
+    }
+  }
   return out;
+}
+
+Polygon simplify(const Polygon& closed, double tolerance) {
+  const std::size_t n = closed.size();
+  if (n < 4) return closed;
+  // Split the loop at its first vertex and the vertex farthest from it; Douglas-Peucker each half.
+  std::size_t far = 0;
+  double best = -1;
+  for (std::size_t k = 1; k < n; ++k) {
+    const double d = norm(closed[k] - closed[0]);
+    if (d > best) {
+      best = d;
+      far = k;
+    }
+  }
+  std::vector<bool> keep(n, false);
+  keep[0] = keep[far] = true;
+  std::vector<std::pair<std::size_t, std::size_t>> todo = {{0, far}, {far, n}};
+  while (!todo.empty()) {
+    const auto [a, b] = todo.back();
+    todo.pop_back();
+    const Vec2 pa = closed[a], pb = closed[b % n];
+    const Vec2 d = pb - pa;
+    const double len = norm(d);
+    std::size_t worst = a;
+    double dist = 0;
+    for (std::size_t k = a + 1; k < b; ++k) {
+      const double e = len > 0 ? std::abs(cross(d, closed[k] - pa)) / len : norm(closed[k] - pa);
+      if (e > dist) {
+        dist = e;
+        worst = k;
+      }
+    }
+    if (dist > tolerance) {
+      keep[worst] = true;
+      todo.push_back({a, worst});
+      todo.push_back({worst, b});
+    }
+  }
+  Polygon kept;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (keep[k]) kept.push_back(closed[k]);
+  }
+  // The split vertex itself may lie on a straight run: drop it when its neighbours' chord passes
+  // within the tolerance.
+  Polygon out;
+  const std::size_t m = kept.size();
+  for (std::size_t k = 0; k < m; ++k) {
+    const Vec2 a = kept[(k + m - 1) % m], b = kept[(k + 1) % m];
+    const double len = norm(b - a);
+    if (m > 3 && len > 0 && std::abs(cross(b - a, kept[k] - a)) / len <= tolerance &&
+        dot(kept[k] - a, b - a) > 0 && dot(kept[k] - b, a - b) > 0) {
+      continue;
+    }
+    out.push_back(kept[k]);
+  }
+  return out.size() >= 3 ? out : kept;
 }
 
 std::vector<Polygon> iso_lines(const cv::Mat& field, float level) {
@@ -244,17 +357,10 @@ std::optional<Polygon> subpixel_outline(const cv::Mat& gray, const cv::Mat& obje
     }
   }
   if (outer == nullptr || largest < 1.0) return std::nullopt;
-  std::vector<cv::Point2f> pts, simple;
-  pts.reserve(outer->size());
-  for (const Vec2& p : smooth_outline(*outer)) {
-    pts.emplace_back(static_cast<float>(p.x + roi.x), static_cast<float>(p.y + roi.y));
-  }
-  cv::approxPolyDP(pts, simple, kOutlineTolerancePx, true);
-  Polygon out;
-  out.reserve(simple.size());
-  for (const cv::Point2f& p : simple) {
-    out.push_back({std::clamp(static_cast<double>(p.x), 0.0, static_cast<double>(gray.cols)),
-                   std::clamp(static_cast<double>(p.y), 0.0, static_cast<double>(gray.rows))});
+  Polygon out = simplify(smooth_outline(*outer), kOutlineTolerancePx);
+  for (Vec2& p : out) {
+    p = {std::clamp(p.x + roi.x, 0.0, static_cast<double>(gray.cols)),
+         std::clamp(p.y + roi.y, 0.0, static_cast<double>(gray.rows))};
   }
   if (out.size() < 3 || std::abs(area_of(out)) < 1.0) return std::nullopt;
   return out;

@@ -23,8 +23,15 @@ inline constexpr double kOutlineSigmaPx = 1.0;
 inline constexpr double kOutlineSmoothingPx = 4.0;
 /// A turn sharper than this within 3 px is a corner, kept as a vertex of the outline.
 inline constexpr double kCornerDeg = 45.0;
-/// The iso-line smoothed along itself within each arc between its corners.
+/// The iso-line smoothed along itself within each arc between its corners, resampled every
+/// 0.5 px; each corner where its two edges meet.
 Polygon smooth_outline(const Polygon& loop);
+/// Corner i of a loop sampled every `step` px: where lines fitted to its edges 4-8 px away meet,
+/// or the sample itself when they are not straight or meet more than 3 px from it. When they
+/// meet, the samples of `edges` (q smoothed) up to 8 px on either side are put onto those lines.
+Vec2 sharp_corner(const Polygon& q, int i, double step, Polygon* edges = nullptr);
+/// Douglas-Peucker simplification of a closed polygon (tolerance in its units), in doubles.
+Polygon simplify(const Polygon& closed, double tolerance);
 /// Douglas-Peucker tolerance of the iso-line, pixels.
 inline constexpr double kOutlineTolerancePx = 0.05;
 

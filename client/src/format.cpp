@@ -45,14 +45,20 @@ std::string palm_text(const json& palm) {
          fixed(palm.at("angle_deg").get<double>(), 2) + " deg";
 }
 
+/// before + q_robust + after, or nothing for a grasp without one (an older server's answer).
+std::string robust_text(const json& g, const char* before, const char* after) {
+  if (!g.contains("q_robust")) return "";
+  return before + fixed(g.at("q_robust").get<double>(), 6) + after;
+}
+
 void print_grasp(const json& g, std::ostream& out) {
   out << "  approach   " << fixed(g.at("approach_deg").get<double>(), 2) << " deg\n"
       << "  Q          " << fixed(g.at("q").get<double>(), 6) << "   (xi_ind "
       << fixed(g.at("xi_index").get<double>(), 6) << ", xi_th "
       << fixed(g.at("xi_thumb").get<double>(), 6) << ")\n"
-      << "  feasible   " << yes_no(g.at("feasible")) << "   enveloping "
-      << yes_no(g.at("enveloping")) << "   converged " << yes_no(g.at("converged"))
-      << "   iterations " << g.at("iterations").get<int>() << "\n"
+      << robust_text(g, "  q_robust   ", "\n") << "  feasible   " << yes_no(g.at("feasible"))
+      << "   enveloping " << yes_no(g.at("enveloping")) << "   converged "
+      << yes_no(g.at("converged")) << "   iterations " << g.at("iterations").get<int>() << "\n"
       << "  palm       " << palm_text(g.at("palm")) << "\n"
       << "  joints     index " << angles(g.at("joints_deg").at("index")) << " deg   thumb "
       << angles(g.at("joints_deg").at("thumb")) << " deg\n"
@@ -107,9 +113,9 @@ void print_plan_text(const json& result, std::ostream& out) {
   int rank = 1;
   for (const json& g : alts) {
     out << "  #" << rank++ << "  approach " << lpad(fixed(g.at("approach_deg").get<double>(), 2), 7)
-        << " deg  Q " << fixed(g.at("q").get<double>(), 6) << "  feasible "
-        << yes_no(g.at("feasible")) << "  enveloping " << yes_no(g.at("enveloping")) << "  palm "
-        << palm_text(g.at("palm")) << "\n";
+        << " deg  Q " << fixed(g.at("q").get<double>(), 6) << robust_text(g, "  q_robust ", "")
+        << "  feasible " << yes_no(g.at("feasible")) << "  enveloping "
+        << yes_no(g.at("enveloping")) << "  palm " << palm_text(g.at("palm")) << "\n";
   }
   if (!result.contains("image")) {  // an image plan's warnings are printed with the image
     for (const json& w : result.value("warnings", json::array()))

@@ -16,6 +16,10 @@ std::string num(double v) {
 }
 }  // namespace
 
+const char* rank_name(Rank rank) {
+  return rank == Rank::kQ ? "q" : "q_robust";
+}
+
 int SearchParams::angle_count() const {
   return static_cast<int>(std::floor((to_deg - from_deg) / step_deg + 1e-9)) + 1;
 }
@@ -59,6 +63,18 @@ Problem SearchParams::validate() const {
       alternative_separation_deg > 180) {
     return Error{ErrorCode::kInvalidArgument,
                  "search.alternative_separation_deg must be within [0, 180]"};
+  }
+  if (!std::isfinite(robust_window_deg) || robust_window_deg < 0 || robust_window_deg > 180) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "search.robust_window_deg must be within [0, 180] degrees (0: no neighbouring "
+                 "approaches in q_robust), got " +
+                     num(robust_window_deg)};
+  }
+  if (!std::isfinite(robust_offset_mm) || robust_offset_mm < 0 || robust_offset_mm > 5) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "search.robust_offset_mm must be within [0, 5] mm (0: no palm offsets in "
+                 "q_robust), got " +
+                     num(robust_offset_mm)};
   }
   return std::nullopt;
 }
@@ -143,10 +159,66 @@ Grasp Planner::generate(double approach_deg) const {
   return to_caller(generator_->run(approach_deg));
 }
 
+namespace {
+
+/// What a neighbouring approach or a moved palm gives q_robust of grasp g: its Q, or 0 when it
+/// is infeasible or does not envelop while g does.
+double robust_term(const Grasp& g, const Grasp& other) {
+  if (!other.feasible || (g.enveloping && !other.enveloping)) return 0;
+  return other.quality.q;
+}
+
+/// min(Q, the robust terms of g's palm moved by ±offset_mm along the palm and across it).
+double offset_min(const GraspGenerator& gen, const Grasp& g, double offset_mm) {
+  double out = g.quality.q;
+  if (!(offset_mm > 0)) return out;
+  const Vec2 across = unit_deg(g.pose.palm_angle_deg);
+  const Vec2 along = rot90(across);
+  for (const Vec2 d : {along, -along, across, -across}) {
+    HandPose moved = g.pose;
+    moved.palm = moved.palm + offset_mm * d;
+    out = std::min(out, robust_term(g, gen.evaluate(moved)));
+  }
+  return out;
+}
+
+/// Neighbours on each side that q_robust's window takes: those within window_deg, at least one.
+size_t window_half(const SearchParams& sp, size_t n) {
+  if (!(sp.robust_window_deg > 0) || n < 2) return 0;
+  const auto half = static_cast<size_t>(std::floor(sp.robust_window_deg / sp.step_deg + 1e-9));
+  return std::min(std::max<size_t>(half, 1), n - 1);
+}
+
+/// Lowers each grasp's q_robust to the robust terms of its neighbours on the curve (their Q,
+/// not their q_robust). A sweep over the full circle wraps around. Serial, in index order.
+void apply_window(std::vector<Grasp>& all, const SearchParams& sp) {
+  const size_t n = all.size();
+  const size_t half = window_half(sp, n);
+  if (half == 0) return;
+  const bool circular = std::abs(static_cast<double>(n) * sp.step_deg - 360.0) < 1e-6;
+  std::vector<double> low(n);
+  for (size_t k = 0; k < n; ++k) {
+    double m = all[k].q_robust;
+    for (size_t d = 1; d <= half; ++d) {
+      for (const bool up : {false, true}) {
+        if (!circular && (up ? k + d >= n : d > k)) continue;
+        const size_t j = up ? (k + d) % n : (k + n - d % n) % n;
+        if (j != k) m = std::min(m, robust_term(all[k], all[j]));
+      }
+    }
+    low[k] = m;
+  }
+  for (size_t k = 0; k < n; ++k) all[k].q_robust = low[k];
+}
+
+}  // namespace
+
 Grasp Planner::evaluate(const HandPose& pose_caller) const {
   HandPose p = pose_caller;
   p.palm = p.palm - info_.centroid;
-  return to_caller(generator_->evaluate(p));
+  Grasp g = generator_->evaluate(p);
+  g.q_robust = offset_min(*generator_, g, params_.search.robust_offset_mm);
+  return to_caller(g);
 }
 
 std::array<LinkFrame, kLinkCount> Planner::links(const Grasp& g) const {
@@ -161,10 +233,12 @@ double angular_distance(double a, double b) {
 }
 
 /// The ranking of grasps: feasible before infeasible, then enveloping (palm, index finger and
-/// thumb touch) before not, then higher Q. Strict weak order; ties keep the lower angle.
-bool ranks_above(const Grasp& a, const Grasp& b) {
+/// thumb touch) before not, then higher q_robust and higher Q (Rank::kQRobust) or higher Q alone
+/// (Rank::kQ). Strict weak order; ties keep the lower angle.
+bool ranks_above(const Grasp& a, const Grasp& b, Rank rank) {
   if (a.feasible != b.feasible) return a.feasible;
   if (a.enveloping != b.enveloping) return a.enveloping;
+  if (rank == Rank::kQRobust && a.q_robust != b.q_robust) return a.q_robust > b.q_robust;
   return a.quality.q > b.quality.q;
 }
 
@@ -195,20 +269,23 @@ Result<SearchResult> Planner::search(const Executor& exec, const StopPredicate& 
         for (double& g : gains) g = std::max(g, sp.warm_gain_floor);
         all[k] = generator_->run_from(start, gains);
       }
+      all[k].q_robust = offset_min(*generator_, all[k], sp.robust_offset_mm);
     }
   });
   if (cancelled.load()) {
     return Error{ErrorCode::kCancelled, "search stopped before all approach angles were tried"};
   }
+  apply_window(all, sp);
   SearchResult out;
   out.curve.reserve(n);
   for (const Grasp& g : all) {
-    out.curve.push_back({g.approach_deg, g.quality.q, g.feasible, g.enveloping, g.iterations});
+    out.curve.push_back(
+        {g.approach_deg, g.quality.q, g.q_robust, g.feasible, g.enveloping, g.iterations});
   }
   std::vector<size_t> order(n);
   std::iota(order.begin(), order.end(), size_t{0});
   std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return ranks_above(all[a], all[b]); });
+                   [&](size_t a, size_t b) { return ranks_above(all[a], all[b], sp.rank); });
   const size_t best = order.front();
   out.best = to_caller(all[best]);
   std::vector<double> taken = {all[best].approach_deg};

@@ -321,6 +321,13 @@ TEST(RenderCurve, SvgHasLabelledAxesAndBestAndWorstMarked) {
   ASSERT_NE(at, std::string::npos);
   const auto end = svg.find('"', at + 19);
   EXPECT_EQ(count(svg.substr(at + 19, end - at - 19), ","), result()["curve"].size());
+  // q_robust beside Q, one vertex per approach angle too, and in the legend.
+  const auto robust = svg.find("id=\"curve-robust\" points=\"");
+  ASSERT_NE(robust, std::string::npos);
+  const auto robust_end = svg.find('"', robust + 26);
+  EXPECT_EQ(count(svg.substr(robust + 26, robust_end - robust - 26), ","),
+            result()["curve"].size());
+  EXPECT_NE(svg.find(">q_robust<"), std::string::npos);
 }
 
 TEST(RenderSheet, BestAndTwoAlternativesWithTheirQ) {

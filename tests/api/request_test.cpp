@@ -192,6 +192,36 @@ TEST(ParsePlanRequest, WrongTypeIsRejectedWithItsPointer) {
   EXPECT_TRUE(mentions(p.detail, "string")) << p.detail;
 }
 
+TEST(ParsePlanRequest, RobustRankingOptionsAreReadValidatedAndHashed) {
+  json request = coarse_request();
+  request["search"]["rank"] = "q";
+  request["search"]["robust_window_deg"] = 6;
+  request["search"]["robust_offset_mm"] = 0.25;
+  auto r = parse_plan_request(request);
+  ASSERT_TRUE(r.ok()) << r.problem().detail;
+  EXPECT_EQ(r->params.search.rank, Rank::kQ);
+  EXPECT_EQ(r->params.search.robust_window_deg, 6);
+  EXPECT_EQ(r->params.search.robust_offset_mm, 0.25);
+  auto plain = parse_plan_request(coarse_request());
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(plain->params.search.rank, Rank::kQRobust);
+  EXPECT_NE(contour_hash(r->polygon, r->params), contour_hash(plain->polygon, plain->params));
+
+  json wrong = coarse_request();
+  wrong["search"]["rank"] = "robust";
+  Problem p = plan_problem(wrong);
+  EXPECT_EQ(p.status, 400);
+  EXPECT_EQ(p.pointer, "/search/rank");
+  EXPECT_TRUE(mentions(p.detail, "q_robust")) << p.detail;
+
+  json far = coarse_request();
+  far["search"]["robust_offset_mm"] = 9;
+  p = plan_problem(far);
+  EXPECT_EQ(p.status, 422);
+  EXPECT_EQ(p.pointer, "/search/robust_offset_mm");
+  EXPECT_TRUE(mentions(p.detail, "within [0, 5] mm")) << p.detail;
+}
+
 TEST(ParsePlanRequest, WarmStartOptionsAreReadValidatedAndHashed) {
   json request = coarse_request();
   request["search"]["warm_start"] = true;

@@ -121,9 +121,11 @@ TEST_F(PlanResult, EveryGraspHasEveryField) {
   for (const json& g : result()["alternatives"]) grasps.push_back(g);
   for (const json& g : grasps) {
     expect_keys(g,
-                {"approach_deg", "palm", "joints_deg", "q", "xi_index", "xi_thumb", "feasible",
-                 "iterations", "links", "converged", "w"},
+                {"approach_deg", "palm", "joints_deg", "q", "q_robust", "xi_index", "xi_thumb",
+                 "feasible", "iterations", "links", "converged", "w"},
                 "GRASP");
+    EXPECT_LE(g["q_robust"].get<double>(), g["q"].get<double>());
+    EXPECT_GE(g["q_robust"].get<double>(), 0.0);
     expect_keys(g["palm"], {"x", "y", "angle_deg"}, "palm");
     EXPECT_EQ(g["palm"]["angle_deg"], g["approach_deg"]);
     EXPECT_EQ(g["joints_deg"]["index"].size(), 3u);
@@ -140,14 +142,22 @@ TEST_F(PlanResult, CurveHasOnePointPerApproachAngle) {
   ASSERT_EQ(curve.size(), 36u);
   for (std::size_t k = 0; k < curve.size(); ++k) {
     EXPECT_EQ(curve[k]["approach_deg"].get<double>(), 10.0 * static_cast<double>(k));
-    expect_keys(curve[k], {"q", "feasible"}, "curve point");
+    expect_keys(curve[k], {"q", "q_robust", "feasible", "enveloping"}, "curve point");
+    EXPECT_LE(curve[k]["q_robust"].get<double>(), curve[k]["q"].get<double>());
   }
-  // The best grasp is the best feasible point of the curve.
+  // The best grasp is the feasible, enveloping point of the curve with the highest q_robust (the
+  // default rank), and the curve point at its angle carries its scores.
   double best = -1;
   for (const json& c : curve) {
-    if (c["feasible"].get<bool>()) best = std::max(best, c["q"].get<double>());
+    if (c["feasible"].get<bool>() && c["enveloping"].get<bool>())
+      best = std::max(best, c["q_robust"].get<double>());
   }
-  EXPECT_EQ(result()["best"]["q"].get<double>(), best);
+  const json& b = result()["best"];
+  EXPECT_EQ(b["q_robust"].get<double>(), best);
+  const auto at = static_cast<std::size_t>(std::lround(b["approach_deg"].get<double>() / 10.0));
+  EXPECT_EQ(curve[at]["q_robust"], b["q_robust"]);
+  EXPECT_EQ(curve[at]["q"], b["q"]);
+  EXPECT_EQ(result()["params"]["search"]["rank"], "q_robust");
 }
 
 TEST_F(PlanResult, LinksAreTheSixStripsInPaperOrder) {

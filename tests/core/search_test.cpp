@@ -85,7 +85,7 @@ TEST_P(Shapes, BestGraspIsFeasibleTouchesWithPalmIndexAndThumbAndScoresWell) {
   // Alternatives: distinct approach angles, feasible, no better than the best.
   for (const Grasp& alt : r.alternatives) {
     EXPECT_TRUE(alt.feasible);
-    EXPECT_LE(alt.quality.q, b.quality.q);
+    EXPECT_LE(alt.q_robust, b.q_robust);  // ranked by the robust score (rank "q_robust")
     const double sep = std::fmod(std::abs(alt.approach_deg - b.approach_deg), 360.0);
     EXPECT_GE(std::min(sep, 360 - sep), pp.search.alternative_separation_deg);
   }
@@ -102,6 +102,7 @@ TEST(Search, ResultsAreBitIdenticalFor1And2And8Threads) {
     ASSERT_EQ(r->curve.size(), one.curve.size());
     for (size_t k = 0; k < one.curve.size(); ++k) {
       EXPECT_EQ(r->curve[k].q, one.curve[k].q);
+      EXPECT_EQ(r->curve[k].q_robust, one.curve[k].q_robust);
       EXPECT_EQ(r->curve[k].iterations, one.curve[k].iterations);
     }
     EXPECT_EQ(r->best.pose.palm, one.best.pose.palm);
@@ -316,6 +317,162 @@ TEST(SearchWarmStart, IsBitIdenticalForAnyThreadCountAndCheaperThanColdStarts) {
   EXPECT_EQ(w1.curve[15].q, c2.curve[15].q);
   EXPECT_TRUE(w1.best.feasible);
   EXPECT_NEAR(w1.best.quality.q, c2.best.quality.q, 0.05);
+}
+
+}  // namespace
+}  // namespace grasp
+
+namespace grasp {
+namespace {
+
+/// q_robust's term for a neighbour, as docs/method.md states it: its Q, or 0 when it is
+/// infeasible or does not envelop while the point itself does.
+double neighbour_term(const CurvePoint& self, const CurvePoint& other) {
+  if (!other.feasible || (self.enveloping && !other.enveloping)) return 0;
+  return other.q;
+}
+
+/// min(Q, the terms of the `half` nearest curve points on each side), the curve a full circle.
+std::vector<double> window_min_of(const std::vector<CurvePoint>& curve, int half) {
+  const int n = static_cast<int>(curve.size());
+  std::vector<double> out;
+  for (int k = 0; k < n; ++k) {
+    double m = curve[k].q;
+    for (int d = -half; d <= half; ++d) {
+      const int j = ((k + d) % n + n) % n;
+      if (j != k) m = std::min(m, neighbour_term(curve[k], curve[j]));
+    }
+    out.push_back(m);
+  }
+  return out;
+}
+
+TEST(SearchRobust, WithoutPalmOffsetsQRobustIsTheWindowMinimumOfTheCurve) {
+  PlanParams pp;
+  pp.search.step_deg = 2;
+  pp.search.robust_window_deg = 5;  // two neighbours on each side
+  pp.search.robust_offset_mm = 0;
+  const SearchResult r = plan(testing::rectangle(80, 70), pp);
+  ASSERT_EQ(r.curve.size(), 180u);
+  const std::vector<double> want = window_min_of(r.curve, 2);
+  int lowered = 0;
+  for (size_t k = 0; k < r.curve.size(); ++k) {
+    EXPECT_EQ(r.curve[k].q_robust, want[k]) << "approach " << r.curve[k].approach_deg;
+    lowered += r.curve[k].q_robust < r.curve[k].q;
+  }
+  EXPECT_GT(lowered, 20);  // the rectangle's curve has slopes: the window bites
+
+  // A step larger than the window falls back to the nearest approach on each side.
+  pp.search.step_deg = 10;
+  pp.search.robust_window_deg = 3;
+  const SearchResult coarse = plan(testing::rectangle(80, 70), pp);
+  const std::vector<double> nearest = window_min_of(coarse.curve, 1);
+  for (size_t k = 0; k < coarse.curve.size(); ++k) EXPECT_EQ(coarse.curve[k].q_robust, nearest[k]);
+
+  // Neither window nor offsets: q_robust is Q.
+  pp.search.robust_window_deg = 0;
+  const SearchResult plain = plan(testing::rectangle(80, 70), pp);
+  for (const CurvePoint& c : plain.curve) EXPECT_EQ(c.q_robust, c.q);
+}
+
+TEST(SearchRobust, PalmOffsetsLowerItFurtherAndTheBestIsRebuiltFromItsParts) {
+  PlanParams pp;
+  pp.search.step_deg = 5;
+  for (const Polygon& p : {testing::ellipse(70, 60), testing::half_disc(65)}) {
+    auto planner = Planner::create(p, pp);
+    ASSERT_TRUE(planner.ok());
+    auto r = planner->search(thread_executor(2));
+    ASSERT_TRUE(r.ok());
+    const std::vector<double> window = window_min_of(r->curve, 1);
+    int lowered = 0;
+    for (size_t k = 0; k < r->curve.size(); ++k) {
+      EXPECT_LE(r->curve[k].q_robust, window[k]);
+      EXPECT_GE(r->curve[k].q_robust, 0.0);
+      lowered += r->curve[k].q_robust < window[k];
+    }
+    EXPECT_GT(lowered, 0);  // some 0.5 mm palm offset costs Q somewhere
+    // The best's q_robust: the window's minimum and the offsets of its own pose (evaluate).
+    const Grasp& b = r->best;
+    const size_t k = static_cast<size_t>(std::lround(b.approach_deg / pp.search.step_deg));
+    EXPECT_EQ(r->curve[k].q_robust, b.q_robust);
+    const Grasp again = planner->evaluate(b.pose);
+    EXPECT_NEAR(again.quality.q, b.quality.q, 1e-9);
+    EXPECT_LE(again.q_robust, again.quality.q);
+    EXPECT_NEAR(std::min(again.q_robust, window[k]), b.q_robust, 1e-9);
+  }
+}
+
+/// Index of the curve point ranked first: feasible, enveloping, then by key, then the lower
+/// angle (by_robust: q_robust, then Q).
+size_t first_ranked(const std::vector<CurvePoint>& curve, bool by_robust) {
+  size_t best = 0;
+  const auto above = [&](const CurvePoint& a, const CurvePoint& b) {
+    if (a.feasible != b.feasible) return a.feasible;
+    if (a.enveloping != b.enveloping) return a.enveloping;
+    if (by_robust && a.q_robust != b.q_robust) return a.q_robust > b.q_robust;
+    return a.q > b.q;
+  };
+  for (size_t k = 1; k < curve.size(); ++k) {
+    if (above(curve[k], curve[best])) best = k;
+  }
+  return best;
+}
+
+TEST(SearchRobust, RankQKeepsThePapersBestAndRankQRobustTakesTheMostRobust) {
+  PlanParams by_q;
+  by_q.search.step_deg = 3;
+  by_q.search.rank = Rank::kQ;
+  PlanParams by_robust = by_q;
+  by_robust.search.rank = Rank::kQRobust;
+  int differ = 0;
+  for (int s = 0; s < 5; ++s) {
+    const ShapeCase sc = shape_case(s);
+    SCOPED_TRACE(sc.name);
+    const SearchResult q = plan(sc.poly, by_q), rob = plan(sc.poly, by_robust);
+    ASSERT_EQ(q.curve.size(), rob.curve.size());
+    for (size_t k = 0; k < q.curve.size(); ++k) {
+      EXPECT_EQ(q.curve[k].q, rob.curve[k].q);  // the ranking changes nothing but the choice
+      EXPECT_EQ(q.curve[k].q_robust, rob.curve[k].q_robust);
+    }
+    EXPECT_EQ(q.best.approach_deg, q.curve[first_ranked(q.curve, false)].approach_deg);
+    EXPECT_EQ(rob.best.approach_deg, rob.curve[first_ranked(rob.curve, true)].approach_deg);
+    EXPECT_GE(rob.best.q_robust, q.best.q_robust);
+    EXPECT_LE(rob.best.quality.q, q.best.quality.q);
+    for (const Grasp& alt : rob.alternatives) EXPECT_LE(alt.q_robust, rob.best.q_robust);
+    differ += q.best.approach_deg != rob.best.approach_deg;
+    std::printf("PROBE %s q: %g q=%g qr=%g | rob: %g q=%g qr=%g\n", sc.name, q.best.approach_deg, q.best.quality.q, q.best.q_robust, rob.best.approach_deg, rob.best.quality.q, rob.best.q_robust);
+  }
+  EXPECT_GT(differ, 0);  // on some fixture the robust choice is another approach
+}
+
+TEST(SearchRobust, IsBitIdenticalFor1And2Threads) {
+  std::mt19937 rng(7);
+  const Polygon blob = testing::random_blob(rng, 30);
+  PlanParams pp;
+  pp.search.step_deg = 4;
+  const SearchResult one = plan(blob, pp, 1), two = plan(blob, pp, 2);
+  ASSERT_EQ(one.curve.size(), two.curve.size());
+  for (size_t k = 0; k < one.curve.size(); ++k) {
+    EXPECT_EQ(one.curve[k].q_robust, two.curve[k].q_robust);
+    EXPECT_LE(one.curve[k].q_robust, one.curve[k].q);
+  }
+  EXPECT_EQ(one.best.approach_deg, two.best.approach_deg);
+  EXPECT_EQ(one.best.q_robust, two.best.q_robust);
+}
+
+TEST(SearchRobust, BadWindowOrOffsetSaysWhatToFix) {
+  PlanParams pp;
+  pp.search.robust_window_deg = -1;
+  auto r = plan_grasp(testing::disc(60), pp);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("robust_window_deg must be within [0, 180]"), std::string::npos)
+      << r.error().message;
+  pp = {};
+  pp.search.robust_offset_mm = NAN;
+  r = plan_grasp(testing::disc(60), pp);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("robust_offset_mm must be within [0, 5] mm"), std::string::npos)
+      << r.error().message;
 }
 
 }  // namespace

@@ -87,6 +87,10 @@ struct Grasp {
   bool enveloping = false;  ///< palm, index finger and thumb all touch the object (outline.h)
   bool converged = false;   ///< the main loop met the stopping rule before its cap
   int iterations = 0;       ///< main loop + feasibility pass
+  /// The robust score (docs/method.md): the lowest Q of this grasp, its palm moved by
+  /// ±SearchParams::robust_offset_mm and, in a search, its neighbouring approaches. <= Q. Set by
+  /// Planner::search (window and offsets) and Planner::evaluate (offsets only); 0 otherwise.
+  double q_robust = 0;
   /// Step-control gains where the main loop ended (joints by number, then the palm), in (0, 1]:
   /// what a warm start from this grasp carries on.
   std::array<double, kLinkCount + 1> gains = {1, 1, 1, 1, 1, 1, 1};

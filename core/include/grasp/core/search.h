@@ -9,6 +9,13 @@
 
 namespace grasp {
 
+/// What ranks the best grasp and the alternatives after feasible and enveloping.
+enum class Rank {
+  kQRobust,  ///< the robust score Grasp::q_robust, then Q (our addition, docs/method.md)
+  kQ,        ///< Q alone, as in the paper
+};
+const char* rank_name(Rank rank);
+
 /// Approach angles θp = from, from + step, ... <= to (degrees).
 struct SearchParams {
   double from_deg = 0;
@@ -24,6 +31,13 @@ struct SearchParams {
   /// A warm start carries the neighbour's step-control gains on, raised to at least this (1:
   /// every warm start begins with full gains).
   double warm_gain_floor = 1.0;
+  Rank rank = Rank::kQRobust;
+  /// q_robust takes the lowest Q over the approaches within ± this on the curve (degrees); when
+  /// step_deg is larger, the nearest approach on each side. 0: no neighbours.
+  double robust_window_deg = 3;
+  /// q_robust takes the lowest Q over the grasp's palm moved by ± this along the palm and across
+  /// it (mm, joints unchanged), scored as placed. 0: no offsets.
+  double robust_offset_mm = 0.5;
   int max_angles = 36000;
   int max_alternatives = 32;
   int angle_count() const;
@@ -60,6 +74,7 @@ struct ObjectInfo {
 struct CurvePoint {
   double approach_deg = 0;
   double q = 0;
+  double q_robust = 0;  ///< Grasp::q_robust of this approach's grasp
   bool feasible = false;
   bool enveloping = false;
   int iterations = 0;
