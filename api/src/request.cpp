@@ -8,6 +8,7 @@
 
 #include "fields.h"
 #include "json_reader.h"
+#include "simple_polygon.h"
 
 namespace grasp::api {
 namespace {
@@ -558,6 +559,10 @@ std::optional<Problem> check_simple(const Polygon& polygon) {
 }
 
 }  // namespace
+
+bool detail::is_simple_polygon(const Polygon& polygon) {
+  return !check_simple(polygon).has_value();
+}
 
 double millimetres_per(std::string_view units) {
   if (units == "mm") return 1.0;

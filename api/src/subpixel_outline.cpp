@@ -7,6 +7,8 @@
 #include <opencv2/imgproc.hpp>
 #include <unordered_map>
 
+#include "simple_polygon.h"
+
 namespace grasp::api::detail {
 namespace {
 
@@ -72,7 +74,8 @@ Vec2 sharp_corner(const Polygon& q, int i, double step, Polygon* edges) {
   const int n = static_cast<int>(q.size());
   auto at = [&](int k) { return q[static_cast<std::size_t>(((k % n) + n) % n)]; };
   // The edges beside a corner, 4 to 8 px away (beyond the blur), extended to where they meet.
-  const int near = static_cast<int>(std::lround(4.0 / step)), far = static_cast<int>(std::lround(8.0 / step));
+  const int near = static_cast<int>(std::lround(4.0 / step)),
+            far = static_cast<int>(std::lround(8.0 / step));
   std::vector<Vec2> before, after;
   for (int k = near; k <= far; ++k) {
     before.push_back(at(i - k));
@@ -96,7 +99,7 @@ Vec2 sharp_corner(const Polygon& q, int i, double step, Polygon* edges) {
   return x;
 }
 
-Polygon smooth_outline(const Polygon& loop) {
+Polygon smooth_outline(const Polygon& loop, bool sharpen) {
   const double step = 0.5;  // px
   const Polygon q = resample(loop, step);
   const int n = static_cast<int>(q.size());
@@ -146,7 +149,7 @@ Polygon smooth_outline(const Polygon& loop) {
     out.push_back((1.0 / weight) * sum);
   }
   for (int i = 0; i < n; ++i) {
-    if (fixed[static_cast<std::size_t>(i)]) {
+    if (sharpen && fixed[static_cast<std::size_t>(i)]) {
       out[static_cast<std::size_t>(i)] = sharp_corner(q, i, step, &out);
     }
   }
@@ -357,13 +360,22 @@ std::optional<Polygon> subpixel_outline(const cv::Mat& gray, const cv::Mat& obje
     }
   }
   if (outer == nullptr || largest < 1.0) return std::nullopt;
-  Polygon out = simplify(smooth_outline(*outer), kOutlineTolerancePx);
-  for (Vec2& p : out) {
-    p = {std::clamp(p.x + roi.x, 0.0, static_cast<double>(gray.cols)),
-         std::clamp(p.y + roi.y, 0.0, static_cast<double>(gray.rows))};
-  }
-  if (out.size() < 3 || std::abs(area_of(out)) < 1.0) return std::nullopt;
-  return out;
+  // Smoothing or sharpening a corner can fold a thin part of the outline onto itself: each step
+  // is kept only when the outline stays simple (the raw iso-line of one region always is).
+  const auto finish = [&](const Polygon& line) -> std::optional<Polygon> {
+    Polygon out = simplify(line, kOutlineTolerancePx);
+    for (Vec2& p : out) {
+      p = {std::clamp(p.x + roi.x, 0.0, static_cast<double>(gray.cols)),
+           std::clamp(p.y + roi.y, 0.0, static_cast<double>(gray.rows))};
+    }
+    if (out.size() < 3 || std::abs(area_of(out)) < 1.0 || !is_simple_polygon(out)) {
+      return std::nullopt;
+    }
+    return out;
+  };
+  if (auto out = finish(smooth_outline(*outer, true))) return out;
+  if (auto out = finish(smooth_outline(*outer, false))) return out;
+  return finish(*outer);
 }
 
 }  // namespace grasp::api::detail

@@ -24,8 +24,8 @@ inline constexpr double kOutlineSmoothingPx = 4.0;
 /// A turn sharper than this within 3 px is a corner, kept as a vertex of the outline.
 inline constexpr double kCornerDeg = 45.0;
 /// The iso-line smoothed along itself within each arc between its corners, resampled every
-/// 0.5 px; each corner where its two edges meet.
-Polygon smooth_outline(const Polygon& loop);
+/// 0.5 px; with `sharpen`, each corner where its two edges meet.
+Polygon smooth_outline(const Polygon& loop, bool sharpen = true);
 /// Corner i of a loop sampled every `step` px: where lines fitted to its edges 4-8 px away meet,
 /// or the sample itself when they are not straight or meet more than 3 px from it. When they
 /// meet, the samples of `edges` (q smoothed) up to 8 px on either side are put onto those lines.
@@ -38,8 +38,9 @@ inline constexpr double kOutlineTolerancePx = 0.05;
 /// The sub-pixel outline (pixel units, image frame, within the image) of one region of a picture.
 /// gray: the 8-bit picture thresholded; objects: 255 on every object pixel; contour: the region's
 /// outer pixel contour (cv::findContours), whose inside is the region with its holes filled;
-/// light: the object is the light class. The edge lies at `level` (a grey level) when given, else
-/// halfway between the mean grey of the region and of the background around it; other objects
+/// light: the object is the light class. The outline is simple: a smoothing or sharpening step
+/// that would fold it onto itself is left out. The edge lies at `level` (a grey level) when given,
+/// else halfway between the mean grey of the region and of the background around it; other objects
 /// and the region's holes do not shape it. Empty when the region is too thin to have one (the
 /// caller falls back to its pixel outline).
 std::optional<Polygon> subpixel_outline(const cv::Mat& gray, const cv::Mat& objects,

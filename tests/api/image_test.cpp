@@ -690,13 +690,16 @@ double angle_gap(double a, double b) {
 TEST(PlanImage, ImageAndTracedPolygonGiveTheSameBestGrasp) {
   cv::Mat img = canvas(400, 360);
   fill(img, pentagon_mm({10, 10}), 5, 0);
-  const json fields = {{"image", {{"pixels_per_mm", 5}}}, {"search", {{"step_deg", 1}}}};
+  // Ranked by Q alone: this compares the Q measured from the picture and from the truth; the
+  // robust score's neighbours make its argmax the more sensitive to the outline.
+  const json search = {{"step_deg", 1}, {"rank", "q"}};
+  const json fields = {{"image", {{"pixels_per_mm", 5}}}, {"search", search}};
   auto exec = serial_executor();
   auto from_image = plan_image(encode(img), "image/png", fields, exec);
   ASSERT_TRUE(from_image.ok()) << to_json(from_image.problem()).dump(2);
   const json& ri = *from_image;
   // The polygon traced from the image, sent as a polygon request.
-  json request = {{"object", {{"polygon", ri["image"]["polygon"]}}}, {"search", {{"step_deg", 1}}}};
+  json request = {{"object", {{"polygon", ri["image"]["polygon"]}}}, {"search", search}};
   auto from_polygon = run_plan(request, exec);
   ASSERT_TRUE(from_polygon.ok()) << to_json(from_polygon.problem()).dump(2);
   const json& rp = *from_polygon;
@@ -707,17 +710,20 @@ TEST(PlanImage, ImageAndTracedPolygonGiveTheSameBestGrasp) {
   EXPECT_EQ(ri["contour_hash"], rp["contour_hash"]);
 
   // And against the polygon the image was drawn from: the same grasp quality.
-  json truth = {{"object", {{"polygon", json::array()}}}, {"search", {{"step_deg", 1}}}};
+  json truth = {{"object", {{"polygon", json::array()}}}, {"search", search}};
   for (const Vec2& v : pentagon_mm({10, 10})) truth["object"]["polygon"].push_back({v.x, v.y});
   auto from_truth = run_plan(truth, exec);
   ASSERT_TRUE(from_truth.ok());
   EXPECT_NEAR(ri["best"]["q"].get<double>(), (*from_truth)["best"]["q"].get<double>(), 0.02);
   const json& ci = ri["curve"];
   const json& ct = (*from_truth)["curve"];
-  double diff = 0;
-  for (std::size_t k = 0; k < ci.size(); ++k)
+  double diff = 0, robust_diff = 0;
+  for (std::size_t k = 0; k < ci.size(); ++k) {
     diff += std::abs(ci[k]["q"].get<double>() - ct[k]["q"].get<double>());
+    robust_diff += std::abs(ci[k]["q_robust"].get<double>() - ct[k]["q_robust"].get<double>());
+  }
   EXPECT_LT(diff / static_cast<double>(ci.size()), 0.02);
+  EXPECT_LT(robust_diff / static_cast<double>(ci.size()), 0.02);
 }
 
 }  // namespace
