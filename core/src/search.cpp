@@ -161,14 +161,22 @@ Grasp Planner::generate(double approach_deg) const {
 
 namespace {
 
-/// What a neighbouring approach or a moved palm gives q_robust of grasp g: its Q, or 0 when it
-/// is infeasible or does not envelop while g does.
+/// What a neighbouring approach gives q_robust of grasp g: its Q, or 0 when it is infeasible or
+/// does not envelop while g does.
 double robust_term(const Grasp& g, const Grasp& other) {
   if (!other.feasible || (g.enveloping && !other.enveloping)) return 0;
   return other.quality.q;
 }
 
-/// min(Q, the robust terms of g's palm moved by ±offset_mm along the palm and across it).
+/// What g's pose with the palm moved gives q_robust of g: its Q, or 0 when it does not envelop
+/// while g does. Not its feasibility: the feasibility pass leaves links at the edge of their outer
+/// strips, so nearly any rigid move of the closed hand reaches into one (docs/method.md).
+double moved_term(const Grasp& g, const Grasp& moved) {
+  if (g.enveloping && !moved.enveloping) return 0;
+  return moved.quality.q;
+}
+
+/// min(Q, the terms of g's palm moved by ±offset_mm along the palm and across it).
 double offset_min(const GraspGenerator& gen, const Grasp& g, double offset_mm) {
   double out = g.quality.q;
   if (!(offset_mm > 0)) return out;
@@ -177,7 +185,7 @@ double offset_min(const GraspGenerator& gen, const Grasp& g, double offset_mm) {
   for (const Vec2 d : {along, -along, across, -across}) {
     HandPose moved = g.pose;
     moved.palm = moved.palm + offset_mm * d;
-    out = std::min(out, robust_term(g, gen.evaluate(moved)));
+    out = std::min(out, moved_term(g, gen.evaluate(moved)));
   }
   return out;
 }

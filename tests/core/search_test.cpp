@@ -440,7 +440,6 @@ TEST(SearchRobust, RankQKeepsThePapersBestAndRankQRobustTakesTheMostRobust) {
     EXPECT_LE(rob.best.quality.q, q.best.quality.q);
     for (const Grasp& alt : rob.alternatives) EXPECT_LE(alt.q_robust, rob.best.q_robust);
     differ += q.best.approach_deg != rob.best.approach_deg;
-    std::printf("PROBE %s q: %g q=%g qr=%g | rob: %g q=%g qr=%g\n", sc.name, q.best.approach_deg, q.best.quality.q, q.best.q_robust, rob.best.approach_deg, rob.best.quality.q, rob.best.q_robust);
   }
   EXPECT_GT(differ, 0);  // on some fixture the robust choice is another approach
 }
