@@ -69,7 +69,7 @@ asan: deps
 # config, the lock-free stderr logger, the connection listers) and grasp_client_http_test (the
 # TSan graspd over HTTP).
 TSAN_TARGETS = grasp_server_test grasp_client_http_test graspd
-TSAN_TESTS = ^(ResultCache|WorkerPool|Admission|Config|PlanAnswer|EventLog|StderrLogger|TcpSockets|ClientTest|ClientRetry|ClientAuth)\.
+TSAN_TESTS = ^(ResultCache|WorkerPool|Admission|Config|PlanAnswer|EventLog|StderrLogger|TcpSockets|BoundedTaskQueue|IdleConnections|SocketStream|ClientTest|ClientRetry|ClientAuth)\.
 tsan: deps
 	cmake --preset tsan >/dev/null
 	cmake --build --preset tsan -j $(JOBS) --target $(TSAN_TARGETS)

@@ -63,6 +63,10 @@ constexpr ProblemType kProblemTypes[] = {
     {"too-many-requests", 429, "Too many sweeps from this client",
      "This client already has as many sweeps queued or running as one client may. Retry after "
      "the Retry-After seconds, or wait for the answers it is waiting for."},
+    {"too-many-connections", 429, "Too many connections from this client",
+     "This client address already has as many connections open as one address may "
+     "(--client-connections). Reuse the open ones (HTTP keep-alive) instead of opening more; this "
+     "connection is closed."},
     {"internal-error", 500, "Internal error",
      "A bug or resource exhaustion, never the caller's fault. The detail names the request id "
      "under which graspd logged the cause; retry, and report the id if it persists."},

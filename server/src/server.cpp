@@ -339,7 +339,6 @@ HandlerResponse Server::Impl::pre_route(const Request& req, Response& res) {
             std::to_string(config.client_connections) +
             " connections open to graspd, the most one address may (--client-connections): "
             "reuse them (keep-alive) instead of opening more");
-    p.title = "Too many connections from this client";
     problem(res, std::move(p), true);
     return HandlerResponse::Handled;
   }
