@@ -36,6 +36,13 @@ add_executable(mpeg7_validate mpeg7_validate.cpp)
 target_link_libraries(mpeg7_validate PRIVATE grasp::api grasp::client)
 grasp_warnings(mpeg7_validate)
 
+# robust_carry: the chosen approach carried over to moved captures of MPEG-7 silhouettes, ranked by
+# Q and by q_robust (docs/validation.md); not a test.
+add_executable(robust_carry robust_carry.cpp)
+target_link_libraries(robust_carry PRIVATE grasp::api grasp::client opencv::core opencv::imgproc
+  opencv::imgcodecs)
+grasp_warnings(robust_carry)
+
 # q_vs_epsilon: Q against the Ferrari-Canny epsilon over the MPEG-7 set (docs/method.md); not a
 # test.
 add_executable(q_vs_epsilon q_vs_epsilon.cpp)
