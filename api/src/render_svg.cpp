@@ -10,20 +10,8 @@
 #include "render_scene.h"
 
 namespace grasp::api {
-namespace {
 
-using detail::Caption;
-using detail::fixed;
-using detail::GraspScene;
-using detail::Rgb;
-using nlohmann::json;
-
-constexpr std::string_view kFontFamily = "DejaVu Sans, Helvetica, Arial, sans-serif";
-
-// ---------------------------------------------------------------- XML text
-
-/// Text and attribute values with &, <, >, " and ' escaped; control characters dropped.
-std::string escape(std::string_view text) {
+std::string escape_markup(std::string_view text) {
   std::string out;
   out.reserve(text.size());
   for (char c : text) {
@@ -48,6 +36,22 @@ std::string escape(std::string_view text) {
     }
   }
   return out;
+}
+
+namespace {
+
+using detail::Caption;
+using detail::fixed;
+using detail::GraspScene;
+using detail::Rgb;
+using nlohmann::json;
+
+constexpr std::string_view kFontFamily = "DejaVu Sans, Helvetica, Arial, sans-serif";
+
+// ---------------------------------------------------------------- XML text
+
+std::string escape(std::string_view text) {
+  return escape_markup(text);
 }
 
 std::string n2(double v) {

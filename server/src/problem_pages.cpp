@@ -5,57 +5,34 @@
 #include <string_view>
 
 #include "grasp/api/problem.h"
+#include "grasp/api/render.h"
 #include "server_impl.h"
 
 namespace grasp::server {
 namespace {
 
-std::string escape_html(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 std::string page(std::string_view title, const std::string& body) {
   return "<!DOCTYPE html>\n<html lang=\"en\">\n<head><meta charset=\"utf-8\"><title>" +
-         escape_html(title) + " - graspd</title></head>\n<body>\n" + body +
+         api::escape_markup(title) + " - graspd</title></head>\n<body>\n" + body +
          "<p><a href=\"/problems\">Every problem type</a> · <a href=\"/openapi.json\">The "
          "OpenAPI document</a></p>\n</body>\n</html>\n";
 }
 
 std::string type_page(const api::ProblemType& t) {
   const std::string uri = std::string(api::kProblemTypeBase) + std::string(t.slug);
-  return page(t.title, "<h1>" + escape_html(t.title) + "</h1>\n<p>HTTP status <b>" +
+  return page(t.title, "<h1>" + api::escape_markup(t.title) + "</h1>\n<p>HTTP status <b>" +
                            std::to_string(t.status) + "</b>, problem type <code>" +
-                           escape_html(uri) + "</code> (RFC 9457 problem details, " +
-                           "application/problem+json).</p>\n<p>" + escape_html(t.description) +
-                           "</p>\n");
+                           api::escape_markup(uri) + "</code> (RFC 9457 problem details, " +
+                           "application/problem+json).</p>\n<p>" +
+                           api::escape_markup(t.description) + "</p>\n");
 }
 
 std::string index_page() {
   std::string rows;
   for (const api::ProblemType& t : api::problem_types()) {
-    const std::string slug = escape_html(t.slug);
+    const std::string slug = api::escape_markup(t.slug);
     rows += "<tr><td>" + std::to_string(t.status) + "</td><td><a href=\"/problems/" + slug + "\">" +
-            slug + "</a></td><td>" + escape_html(t.title) + "</td></tr>\n";
+            slug + "</a></td><td>" + api::escape_markup(t.title) + "</td></tr>\n";
   }
   return page("Problem types",
               "<h1>Problem types</h1>\n<p>Every error graspd answers is an RFC 9457 problem "

@@ -26,6 +26,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "grasp/api/problem.h"
@@ -84,5 +85,9 @@ struct ContactSheetTile {
 /// PNG bytes: tiles in rows of `columns`, each tile_px square plus a caption line, Q under it.
 ApiResult<std::string> render_contact_sheet_png(const std::vector<ContactSheetTile>& tiles,
                                                 int columns = 6, int tile_px = 240);
+
+/// Text and attribute values for SVG, XML or HTML: &, <, >, " and ' escaped, control characters
+/// dropped.
+std::string escape_markup(std::string_view text);
 
 }  // namespace grasp::api
