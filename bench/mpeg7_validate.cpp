@@ -276,7 +276,11 @@ int main(int argc, char** argv) {
     std::cout << "best Q: median " << fixed(Summary::median(q), 3) << ", 10th percentile "
               << fixed(q.empty() ? 0 : q[q.size() / 10], 3) << ", 90th percentile "
               << fixed(q.empty() ? 0 : q[q.size() * 9 / 10], 3) << ", >= 0.95: " << high << " of "
-              << q.size() << " (" << fixed(q.empty() ? 0 : 100.0 * static_cast<double>(high) / static_cast<double>(q.size()), 1)
+              << q.size() << " ("
+              << fixed(q.empty()
+                           ? 0
+                           : 100.0 * static_cast<double>(high) / static_cast<double>(q.size()),
+                       1)
               << " %)\n";
   }
   for (const Outcome& o : outcomes) {
