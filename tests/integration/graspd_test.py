@@ -1216,6 +1216,22 @@ GROUPS = {
 }
 
 
+def run_cases(description, *cases, add_arguments=None):
+    """The main() of a suite that reuses this harness: --graspd and --openapi (and what
+    add_arguments(parser) adds), the cases run, exit status 0 only when they pass and at least one
+    answer was checked against the OpenAPI document."""
+    global ARGS
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--graspd", required=True)
+    parser.add_argument("--openapi", required=True)
+    if add_arguments is not None:
+        add_arguments(parser)
+    ARGS = parser.parse_args()
+    suite = unittest.TestSuite(unittest.TestLoader().loadTestsFromTestCase(c) for c in cases)
+    result = unittest.TextTestRunner(verbosity=2).run(suite)
+    return 0 if result.wasSuccessful() and OPENAPI.checked > 0 else 1
+
+
 def main():
     global ARGS
     parser = argparse.ArgumentParser(description=__doc__)

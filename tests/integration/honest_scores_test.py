@@ -14,7 +14,6 @@ epsilon matches its polygon's, image and polygon plans agree, and a disc too sma
 With --mpeg7 (skipped when the folder is absent) every k-th silhouette is planned too.
 """
 
-import argparse
 import math
 import os
 import struct
@@ -23,9 +22,6 @@ import unittest
 import zlib
 
 import graspd_test as gt
-
-MPEG7 = {"dir": None, "every": 35}
-
 
 # ---------------------------------------------------------------- pictures
 
@@ -178,10 +174,10 @@ class HonestScores(gt.ServerCase):
                 self.assertGreater(self.assert_q_recomputes(self.plan_polygon(poly), poly, name), 1)
 
     def test_q_recomputed_on_the_outline_agrees_for_mpeg7_silhouettes(self):
-        folder = MPEG7["dir"]
+        folder = gt.ARGS.mpeg7
         if not folder or not os.path.isdir(folder):
             self.skipTest(f"no MPEG-7 folder at {folder}")
-        files = sorted(f for f in os.listdir(folder) if f.endswith(".png"))[::MPEG7["every"]]
+        files = sorted(f for f in os.listdir(folder) if f.endswith(".png"))[::max(1, gt.ARGS.every)]
         checked = 0
         for f in files:
             with open(os.path.join(folder, f), "rb") as fh:
@@ -243,16 +239,10 @@ class HonestScores(gt.ServerCase):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--graspd", required=True)
-    parser.add_argument("--openapi", required=True)
-    parser.add_argument("--mpeg7", default=None)
-    parser.add_argument("--every", type=int, default=35)
-    gt.ARGS = parser.parse_args()
-    MPEG7["dir"], MPEG7["every"] = gt.ARGS.mpeg7, max(1, gt.ARGS.every)
-    result = unittest.TextTestRunner(verbosity=2).run(
-        unittest.TestLoader().loadTestsFromTestCase(HonestScores))
-    return 0 if result.wasSuccessful() and gt.OPENAPI.checked > 0 else 1
+    def more(parser):
+        parser.add_argument("--mpeg7", default=None, help="MPEG-7 folder (skipped when absent)")
+        parser.add_argument("--every", type=int, default=35, help="plan every k-th silhouette")
+    return gt.run_cases(__doc__, HonestScores, add_arguments=more)
 
 
 if __name__ == "__main__":

@@ -6,7 +6,6 @@ image format graspd decodes. The real graspd and image decoder (graspd_test's ha
 validated against the served OpenAPI document).
 """
 
-import argparse
 import base64
 import json
 import sys
@@ -84,13 +83,7 @@ class MediaTypes(gt.ServerCase):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--graspd", required=True)
-    parser.add_argument("--openapi", required=True)
-    gt.ARGS = parser.parse_args()
-    result = unittest.TextTestRunner(verbosity=2).run(
-        unittest.TestLoader().loadTestsFromTestCase(MediaTypes))
-    return 0 if result.wasSuccessful() and gt.OPENAPI.checked > 0 else 1
+    return gt.run_cases(__doc__, MediaTypes)
 
 
 if __name__ == "__main__":

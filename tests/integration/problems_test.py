@@ -6,7 +6,6 @@ Uses graspd_test's harness (a real graspd on an ephemeral port, every answer val
 the served OpenAPI document).
 """
 
-import argparse
 import html.parser
 import sys
 import unittest
@@ -91,13 +90,7 @@ class ProblemPages(gt.ServerCase):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--graspd", required=True)
-    parser.add_argument("--openapi", required=True)
-    gt.ARGS = parser.parse_args()
-    result = unittest.TextTestRunner(verbosity=2).run(
-        unittest.TestLoader().loadTestsFromTestCase(ProblemPages))
-    return 0 if result.wasSuccessful() and gt.OPENAPI.checked > 0 else 1
+    return gt.run_cases(__doc__, ProblemPages)
 
 
 if __name__ == "__main__":
