@@ -17,6 +17,7 @@
 #include "grasp/api/service.h"
 #include "image_problems.h"
 #include "json_reader.h"
+#include "simple_polygon.h"
 #include "subpixel_outline.h"
 
 namespace grasp::api {
@@ -452,12 +453,28 @@ ApiResult<ImageObject> extract_object(std::string_view bytes, std::string_view d
   const std::optional<Polygon> fine = detail::subpixel_outline(
       gray, mask, object.contour, out.polarity == Polarity::kLightOnDark,
       options.threshold ? std::optional<double>(*options.threshold + 0.5) : std::nullopt);
+  const auto to_mm = [&](const Polygon& px) {
+    out.pixels_per_mm =
+        options.pixels_per_mm ? *options.pixels_per_mm : longer_side(px) / *options.fit_mm;
+    Polygon mm;
+    mm.reserve(px.size());
+    for (const Vec2& v : px) mm.push_back((1.0 / out.pixels_per_mm) * v);
+    return mm;
+  };
   out.polygon_px = fine ? *fine : object.outline;
+  out.polygon_mm = to_mm(out.polygon_px);
+  // The planner checks the outline in mm and plans it with its coordinates rounded
+  // (canonical_contour): features within a thousandth of a pixel could touch there. Such an
+  // outline gives way to the pixel one.
+  if (fine) {
+    const auto canonical = canonical_contour(out.polygon_mm);
+    if (!canonical || !detail::is_simple_polygon(out.polygon_mm) ||
+        !detail::is_simple_polygon(*canonical)) {
+      out.polygon_px = object.outline;
+      out.polygon_mm = to_mm(out.polygon_px);
+    }
+  }
   out.area_px = std::abs(shoelace(out.polygon_px));
-  out.pixels_per_mm = options.pixels_per_mm ? *options.pixels_per_mm
-                                            : longer_side(out.polygon_px) / *options.fit_mm;
-  out.polygon_mm.reserve(out.polygon_px.size());
-  for (const Vec2& v : out.polygon_px) out.polygon_mm.push_back((1.0 / out.pixels_per_mm) * v);
   if (regions.size() > 1) out.warnings.push_back(others_warning(regions, out.pixels_per_mm));
   if (auto w = border_warning(object.box, header->width_px, header->height_px))
     out.warnings.push_back(*w);
