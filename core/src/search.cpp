@@ -190,11 +190,12 @@ double offset_min(const GraspGenerator& gen, const Grasp& g, double offset_mm) {
   return out;
 }
 
-/// Neighbours on each side that q_robust's window takes: those within window_deg, at least one.
+/// Neighbours on each side that q_robust's window takes: those within window_deg (none when the
+/// step is coarser: an approach 30° away says nothing about this one's neighbourhood).
 size_t window_half(const SearchParams& sp, size_t n) {
   if (!(sp.robust_window_deg > 0) || n < 2) return 0;
   const auto half = static_cast<size_t>(std::floor(sp.robust_window_deg / sp.step_deg + 1e-9));
-  return std::min(std::max<size_t>(half, 1), n - 1);
+  return std::min(half, n - 1);
 }
 
 /// Lowers each grasp's q_robust to the robust terms of its neighbours on the curve (their Q,

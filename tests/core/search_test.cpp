@@ -362,12 +362,11 @@ TEST(SearchRobust, WithoutPalmOffsetsQRobustIsTheWindowMinimumOfTheCurve) {
   }
   EXPECT_GT(lowered, 20);  // the rectangle's curve has slopes: the window bites
 
-  // A step larger than the window falls back to the nearest approach on each side.
+  // A step larger than the window takes no neighbour: an approach 10° away is not within 3°.
   pp.search.step_deg = 10;
   pp.search.robust_window_deg = 3;
   const SearchResult coarse = plan(testing::rectangle(80, 70), pp);
-  const std::vector<double> nearest = window_min_of(coarse.curve, 1);
-  for (size_t k = 0; k < coarse.curve.size(); ++k) EXPECT_EQ(coarse.curve[k].q_robust, nearest[k]);
+  for (const CurvePoint& c : coarse.curve) EXPECT_EQ(c.q_robust, c.q) << c.approach_deg;
 
   // Neither window nor offsets: q_robust is Q.
   pp.search.robust_window_deg = 0;
@@ -378,6 +377,7 @@ TEST(SearchRobust, WithoutPalmOffsetsQRobustIsTheWindowMinimumOfTheCurve) {
 TEST(SearchRobust, PalmOffsetsLowerItFurtherAndTheBestIsRebuiltFromItsParts) {
   PlanParams pp;
   pp.search.step_deg = 5;
+  pp.search.robust_window_deg = 5;  // one neighbour on each side
   for (const Polygon& p : {testing::ellipse(70, 60), testing::half_disc(65)}) {
     auto planner = Planner::create(p, pp);
     ASSERT_TRUE(planner.ok());

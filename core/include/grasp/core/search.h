@@ -32,8 +32,8 @@ struct SearchParams {
   /// every warm start begins with full gains).
   double warm_gain_floor = 1.0;
   Rank rank = Rank::kQRobust;
-  /// q_robust takes the lowest Q over the approaches within ± this on the curve (degrees); when
-  /// step_deg is larger, the nearest approach on each side. 0: no neighbours.
+  /// q_robust takes the lowest Q over the approaches within ± this on the curve (degrees); none
+  /// when step_deg is larger (then only the palm offsets). 0: no neighbours.
   double robust_window_deg = 3;
   /// q_robust takes the lowest Q over the grasp's palm moved by ± this along the palm and across
   /// it (mm, joints unchanged), scored as placed. 0: no offsets.
