@@ -17,6 +17,7 @@ same crowd with 2 000 clients. Standard library plus python3-jsonschema (through
 import argparse
 import http.client
 import json
+import os
 import math
 import socket
 import sys
@@ -186,7 +187,17 @@ class EvaluateBounds(unittest.TestCase):
         print(f"\n  503 after {elapsed * 1e3:.0f} ms (deadline 2000 ms)", file=sys.stderr)
         self.assertEqual(r.status, 503, r)
         self.assertEqual(problem_slug(r), "cancelled")
-        self.assertLess(elapsed, 2.2)
+        limit = 2.2
+        if "ASAN_OPTIONS" in os.environ:
+            # Under the sanitizers each step costs several times more; the bound adds what one
+            # pose of this outline costs here, measured in the same run (parse, raster, 1 pose).
+            one = big_evaluate(deadline_ms=60000, poses=1)
+            t = self.g.request("POST", "/v1/grasps/evaluate", json.dumps(one).encode(),
+                               headers={"Content-Type": "application/json"})
+            self.assertEqual(t.status, 200, t)
+            limit += t.elapsed
+            print(f"  sanitizer build: bound {limit * 1e3:.0f} ms", file=sys.stderr)
+        self.assertLess(elapsed, limit)
         p = r.json()
         self.assertEqual(p["poses"], 1000)
         self.assertGreater(len(p["not_scored"]), 0)
