@@ -180,6 +180,20 @@ class EvaluateBounds(unittest.TestCase):
         if code != 0:
             raise AssertionError(f"graspd exit status {code}; log:\n{cls.g.log_text()}")
 
+    def sanitizer_allowance(self):
+        """0 in a release build. Under the sanitizers (make asan sets ASAN_OPTIONS) each step costs
+        several times more, so a bound adds what one pose of the same outline costs here, measured
+        in the same run (parse, raster, 1 pose): the work a worker may be inside when it is told
+        to stop."""
+        if "ASAN_OPTIONS" not in os.environ:
+            return 0.0
+        one = big_evaluate(deadline_ms=60000, poses=1)
+        t = self.g.request("POST", "/v1/grasps/evaluate", json.dumps(one).encode(),
+                           headers={"Content-Type": "application/json"})
+        self.assertEqual(t.status, 200, t)
+        print(f"  sanitizer build: bounds widened by {t.elapsed * 1e3:.0f} ms", file=sys.stderr)
+        return t.elapsed
+
     def test_evaluate_answers_503_with_what_was_not_scored_within_10_percent_of_its_deadline(self):
         body = json.dumps(big_evaluate(deadline_ms=2000)).encode()
         r = self.g.request("POST", "/v1/grasps/evaluate", body, headers={"Content-Type": "application/json"})
@@ -187,16 +201,7 @@ class EvaluateBounds(unittest.TestCase):
         print(f"\n  503 after {elapsed * 1e3:.0f} ms (deadline 2000 ms)", file=sys.stderr)
         self.assertEqual(r.status, 503, r)
         self.assertEqual(problem_slug(r), "cancelled")
-        limit = 2.2
-        if "ASAN_OPTIONS" in os.environ:
-            # Under the sanitizers each step costs several times more; the bound adds what one
-            # pose of this outline costs here, measured in the same run (parse, raster, 1 pose).
-            one = big_evaluate(deadline_ms=60000, poses=1)
-            t = self.g.request("POST", "/v1/grasps/evaluate", json.dumps(one).encode(),
-                               headers={"Content-Type": "application/json"})
-            self.assertEqual(t.status, 200, t)
-            limit += t.elapsed
-            print(f"  sanitizer build: bound {limit * 1e3:.0f} ms", file=sys.stderr)
+        limit = 2.2 + self.sanitizer_allowance()
         self.assertLess(elapsed, limit)
         p = r.json()
         self.assertEqual(p["poses"], 1000)
@@ -232,7 +237,7 @@ class EvaluateBounds(unittest.TestCase):
         finally:
             watch.close()
         print(f"\n  slot freed {freed * 1e3:.0f} ms after the client left", file=sys.stderr)
-        self.assertLess(freed, 0.2)
+        self.assertLess(freed, 0.2 + self.sanitizer_allowance())
         after = self.g.metrics()
         self.assertEqual(metric(after, "graspd_sweeps_total", kind="evaluate", outcome="abandoned")
                          - metric(before, "graspd_sweeps_total", kind="evaluate", outcome="abandoned"), 1)
