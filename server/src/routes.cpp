@@ -1,7 +1,10 @@
 // The endpoints of graspd (docs/api.md, server/openapi.json).
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
+#include <string_view>
 
 #include "grasp/api/image.h"
 #include "grasp/api/render.h"
@@ -111,6 +114,49 @@ std::optional<api::Problem> Server::Impl::take_image_object(
   return std::nullopt;
 }
 
+namespace {
+
+/// The flat option names of a raw image body's query string, also accepted at the top of a
+/// multipart body's options part: where each one goes in the request.
+constexpr std::array<std::string_view, 7> kShorthands = {
+    "pixels_per_mm", "fit_mm", "alternatives", "from_deg", "to_deg", "step_deg", "deadline_ms"};
+
+/// Puts one shorthand option where it belongs: image options, the request's top level, or
+/// request.search. A name given both ways (e.g. step_deg and search.step_deg) is a 400.
+std::optional<api::Problem> apply_shorthand(std::string_view name, json value, json& request,
+                                            json& image_options, std::string_view where) {
+  json* target = &request;
+  if (name == "pixels_per_mm" || name == "fit_mm") {
+    target = &image_options;
+  } else if (name == "from_deg" || name == "to_deg" || name == "step_deg") {
+    json& search = request["search"];
+    if (search.is_null()) search = json::object();
+    if (!search.is_object()) {
+      return api::make_problem(400, "invalid-request", "search must be an object", "/search");
+    }
+    target = &search;
+  }
+  const std::string key(name);
+  if (target->contains(key)) {
+    return api::make_problem(400, "invalid-request",
+                             std::string(where) + key +
+                                 " is given twice (flat and nested): give it once");
+  }
+  (*target)[key] = std::move(value);
+  return std::nullopt;
+}
+
+std::string shorthand_list() {
+  std::string list;
+  for (const std::string_view name : kShorthands) {
+    if (!list.empty()) list += ", ";
+    list += name;
+  }
+  return list;
+}
+
+}  // namespace
+
 std::optional<api::Problem> Server::Impl::read_multipart(const Request& req, json& request,
                                                          std::optional<ImageInput>& image) const {
   for (const auto& part : req.files) {
@@ -152,9 +198,15 @@ std::optional<api::Problem> Server::Impl::read_multipart(const Request& req, jso
     image_options = *nested;
     request.erase(nested);
   }
-  if (const auto p = request.find("pixels_per_mm"); p != request.end()) {
-    image_options["pixels_per_mm"] = *p;
+  // The query parameters' flat names work here too ({"pixels_per_mm": 4, "step_deg": 5}).
+  for (const std::string_view name : kShorthands) {
+    const auto p = request.find(std::string(name));
+    if (p == request.end() || name == "alternatives" || name == "deadline_ms") continue;
+    json value = *p;
     request.erase(p);
+    if (auto problem = apply_shorthand(name, std::move(value), request, image_options, "options ")) {
+      return problem;
+    }
   }
   const httplib::MultipartFormData part = req.get_file_value("image");
   image = ImageInput{part.content, detail::media_type(part.content_type), std::move(image_options)};
@@ -163,8 +215,6 @@ std::optional<api::Problem> Server::Impl::read_multipart(const Request& req, jso
 
 std::optional<api::Problem> Server::Impl::read_query_options(
     const Request& req, json& request, std::optional<ImageInput>& image) const {
-  static constexpr std::string_view kAllowed =
-      "pixels_per_mm, fit_mm, alternatives, from_deg, to_deg, step_deg, deadline_ms";
   request = json::object();
   json image_options = json::object();
   for (const auto& [name, text] : req.params) {
@@ -178,16 +228,13 @@ std::optional<api::Problem> Server::Impl::read_query_options(
           400, "invalid-request",
           "query parameter " + name + " must be a number, got \"" + text + "\"");
     }
-    if (name == "pixels_per_mm" || name == "fit_mm") {
-      image_options[name] = value;
-    } else if (name == "alternatives" || name == "deadline_ms") {
-      request[name] = value;
-    } else if (name == "from_deg" || name == "to_deg" || name == "step_deg") {
-      request["search"][name] = value;
-    } else {
+    if (std::find(kShorthands.begin(), kShorthands.end(), name) == kShorthands.end()) {
       return api::make_problem(
           400, "invalid-request",
-          "unknown query parameter " + name + "; a raw image body takes " + std::string(kAllowed));
+          "unknown query parameter " + name + "; a raw image body takes " + shorthand_list());
+    }
+    if (auto problem = apply_shorthand(name, value, request, image_options, "query parameter ")) {
+      return problem;
     }
   }
   image = ImageInput{req.body, detail::media_type(req.get_header_value("Content-Type")),

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <future>
 
@@ -106,18 +107,64 @@ TEST_F(ClientTest, InvalidArgumentIsAnErrorValueWithTheProblem) {
   EXPECT_EQ(r.error().attempts, 1);  // 4xx other than 429: never retried
 }
 
-TEST_F(ClientTest, ImageBodyIsAnsweredWithAResultOrAProblem) {
+namespace {
+
+/// A binary PGM (P5) of side x side pixels, background 255, with a dark rectangle
+/// [x0, x0 + w) x [y0, y0 + h).
+std::string pgm_with_rectangle(int side, int x0, int y0, int w, int h) {
+  std::string pixels(static_cast<std::size_t>(side) * side, '\xff');
+  for (int y = y0; y < y0 + h; ++y) {
+    for (int x = x0; x < x0 + w; ++x) pixels[static_cast<std::size_t>(y) * side + x] = '\0';
+  }
+  return "P5\n" + std::to_string(side) + " " + std::to_string(side) + "\n255\n" + pixels;
+}
+
+}  // namespace
+
+TEST_F(ClientTest, ImageBodyIsPlannedInTheImageFrame) {
+  ImageRequest image;
+  // 2 px/mm: a 60 x 40 mm part whose top-left corner is at (20, 30) mm.
+  image.bytes = pgm_with_rectangle(200, 40, 60, 120, 80);
+  image.content_type = "image/x-portable-graymap";
+  image.options = {{"pixels_per_mm", 2}, {"step_deg", 30}};
+  for (const bool multipart : {false, true}) {
+    SCOPED_TRACE(multipart ? "multipart" : "raw body");
+    image.multipart = multipart;
+    const auto r = client_for(*server_).plan_image(image);
+    ASSERT_TRUE(r) << r.error().message();
+    EXPECT_TRUE(r->best_feasible());
+    EXPECT_GT(r->best_q(), 0.0);
+    EXPECT_EQ(r->contour_hash().rfind("sha256:", 0), 0u);
+    const auto& polygon = r->json.at("image").at("polygon");
+    ASSERT_GE(polygon.size(), 4u);
+    double min_x = 1e9, max_x = -1e9, min_y = 1e9, max_y = -1e9;
+    for (const auto& v : polygon) {
+      min_x = std::min(min_x, v.at(0).get<double>());
+      max_x = std::max(max_x, v.at(0).get<double>());
+      min_y = std::min(min_y, v.at(1).get<double>());
+      max_y = std::max(max_y, v.at(1).get<double>());
+    }
+    // The outline found is the rectangle drawn, in mm of the image frame, within a pixel.
+    EXPECT_NEAR(min_x, 20.0, 0.5);
+    EXPECT_NEAR(max_x, 80.0, 0.5);
+    EXPECT_NEAR(min_y, 30.0, 0.5);
+    EXPECT_NEAR(max_y, 70.0, 0.5);
+    EXPECT_TRUE(r->json.at("best").contains("palm_px"));
+  }
+}
+
+TEST_F(ClientTest, BlankImageIsANoObjectProblem) {
   ImageRequest image;
   image.bytes = "P5\n4 4\n255\n" + std::string(16, '\0');
   image.content_type = "image/x-portable-graymap";
   image.options = {{"pixels_per_mm", 0.1}};
   for (const bool multipart : {false, true}) {
+    SCOPED_TRACE(multipart ? "multipart" : "raw body");
     image.multipart = multipart;
     const auto r = client_for(*server_).plan_image(image);
-    // A graspd without an image decoder says 415; one with a decoder rejects this blank image.
-    if (!r) {
-      EXPECT_GE(r.error().status(), 400) << r.error().message();
-    }
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().status(), 422) << r.error().message();
+    EXPECT_EQ(r.error().problem.type, "/problems/no-object") << r.error().message();
   }
 }
 

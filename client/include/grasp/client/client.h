@@ -89,7 +89,9 @@ struct PlanResult {
 struct ImageRequest {
   std::string bytes;
   std::string content_type = "image/png";             ///< image/png, image/jpeg, image/bmp, ...
-  nlohmann::json options = nlohmann::json::object();  ///< e.g. {"pixels_per_mm": 4, "step_deg": 5}
+  /// Flat options, e.g. {"pixels_per_mm": 4, "step_deg": 5}: query parameters of a raw body, or
+  /// the multipart options part, which also takes any other request field ("search", "hand", ...).
+  nlohmann::json options = nlohmann::json::object();
   bool multipart = false;  ///< send as multipart/form-data (image + options parts), else raw body
 };
 
