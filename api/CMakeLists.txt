@@ -9,6 +9,9 @@ grasp_add_library(grasp_api ALIAS grasp::api
     src/service.cpp
     src/sha256.cpp
   PUBLIC_DEPS grasp::core nlohmann_json::nlohmann_json)
+# SHA-256 of contour_hash from libcrypto (libssl-dev, which cpp-httplib's pkg-config file needs).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+target_link_libraries(grasp_api PRIVATE OpenSSL::Crypto)
 
 # Images in (decode, extract the object's outline) and pictures out (SVG, PNG): OpenCV's core,
 # imgproc and imgcodecs, kept private to grasp::api.

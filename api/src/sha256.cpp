@@ -1,114 +1,34 @@
-// SHA-256 after FIPS 180-4, sections 4.1.2 (functions), 4.2.2 (constants), 5.1.1 (padding),
-// 5.3.3 (initial value) and 6.2.2 (computation).
+// SHA-256 through OpenSSL's EVP digest interface.
 #include "grasp/api/sha256.h"
 
+#include <openssl/evp.h>
+
+#include <new>
+#include <stdexcept>
+
 namespace grasp::api {
-namespace {
 
-constexpr std::array<std::uint32_t, 64> kK = {
-    0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4, 0xab1c5ed5,
-    0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe, 0x9bdc06a7, 0xc19bf174,
-    0xe49b69c1, 0xefbe4786, 0x0fc19dc6, 0x240ca1cc, 0x2de92c6f, 0x4a7484aa, 0x5cb0a9dc, 0x76f988da,
-    0x983e5152, 0xa831c66d, 0xb00327c8, 0xbf597fc7, 0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967,
-    0x27b70a85, 0x2e1b2138, 0x4d2c6dfc, 0x53380d13, 0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85,
-    0xa2bfe8a1, 0xa81a664b, 0xc24b8b70, 0xc76c51a3, 0xd192e819, 0xd6990624, 0xf40e3585, 0x106aa070,
-    0x19a4c116, 0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
-    0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7, 0xc67178f2};
+void Sha256::Free::operator()(evp_md_ctx_st* ctx) const { EVP_MD_CTX_free(ctx); }
 
-constexpr std::array<std::uint32_t, 8> kInitial = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
-                                                   0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
-
-constexpr std::uint32_t rotr(std::uint32_t x, int n) {
-  return (x >> n) | (x << (32 - n));
-}
-constexpr std::uint32_t ch(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-  return (x & y) ^ (~x & z);
-}
-constexpr std::uint32_t maj(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-  return (x & y) ^ (x & z) ^ (y & z);
-}
-constexpr std::uint32_t big_sigma0(std::uint32_t x) {
-  return rotr(x, 2) ^ rotr(x, 13) ^ rotr(x, 22);
-}
-constexpr std::uint32_t big_sigma1(std::uint32_t x) {
-  return rotr(x, 6) ^ rotr(x, 11) ^ rotr(x, 25);
-}
-constexpr std::uint32_t small_sigma0(std::uint32_t x) {
-  return rotr(x, 7) ^ rotr(x, 18) ^ (x >> 3);
-}
-constexpr std::uint32_t small_sigma1(std::uint32_t x) {
-  return rotr(x, 17) ^ rotr(x, 19) ^ (x >> 10);
-}
-
-}  // namespace
-
-Sha256::Sha256() : h_(kInitial) {}
-
-void Sha256::compress(const std::uint8_t* block) {
-  std::array<std::uint32_t, 64> w{};
-  for (std::size_t t = 0; t < 16; ++t) {
-    w[t] = (std::uint32_t{block[4 * t]} << 24) | (std::uint32_t{block[4 * t + 1]} << 16) |
-           (std::uint32_t{block[4 * t + 2]} << 8) | std::uint32_t{block[4 * t + 3]};
+Sha256::Sha256() : ctx_(EVP_MD_CTX_new()) {
+  if (!ctx_) throw std::bad_alloc();
+  if (EVP_DigestInit_ex(ctx_.get(), EVP_sha256(), nullptr) != 1) {
+    throw std::runtime_error("OpenSSL: EVP_DigestInit_ex(SHA-256) failed");
   }
-  for (std::size_t t = 16; t < 64; ++t) {
-    w[t] = small_sigma1(w[t - 2]) + w[t - 7] + small_sigma0(w[t - 15]) + w[t - 16];
-  }
-  std::uint32_t a = h_[0], b = h_[1], c = h_[2], d = h_[3];
-  std::uint32_t e = h_[4], f = h_[5], g = h_[6], h = h_[7];
-  for (std::size_t t = 0; t < 64; ++t) {
-    const std::uint32_t t1 = h + big_sigma1(e) + ch(e, f, g) + kK[t] + w[t];
-    const std::uint32_t t2 = big_sigma0(a) + maj(a, b, c);
-    h = g;
-    g = f;
-    f = e;
-    e = d + t1;
-    d = c;
-    c = b;
-    b = a;
-    a = t1 + t2;
-  }
-  h_[0] += a;
-  h_[1] += b;
-  h_[2] += c;
-  h_[3] += d;
-  h_[4] += e;
-  h_[5] += f;
-  h_[6] += g;
-  h_[7] += h;
 }
 
 void Sha256::update(std::string_view bytes) {
-  length_bytes_ += bytes.size();
-  for (const char ch_byte : bytes) {
-    buffer_[buffered_++] = static_cast<std::uint8_t>(ch_byte);
-    if (buffered_ == buffer_.size()) {
-      compress(buffer_.data());
-      buffered_ = 0;
-    }
+  if (bytes.empty()) return;
+  if (EVP_DigestUpdate(ctx_.get(), bytes.data(), bytes.size()) != 1) {
+    throw std::runtime_error("OpenSSL: EVP_DigestUpdate failed");
   }
 }
 
 Sha256Digest Sha256::digest() {
-  const std::uint64_t length_bits = length_bytes_ * 8;
-  // Padding (5.1.1): a 1 bit, zeros up to 56 mod 64 bytes, then the length as 64-bit big endian.
-  buffer_[buffered_++] = 0x80;
-  if (buffered_ > 56) {
-    while (buffered_ < 64) buffer_[buffered_++] = 0;
-    compress(buffer_.data());
-    buffered_ = 0;
-  }
-  while (buffered_ < 56) buffer_[buffered_++] = 0;
-  for (int k = 7; k >= 0; --k) {
-    buffer_[buffered_++] = static_cast<std::uint8_t>(length_bits >> (8 * k));
-  }
-  compress(buffer_.data());
-  buffered_ = 0;
   Sha256Digest out{};
-  for (std::size_t k = 0; k < 8; ++k) {
-    out[4 * k] = static_cast<std::uint8_t>(h_[k] >> 24);
-    out[4 * k + 1] = static_cast<std::uint8_t>(h_[k] >> 16);
-    out[4 * k + 2] = static_cast<std::uint8_t>(h_[k] >> 8);
-    out[4 * k + 3] = static_cast<std::uint8_t>(h_[k]);
+  unsigned int length = 0;
+  if (EVP_DigestFinal_ex(ctx_.get(), out.data(), &length) != 1 || length != out.size()) {
+    throw std::runtime_error("OpenSSL: EVP_DigestFinal_ex failed");
   }
   return out;
 }
@@ -130,8 +50,6 @@ std::string to_hex(const Sha256Digest& digest) {
   return out;
 }
 
-std::string sha256_hex(std::string_view bytes) {
-  return to_hex(sha256(bytes));
-}
+std::string sha256_hex(std::string_view bytes) { return to_hex(sha256(bytes)); }
 
 }  // namespace grasp::api

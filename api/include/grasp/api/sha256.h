@@ -1,11 +1,14 @@
 #pragma once
-/// SHA-256 (FIPS 180-4), written here for contour_hash. Not constant-time; not for secrets.
+/// SHA-256 for contour_hash, computed by OpenSSL's EVP interface (libcrypto, which cpp-httplib
+/// already links). Not for secrets: the hash names cache entries.
 
 #include <array>
-#include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
+
+struct evp_md_ctx_st;  // OpenSSL's EVP_MD_CTX, kept out of this header
 
 namespace grasp::api {
 
@@ -16,15 +19,14 @@ class Sha256 {
  public:
   Sha256();
   void update(std::string_view bytes);
-  /// Pads and returns the digest; the hasher must not be updated afterwards.
+  /// Returns the digest; the hasher must not be updated afterwards.
   Sha256Digest digest();
 
  private:
-  void compress(const std::uint8_t* block);
-  std::array<std::uint32_t, 8> h_;
-  std::array<std::uint8_t, 64> buffer_{};
-  std::size_t buffered_ = 0;
-  std::uint64_t length_bytes_ = 0;
+  struct Free {
+    void operator()(evp_md_ctx_st* ctx) const;
+  };
+  std::unique_ptr<evp_md_ctx_st, Free> ctx_;
 };
 
 Sha256Digest sha256(std::string_view bytes);
