@@ -10,6 +10,7 @@ grasp_add_library(grasp_core ALIAS grasp::core
     src/outline.cpp
     src/quality.cpp
     src/raster.cpp
+    src/refine.cpp
     src/search.cpp
     src/status.cpp)
 

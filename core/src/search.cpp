@@ -6,6 +6,8 @@
 #include <numeric>
 #include <string>
 
+#include "refine.h"
+
 namespace grasp {
 
 namespace {
@@ -18,6 +20,27 @@ std::string num(double v) {
 
 const char* rank_name(Rank rank) {
   return rank == Rank::kQ ? "q" : "q_robust";
+}
+
+Problem RefineParams::validate() const {
+  if (max_evaluations < 0 || max_evaluations > 100000) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "search.refine_evaluations must be within [0, 100000], got " +
+                     std::to_string(max_evaluations)};
+  }
+  if (!std::isfinite(step_mm) || step_mm <= 0 || step_mm > 10 || !std::isfinite(min_step_mm) ||
+      min_step_mm <= 0 || min_step_mm > step_mm) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "refinement steps need 0 < min_step_mm <= step_mm <= 10 mm"};
+  }
+  if (random_directions < 0 || random_directions > 64 || max_grasps < 1 || max_grasps > 64) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "refinement needs random_directions within [0, 64] and max_grasps within [1, 64]"};
+  }
+  if (!std::isfinite(max_gain) || max_gain < 0 || max_gain > 10) {
+    return Error{ErrorCode::kInvalidArgument, "refinement max_gain must be within [0, 10]"};
+  }
+  return std::nullopt;
 }
 
 int SearchParams::angle_count() const {
@@ -76,6 +99,7 @@ Problem SearchParams::validate() const {
                  "q_robust), got " +
                      num(robust_offset_mm)};
   }
+  if (auto p = refine.validate()) return p;
   return std::nullopt;
 }
 
@@ -168,28 +192,6 @@ double robust_term(const Grasp& g, const Grasp& other) {
   return other.quality.q;
 }
 
-/// What g's pose with the palm moved gives q_robust of g: its Q, or 0 when it does not envelop
-/// while g does. Not its feasibility: the feasibility pass leaves links at the edge of their outer
-/// strips, so nearly any rigid move of the closed hand reaches into one (docs/method.md).
-double moved_term(const Grasp& g, const Grasp& moved) {
-  if (g.enveloping && !moved.enveloping) return 0;
-  return moved.quality.q;
-}
-
-/// min(Q, the terms of g's palm moved by ±offset_mm along the palm and across it).
-double offset_min(const GraspGenerator& gen, const Grasp& g, double offset_mm) {
-  double out = g.quality.q;
-  if (!(offset_mm > 0)) return out;
-  const Vec2 across = unit_deg(g.pose.palm_angle_deg);
-  const Vec2 along = rot90(across);
-  for (const Vec2 d : {along, -along, across, -across}) {
-    HandPose moved = g.pose;
-    moved.palm = moved.palm + offset_mm * d;
-    out = std::min(out, moved_term(g, gen.evaluate(moved)));
-  }
-  return out;
-}
-
 /// Neighbours on each side that q_robust's window takes: those within window_deg (none when the
 /// step is coarser: an approach 30° away says nothing about this one's neighbourhood).
 size_t window_half(const SearchParams& sp, size_t n) {
@@ -198,26 +200,25 @@ size_t window_half(const SearchParams& sp, size_t n) {
   return std::min(half, n - 1);
 }
 
-/// Lowers each grasp's q_robust to the robust terms of its neighbours on the curve (their Q,
-/// not their q_robust). A sweep over the full circle wraps around. Serial, in index order.
-void apply_window(std::vector<Grasp>& all, const SearchParams& sp) {
+/// The part of each grasp's q_robust its neighbours on the curve give: the lowest of their robust
+/// terms (their Q, not their q_robust) within the window; infinity without neighbours. A sweep
+/// over the full circle wraps around. Serial, in index order.
+std::vector<double> window_caps(const std::vector<Grasp>& all, const SearchParams& sp) {
   const size_t n = all.size();
+  std::vector<double> cap(n, detail::kNoCap);
   const size_t half = window_half(sp, n);
-  if (half == 0) return;
+  if (half == 0) return cap;
   const bool circular = std::abs(static_cast<double>(n) * sp.step_deg - 360.0) < 1e-6;
-  std::vector<double> low(n);
   for (size_t k = 0; k < n; ++k) {
-    double m = all[k].q_robust;
     for (size_t d = 1; d <= half; ++d) {
       for (const bool up : {false, true}) {
         if (!circular && (up ? k + d >= n : d > k)) continue;
         const size_t j = up ? (k + d) % n : (k + n - d % n) % n;
-        if (j != k) m = std::min(m, robust_term(all[k], all[j]));
+        if (j != k) cap[k] = std::min(cap[k], robust_term(all[k], all[j]));
       }
     }
-    low[k] = m;
   }
-  for (size_t k = 0; k < n; ++k) all[k].q_robust = low[k];
+  return cap;
 }
 
 }  // namespace
@@ -226,8 +227,25 @@ Grasp Planner::evaluate(const HandPose& pose_caller) const {
   HandPose p = pose_caller;
   p.palm = p.palm - info_.centroid;
   Grasp g = generator_->evaluate(p);
-  g.q_robust = offset_min(*generator_, g, params_.search.robust_offset_mm);
+  g.q_robust = detail::offset_min(*generator_, g, params_.search.robust_offset_mm);
   return to_caller(g);
+}
+
+detail::RefineContext Planner::refine_context() const {
+  return {*generator_, *outline_, params_,
+          info_.max_radius_mm > 0 ? 1.0 / info_.max_radius_mm : 1.0};
+}
+
+Grasp Planner::refine(const Grasp& start_caller_frame, const StopPredicate& stop) const {
+  HandPose p = start_caller_frame.pose;
+  p.palm = p.palm - info_.centroid;
+  Grasp start = generator_->evaluate(p);
+  start.q_robust = detail::offset_min(*generator_, start, params_.search.robust_offset_mm);
+  start.approach_deg = start_caller_frame.approach_deg;
+  start.converged = start_caller_frame.converged;
+  start.iterations = start_caller_frame.iterations;
+  start.gains = start_caller_frame.gains;
+  return to_caller(detail::refine_grasp(refine_context(), start, detail::kNoCap, stop));
 }
 
 std::array<LinkFrame, kLinkCount> Planner::links(const Grasp& g) const {
@@ -249,6 +267,38 @@ bool ranks_above(const Grasp& a, const Grasp& b, Rank rank) {
   if (a.enveloping != b.enveloping) return a.enveloping;
   if (rank == Rank::kQRobust && a.q_robust != b.q_robust) return a.q_robust > b.q_robust;
   return a.quality.q > b.quality.q;
+}
+
+double rank_score(const Grasp& g, Rank rank) {
+  return rank == Rank::kQRobust ? g.q_robust : g.quality.q;
+}
+
+/// Indices of all, best first (ranks_above; ties keep the lower angle).
+std::vector<size_t> ranked(const std::vector<Grasp>& all, Rank rank) {
+  std::vector<size_t> order(all.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return ranks_above(all[a], all[b], rank); });
+  return order;
+}
+
+/// The best grasp, then up to sp.alternatives others: feasible, Q > 0, enveloping when the best
+/// is, each at least alternative_separation_deg from those taken before.
+std::vector<size_t> choose(const std::vector<Grasp>& all, const SearchParams& sp) {
+  const std::vector<size_t> order = ranked(all, sp.rank);
+  const size_t best = order.front();
+  std::vector<size_t> out = {best};
+  for (size_t k : order) {
+    if (static_cast<int>(out.size()) > sp.alternatives) break;
+    if (k == best || !all[k].feasible || all[k].quality.q <= 0) continue;
+    if (all[best].enveloping && !all[k].enveloping) continue;
+    const bool far = std::all_of(out.begin(), out.end(), [&](size_t a) {
+      return angular_distance(all[a].approach_deg, all[k].approach_deg) >=
+             sp.alternative_separation_deg;
+    });
+    if (far) out.push_back(k);
+  }
+  return out;
 }
 
 }  // namespace
@@ -278,38 +328,70 @@ Result<SearchResult> Planner::search(const Executor& exec, const StopPredicate& 
         for (double& g : gains) g = std::max(g, sp.warm_gain_floor);
         all[k] = generator_->run_from(start, gains);
       }
-      all[k].q_robust = offset_min(*generator_, all[k], sp.robust_offset_mm);
+      all[k].q_robust = detail::offset_min(*generator_, all[k], sp.robust_offset_mm);
     }
   });
   if (cancelled.load()) {
     return Error{ErrorCode::kCancelled, "search stopped before all approach angles were tried"};
   }
-  apply_window(all, sp);
+  const std::vector<double> cap = window_caps(all, sp);
+  for (size_t k = 0; k < n; ++k) all[k].q_robust = std::min(all[k].q_robust, cap[k]);
   SearchResult out;
   out.curve.reserve(n);
   for (const Grasp& g : all) {
     out.curve.push_back(
         {g.approach_deg, g.quality.q, g.q_robust, g.feasible, g.enveloping, g.iterations});
   }
-  std::vector<size_t> order(n);
-  std::iota(order.begin(), order.end(), size_t{0});
-  std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return ranks_above(all[a], all[b], sp.rank); });
-  const size_t best = order.front();
-  out.best = to_caller(all[best]);
-  std::vector<double> taken = {all[best].approach_deg};
-  for (size_t k : order) {
-    if (static_cast<int>(out.alternatives.size()) >= sp.alternatives) break;
-    if (k == best || !all[k].feasible || all[k].quality.q <= 0) continue;
-    if (all[best].enveloping && !all[k].enveloping) continue;
-    const bool far = std::all_of(taken.begin(), taken.end(), [&](double a) {
-      return angular_distance(a, all[k].approach_deg) >= sp.alternative_separation_deg;
-    });
-    if (!far) continue;
-    taken.push_back(all[k].approach_deg);
-    out.alternatives.push_back(to_caller(all[k]));
+  if (sp.refine.enabled && !refine_chosen(all, cap, exec, stop)) {
+    return Error{ErrorCode::kCancelled, "search stopped while refining the chosen grasps"};
   }
+  const std::vector<size_t> chosen = choose(all, sp);
+  out.best = to_caller(all[chosen.front()]);
+  for (size_t k = 1; k < chosen.size(); ++k) out.alternatives.push_back(to_caller(all[chosen[k]]));
   return out;
+}
+
+bool Planner::refine_chosen(std::vector<Grasp>& all, const std::vector<double>& cap,
+                            const Executor& exec, const StopPredicate& stop) const {
+  const SearchParams& sp = params_.search;
+  std::atomic<bool> cancelled{false};
+  const StopPredicate latched = [&] {
+    if (!cancelled.load(std::memory_order_relaxed) && stop && stop()) cancelled.store(true);
+    return cancelled.load(std::memory_order_relaxed);
+  };
+  const detail::RefineContext ctx = refine_context();
+  std::vector<char> done(all.size(), 0);
+  auto refine_all = [&](const std::vector<size_t>& which) {
+    exec(which.size(), [&](size_t i) {
+      const size_t k = which[i];
+      if (latched()) return;
+      all[k] = detail::refine_grasp(ctx, all[k], cap[k], latched);
+    });
+    for (size_t k : which) done[k] = 1;
+  };
+  // First the grasps the generator's values would choose, then any that could still overtake the
+  // lowest of them: a score within max_gain of it.
+  std::vector<size_t> first;
+  for (size_t k : choose(all, sp)) {
+    if (all[k].feasible && all[k].enveloping) first.push_back(k);
+  }
+  first.resize(std::min(first.size(), static_cast<size_t>(sp.refine.max_grasps)));
+  refine_all(first);
+  if (cancelled.load()) return false;
+  double bar = -1;
+  if (first.size() == static_cast<size_t>(sp.alternatives) + 1) {
+    bar = rank_score(all[first.front()], sp.rank);
+    for (size_t k : first) bar = std::min(bar, rank_score(all[k], sp.rank));
+  }
+  std::vector<size_t> more;
+  for (size_t k : ranked(all, sp.rank)) {
+    if (first.size() + more.size() >= static_cast<size_t>(sp.refine.max_grasps)) break;
+    if (done[k] || !all[k].feasible || !all[k].enveloping) continue;
+    if (rank_score(all[k], sp.rank) * (1.0 + sp.refine.max_gain) < bar) break;
+    more.push_back(k);
+  }
+  refine_all(more);
+  return !cancelled.load();
 }
 
 Result<SearchResult> plan_grasp(const Polygon& contour, const PlanParams& params,

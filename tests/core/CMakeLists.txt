@@ -8,6 +8,7 @@ grasp_add_test(grasp_core_test
     outline_test.cpp
     quality_test.cpp
     raster_test.cpp
+    refine_test.cpp
     search_test.cpp
   DEPS grasp::core Threads::Threads)
 # clearance_test.cpp tests a private header of the core.

@@ -77,6 +77,15 @@ struct GeneratorParams {
   Problem validate() const;
 };
 
+/// What the refinement stage (Planner::refine, docs/method.md) did to a grasp.
+struct Refinement {
+  bool refined = false;        ///< the refinement ran on this grasp (it may have found nothing)
+  double q_before = 0;         ///< Q of the pose it started from
+  double q_robust_before = 0;  ///< q_robust of the pose it started from
+  int evaluations = 0;         ///< poses scored (GraspGenerator::evaluate calls)
+  int accepted = 0;            ///< moves that improved the rank score and were kept
+};
+
 /// One grasp: the pose, its quality and contacts (object frame).
 struct Grasp {
   double approach_deg = 0;
@@ -94,6 +103,7 @@ struct Grasp {
   /// Step-control gains where the main loop ended (joints by number, then the palm), in (0, 1]:
   /// what a warm start from this grasp carries on.
   std::array<double, kLinkCount + 1> gains = {1, 1, 1, 1, 1, 1, 1};
+  Refinement refinement;
 };
 
 /// Algorithm 1 for one object image; reusable across approach angles and threads (const).

@@ -8,6 +8,9 @@
 #include "grasp/core/generator.h"
 
 namespace grasp {
+namespace detail {
+struct RefineContext;
+}
 
 /// What ranks the best grasp and the alternatives after feasible and enveloping.
 enum class Rank {
@@ -15,6 +18,26 @@ enum class Rank {
   kQ,        ///< Q alone, as in the paper
 };
 const char* rank_name(Rank rank);
+
+/// The refinement stage after the generator (our addition, docs/method.md): a deterministic
+/// pattern search of the rank score over the palm pose and the joint angles, which keeps only
+/// poses that are feasible, enveloping, no deeper in the object than the start, within the joint
+/// limits and not worse in closure (form closure kept when the start has it).
+struct RefineParams {
+  bool enabled = false;       ///< search.refine: a search refines the grasps that can still be chosen
+  int max_evaluations = 1000;  ///< poses scored per grasp refined, at most
+  double step_mm = 1.5;       ///< first step: travel of the farthest hand point a move causes, mm
+  double min_step_mm = 0.02;  ///< stop once the step has shrunk below this, mm
+  int random_directions = 32; ///< seeded random directions polled beside the 16 coordinate ones
+  /// In a search: grasps refined at most (the top ones by rank score at distinct approaches,
+  /// then any whose score could still overtake, see max_gain).
+  int max_grasps = 12;
+  /// In a search: a grasp is refined too when its score times (1 + max_gain) reaches the lowest
+  /// refined score among the chosen ones: the largest relative gain refinement is expected to
+  /// find (measured gains: docs/method.md).
+  double max_gain = 0.25;
+  Problem validate() const;
+};
 
 /// Approach angles θp = from, from + step, ... <= to (degrees).
 struct SearchParams {
@@ -38,6 +61,7 @@ struct SearchParams {
   /// q_robust takes the lowest Q over the grasp's palm moved by ± this along the palm and across
   /// it (mm, joints unchanged), scored as placed. 0: no offsets.
   double robust_offset_mm = 0.5;
+  RefineParams refine;
   int max_angles = 36000;
   int max_alternatives = 32;
   int angle_count() const;
@@ -98,6 +122,14 @@ class Planner {
   Grasp evaluate(const HandPose& pose_caller) const;
   /// Runs the generator at one angle (caller frame result).
   Grasp generate(double approach_deg) const;
+  /// The refinement stage (RefineParams, docs/method.md) from a grasp in the caller frame, e.g. a
+  /// generator grasp or a cached one: its pose is scored again first. Returns the best pose found
+  /// (caller frame) with Q, q_robust (palm offsets only, as evaluate) and Grasp::refinement; the
+  /// start scored again, with refinement.refined false, when the start is not feasible and
+  /// enveloping. Refines whatever params().search.refine.enabled says (that flag is whether a
+  /// search refines). approach_deg, converged, iterations and gains are the start's. Ranks by
+  /// params().search.rank. When stop fires it returns the best pose accepted so far.
+  Grasp refine(const Grasp& start_caller_frame, const StopPredicate& stop = {}) const;
   const ObjectInfo& object() const { return info_; }
   const PlanParams& params() const { return params_; }
   const ObjectImage& image() const { return *image_; }
@@ -110,6 +142,10 @@ class Planner {
  private:
   Planner() = default;
   Grasp to_caller(Grasp g) const;
+  detail::RefineContext refine_context() const;
+  /// Refines, in place (object frame), the grasps that can still be chosen; false if stopped.
+  bool refine_chosen(std::vector<Grasp>& all, const std::vector<double>& cap,
+                     const Executor& exec, const StopPredicate& stop) const;
   PlanParams params_;
   ObjectInfo info_;
   std::shared_ptr<ObjectImage> image_;
