@@ -7,6 +7,7 @@ grasp_add_library(grasp_core ALIAS grasp::core
     src/generator.cpp
     src/geometry.cpp
     src/hand.cpp
+    src/obstacles.cpp
     src/outline.cpp
     src/quality.cpp
     src/raster.cpp

@@ -6,7 +6,8 @@
 
 namespace grasp {
 
-ClearanceMap::ClearanceMap(const ObjectImage& object, double margin_mm)
+ClearanceMap::ClearanceMap(const ObjectImage& object, double margin_mm,
+                           const ObjectImage* obstacles)
     : res_(object.resolution_mm), inv_res_(1.0 / object.resolution_mm), margin_mm_(margin_mm) {
   const int m = static_cast<int>(std::ceil(margin_mm / res_));
   const LatticeWindow& o = object.window;
@@ -16,7 +17,8 @@ ClearanceMap::ClearanceMap(const ObjectImage& object, double margin_mm)
   std::vector<int> d(W * H, kInf);
   for (size_t j = 0; j < H; ++j) {
     for (size_t i = 0; i < W; ++i) {
-      if (object.at(w_.i0 + static_cast<int>(i), w_.j0 + static_cast<int>(j)) != 0)
+      const int ii = w_.i0 + static_cast<int>(i), jj = w_.j0 + static_cast<int>(j);
+      if (object.at(ii, jj) != 0 || (obstacles != nullptr && obstacles->at(ii, jj) != 0))
         d[j * W + i] = 0;
     }
   }

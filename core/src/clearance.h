@@ -8,11 +8,13 @@
 namespace grasp {
 
 /// Chamfer (3-4) distance from every pixel of O's window plus a margin to the nearest pixel
-/// holding object, turned into a conservative lower bound of the Euclidean distance in mm.
+/// holding object (or obstacle, when given: same lattice), turned into a conservative lower bound
+/// of the Euclidean distance in mm.
 class ClearanceMap {
  public:
-  ClearanceMap(const ObjectImage& object, double margin_mm);
-  /// Lower bound of the distance (mm) from p to the object; the margin beyond the map.
+  ClearanceMap(const ObjectImage& object, double margin_mm, const ObjectImage* obstacles = nullptr);
+  /// Lower bound of the distance (mm) from p to the object or an obstacle within the map; the
+  /// margin beyond the map.
   double at(Vec2 p) const;
 
  private:

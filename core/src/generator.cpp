@@ -88,6 +88,21 @@ Forces forces_from(const Histogram& h, const HandModel& hand, double res) {
   return f;
 }
 
+/// Obstacle pixels in either strip of a link (ho: the obstacle raster's H) push it out like
+/// object pixels in its B_n; they move the step control's touching flags but never count as
+/// contact.
+void add_obstacle_forces(const Histogram& ho, const HandModel& hand, double res, Forces& f) {
+  for (int n = 0; n < kLinkCount; ++n) {
+    const int64_t hits = ho[static_cast<size_t>(label_inner(n) + 1)] +
+                         ho[static_cast<size_t>(label_outer(n) + 1)];
+    if (hits == 0) continue;
+    f.outer[static_cast<size_t>(n)] +=
+        static_cast<double>(hits) / kFull / (hand.length(n) / res);
+    f.outer_clear = false;
+    (n == kPalm ? f.palm_touching : n < kPalm ? f.index_touching : f.thumb_touching) = true;
+  }
+}
+
 /// One iteration's changes: Δθ by joint (deg) and the palm translation (mm).
 struct Step {
   std::array<double, kLinkCount> joint{};
@@ -192,20 +207,35 @@ void limit_travel(const HandModel& hand, const GeneratorParams& p, const Forces&
 
 GraspGenerator::GraspGenerator(const ObjectImage& object, const Outline& outline,
                                double object_radius_mm, const HandModel& hand,
-                               const GeneratorParams& params, const QualityParams& quality)
+                               const GeneratorParams& params, const QualityParams& quality,
+                               const Obstacles* obstacles)
     : object_(object),
       outline_(outline),
       radius_(object_radius_mm),
       hand_(hand),
       params_(params),
       quality_(quality) {
+  if (obstacles != nullptr && !obstacles->polygons.empty()) obstacles_ = obstacles;
   counter_ = make_counter(params_.implementation, object_, canvas_half_mm());
+  const ObjectImage* near = nullptr;
+  if (obstacles_ != nullptr && obstacles_->image.area_prefix.size() > 1 &&
+      obstacles_->image.area_prefix.back() > 0) {
+    near = &obstacles_->image;
+    obstacle_counter_ = make_counter(params_.implementation, *near, canvas_half_mm());
+  }
   // The map reaches as far as a clearance can still shrink a free part's cap.
   const double margin = params_.approach_fraction > 0
                             ? params_.max_step_fraction * hand_.strip_mm / params_.approach_fraction
                             : 0.0;
   clearance_ =
-      std::make_shared<const ClearanceMap>(object_, std::max(4.0 * hand_.strip_mm, margin));
+      std::make_shared<const ClearanceMap>(object_, std::max(4.0 * hand_.strip_mm, margin), near);
+}
+
+double hand_reach_mm(const HandModel& hand, const GeneratorParams& params, double object_radius_mm,
+                     double resolution_mm) {
+  const double start = object_radius_mm + hand.strip_mm + params.start_clearance_mm;
+  const double finger = std::max(hand.index_length_mm(), hand.thumb_length_mm());
+  return start + 0.5 * hand.length(kPalm) + finger + 2 * hand.strip_mm + resolution_mm;
 }
 
 double GraspGenerator::start_distance_mm() const {
@@ -213,9 +243,22 @@ double GraspGenerator::start_distance_mm() const {
 }
 
 double GraspGenerator::canvas_half_mm() const {
-  const double finger = std::max(hand_.index_length_mm(), hand_.thumb_length_mm());
-  return start_distance_mm() + 0.5 * hand_.length(kPalm) + finger + 2 * hand_.strip_mm +
-         object_.resolution_mm;
+  return hand_reach_mm(hand_, params_, radius_, object_.resolution_mm);
+}
+
+bool GraspGenerator::obstacle_overlaps(const LinkFrame& link) const {
+  return obstacles_ != nullptr && obstacles_->polygons.overlaps(link);
+}
+
+bool GraspGenerator::feasible(const std::array<LinkFrame, kLinkCount>& links,
+                              const Histogram& h) const {
+  for (int n = 0; n < kLinkCount; ++n) {
+    if (h[static_cast<size_t>(label_outer(n) + 1)] != 0) return false;
+  }
+  for (const LinkFrame& link : links) {
+    if (obstacle_overlaps(link)) return false;
+  }
+  return true;
 }
 
 HandPose GraspGenerator::start_pose(double approach_deg) const {
@@ -242,13 +285,37 @@ struct Loop {
   const ClearanceMap& clearance;
   double res;
   double max_palm_distance;
+  const OverlapCounter* obstacle_counter;  ///< null without obstacles within reach
+  const GraspGenerator& generator;         ///< its exact obstacle test
+
+  /// F(A_n), F(B_n) of eq. (9) with the obstacles' push added. In the feasibility pass a link
+  /// whose raster is clear but which still overlaps an obstacle's exact polygon is pushed out by
+  /// the pass's minimum step.
+  Forces forces(const std::array<LinkFrame, kLinkCount>& links, bool feasibility, Histogram& h,
+                Histogram& ho) const {
+    counter.count_forces(links, h);
+    Forces f = forces_from(h, hand, res);
+    if (obstacle_counter != nullptr) {
+      obstacle_counter->count_forces(links, ho);
+      add_obstacle_forces(ho, hand, res, f);
+    }
+    if (feasibility && f.outer_clear) {
+      for (int n = 0; n < kLinkCount; ++n) {
+        if (generator.obstacle_overlaps(links[static_cast<size_t>(n)])) {
+          f.outer[static_cast<size_t>(n)] = 1e-12;
+          f.outer_clear = false;
+        }
+      }
+    }
+    return f;
+  }
 
   /// Runs up to max_iter iterations from pose. Outward-only when feasibility is set: stops as
   /// soon as no outer strip holds object. Returns iterations used; sets done when the stopping
   /// rule (or feasibility) was met.
   int run(HandPose& pose, int max_iter, bool feasibility, bool& done, Gains& g) const {
     Step prev;
-    Histogram h;
+    Histogram h, ho;
     const double alpha = feasibility ? 0.0 : p.alpha;
     const double lambda = feasibility ? 0.0 : p.lambda;
     // Feasibility pass: an outer strip that holds object moves out by at least this much.
@@ -257,8 +324,7 @@ struct Loop {
     done = false;
     for (int it = 0; it < max_iter; ++it) {
       const auto links = place_links(hand, pose);
-      counter.count_forces(links, h);
-      const Forces f = forces_from(h, hand, res);
+      const Forces f = forces(links, feasibility, h, ho);
       if (feasibility && f.outer_clear) {
         done = true;
         return it;
@@ -328,8 +394,14 @@ Grasp GraspGenerator::run_from(const HandPose& start,
   for (size_t k = 0; k < g.joint.size(); ++k) g.joint[k] = gain(gains[k]);
   g.palm = gain(gains[kLinkCount]);
   const double approach_deg = start.palm_angle_deg;
-  const Loop loop{
-      hand_, params_, *counter_, *clearance_, object_.resolution_mm, start_distance_mm()};
+  const Loop loop{hand_,
+                  params_,
+                  *counter_,
+                  *clearance_,
+                  object_.resolution_mm,
+                  start_distance_mm(),
+                  obstacle_counter_.get(),
+                  *this};
   bool converged = false, feasible = false;
   const int main = loop.run(pose, params_.max_iterations, false, converged, g);
   Gains fresh;
@@ -350,10 +422,7 @@ Grasp GraspGenerator::evaluate(const HandPose& pose) const {
   const auto links = place_links(hand_, pose);
   Histogram h;
   counter_->count(links, h);
-  g.feasible = true;
-  for (int n = 0; n < kLinkCount; ++n) {
-    if (h[static_cast<size_t>(label_outer(n) + 1)] != 0) g.feasible = false;
-  }
+  g.feasible = feasible(links, h);
   g.contacts = measure_contacts(outline_, links, hand_.strip_mm, quality_.contact_depth_mm);
   g.enveloping = enveloping(g.contacts);
   g.quality = quality(hand_, pose.joint_deg, g.contacts, quality_);

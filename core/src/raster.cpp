@@ -134,27 +134,12 @@ double sub_center(int64_t g, int s, double res) {
 
 }  // namespace
 
-Result<ObjectImage> rasterize(const Polygon& poly, const RasterParams& params, int64_t max_pixels) {
-  if (auto p = params.validate()) return *p;
-  if (poly.size() < 3) return Error{ErrorCode::kDegenerateObject, "polygon needs 3 vertices"};
-  const double res = params.resolution_mm;
-  const int S = params.coverage == Coverage::kArea ? params.supersample : 1;
-  const Box b = bounding_box(poly);
-  const double hx = std::max(std::abs(b.min.x), std::abs(b.max.x));
-  const double hy = std::max(std::abs(b.min.y), std::abs(b.max.y));
-  const double nx = std::ceil(hx / res) + 1, ny = std::ceil(hy / res) + 1;
-  if (4.0 * nx * ny > static_cast<double>(max_pixels)) {
-    return Error{ErrorCode::kObjectTooLarge,
-                 "object image would need " + std::to_string(static_cast<int64_t>(4 * nx * ny)) +
-                     " pixels at " + std::to_string(res) + " mm/px; the limit is " +
-                     std::to_string(max_pixels) + ": use a coarser resolution_mm"};
-  }
-  ObjectImage img;
-  img.resolution_mm = res;
-  img.coverage = params.coverage;
-  img.window = {-static_cast<int>(nx), -static_cast<int>(ny), 2 * static_cast<int>(nx),
-                2 * static_cast<int>(ny)};
-  const LatticeWindow& w = img.window;
+namespace {
+
+/// Adds to count (pixels of window w, row-major) the sub-samples of each pixel that lie inside
+/// poly (even-odd), S x S sub-samples per pixel. Edges beyond the window are clipped.
+void accumulate(const Polygon& poly, double res, int S, const LatticeWindow& w,
+                std::vector<uint16_t>& count) {
   const int64_t sub_rows = static_cast<int64_t>(w.height) * S;
   const int64_t g_row0 = static_cast<int64_t>(w.j0) * S;
   const int64_t g_col0 = static_cast<int64_t>(w.i0) * S;
@@ -195,7 +180,6 @@ Result<ObjectImage> rasterize(const Polygon& poly, const RasterParams& params, i
     }
   }
 
-  std::vector<uint16_t> count(static_cast<size_t>(w.width) * static_cast<size_t>(w.height), 0);
   const int64_t sub_cols = static_cast<int64_t>(w.width) * S;
   for (int64_t r = 0; r < sub_rows; ++r) {
     auto first = xs.begin() + offset[static_cast<size_t>(r)];
@@ -222,9 +206,17 @@ Result<ObjectImage> rasterize(const Polygon& poly, const RasterParams& params, i
       }
     }
   }
+}
+
+/// O from the sub-sample counts (at most S x S a pixel: overlapping polygons of a union saturate)
+/// and its prefix sums.
+void finish(ObjectImage& img, const std::vector<uint16_t>& count, int S) {
+  const LatticeWindow& w = img.window;
   const int scale = kFull / (S * S);
+  const int most = S * S;
   img.value.resize(count.size());
-  for (size_t k = 0; k < count.size(); ++k) img.value[k] = static_cast<uint16_t>(count[k] * scale);
+  for (size_t k = 0; k < count.size(); ++k)
+    img.value[k] = static_cast<uint16_t>(std::min<int>(count[k], most) * scale);
   img.row_prefix.assign(static_cast<size_t>(w.height) * static_cast<size_t>(w.width + 1), 0);
   for (int j = 0; j < w.height; ++j) {
     int32_t* pre = &img.row_prefix[static_cast<size_t>(j) * static_cast<size_t>(w.width + 1)];
@@ -251,6 +243,74 @@ Result<ObjectImage> rasterize(const Polygon& poly, const RasterParams& params, i
           img.row_prefix[static_cast<size_t>(j) * stride + static_cast<size_t>(i + 1)];
     }
   }
+}
+
+Error too_many_pixels(double pixels, double res, int64_t max_pixels) {
+  return Error{ErrorCode::kObjectTooLarge,
+               "object image would need " + std::to_string(static_cast<int64_t>(pixels)) +
+                   " pixels at " + std::to_string(res) + " mm/px; the limit is " +
+                   std::to_string(max_pixels) + ": use a coarser resolution_mm"};
+}
+
+}  // namespace
+
+Result<ObjectImage> rasterize(const Polygon& poly, const RasterParams& params, int64_t max_pixels) {
+  if (auto p = params.validate()) return *p;
+  if (poly.size() < 3) return Error{ErrorCode::kDegenerateObject, "polygon needs 3 vertices"};
+  const double res = params.resolution_mm;
+  const int S = params.coverage == Coverage::kArea ? params.supersample : 1;
+  const Box b = bounding_box(poly);
+  const double hx = std::max(std::abs(b.min.x), std::abs(b.max.x));
+  const double hy = std::max(std::abs(b.min.y), std::abs(b.max.y));
+  const double nx = std::ceil(hx / res) + 1, ny = std::ceil(hy / res) + 1;
+  if (4.0 * nx * ny > static_cast<double>(max_pixels)) {
+    return too_many_pixels(4 * nx * ny, res, max_pixels);
+  }
+  ObjectImage img;
+  img.resolution_mm = res;
+  img.coverage = params.coverage;
+  img.window = {-static_cast<int>(nx), -static_cast<int>(ny), 2 * static_cast<int>(nx),
+                2 * static_cast<int>(ny)};
+  std::vector<uint16_t> count(
+      static_cast<size_t>(img.window.width) * static_cast<size_t>(img.window.height), 0);
+  accumulate(poly, res, S, img.window, count);
+  finish(img, count, S);
+  return img;
+}
+
+Result<ObjectImage> rasterize_union(const std::vector<Polygon>& polys, const RasterParams& params,
+                                    const Box& clip, int64_t max_pixels) {
+  if (auto p = params.validate()) return *p;
+  const double res = params.resolution_mm;
+  const int S = params.coverage == Coverage::kArea ? params.supersample : 1;
+  Box b{{clip.max.x, clip.max.y}, {clip.min.x, clip.min.y}};
+  for (const Polygon& poly : polys) {
+    if (poly.size() < 3) return Error{ErrorCode::kDegenerateObject, "polygon needs 3 vertices"};
+    const Box pb = bounding_box(poly);
+    b.min = {std::min(b.min.x, pb.min.x), std::min(b.min.y, pb.min.y)};
+    b.max = {std::max(b.max.x, pb.max.x), std::max(b.max.y, pb.max.y)};
+  }
+  b.min = {std::max(b.min.x, clip.min.x), std::max(b.min.y, clip.min.y)};
+  b.max = {std::min(b.max.x, clip.max.x), std::min(b.max.y, clip.max.y)};
+  ObjectImage img;
+  img.resolution_mm = res;
+  img.coverage = params.coverage;
+  if (!(b.min.x <= b.max.x && b.min.y <= b.max.y)) {
+    finish(img, {}, S);  // an empty window: holds nothing
+    return img;
+  }
+  // Pixels whose centre lies in the box, and one more on every side.
+  const int i0 = static_cast<int>(std::floor(b.min.x / res - 0.5)) - 1;
+  const int i1 = static_cast<int>(std::ceil(b.max.x / res - 0.5)) + 1;
+  const int j0 = static_cast<int>(std::floor(b.min.y / res - 0.5)) - 1;
+  const int j1 = static_cast<int>(std::ceil(b.max.y / res - 0.5)) + 1;
+  const double pixels = (static_cast<double>(i1) - i0 + 1) * (static_cast<double>(j1) - j0 + 1);
+  if (pixels > static_cast<double>(max_pixels)) return too_many_pixels(pixels, res, max_pixels);
+  img.window = {i0, j0, i1 - i0 + 1, j1 - j0 + 1};
+  std::vector<uint16_t> count(
+      static_cast<size_t>(img.window.width) * static_cast<size_t>(img.window.height), 0);
+  for (const Polygon& poly : polys) accumulate(poly, res, S, img.window, count);
+  finish(img, count, S);
   return img;
 }
 

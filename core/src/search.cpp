@@ -130,8 +130,61 @@ Problem PlanParams::validate() const {
   return std::nullopt;
 }
 
-Result<Planner> Planner::create(const Polygon& contour, const PlanParams& params) {
+std::vector<std::size_t> obstacles_near(const Polygon& contour, const PlanParams& params,
+                                        const std::vector<Polygon>& obstacles) {
+  std::vector<std::size_t> out;
+  auto cleaned = clean_polygon(contour);
+  if (!cleaned || obstacles.empty()) return out;
+  const Vec2 c = area_centroid(cleaned.value());
+  const double reach = hand_reach_mm(params.hand, params.generator, max_radius(cleaned.value(), c),
+                                     params.raster.resolution_mm);
+  for (std::size_t k = 0; k < obstacles.size(); ++k) {
+    if (polygon_meets_disc(obstacles[k], c, reach)) out.push_back(k);
+  }
+  return out;
+}
+
+namespace {
+
+/// The obstacles in the object frame (centroid c) and the raster of those near it.
+Result<std::shared_ptr<Obstacles>> make_obstacles(const std::vector<Polygon>& cleaned,
+                                                  const std::vector<std::size_t>& near, Vec2 c,
+                                                  double reach, const RasterParams& raster) {
+  std::vector<Polygon> all;
+  all.reserve(cleaned.size());
+  for (const Polygon& poly : cleaned) {
+    Polygon moved;
+    moved.reserve(poly.size());
+    for (const Vec2& v : poly) moved.push_back(v - c);
+    all.push_back(std::move(moved));
+  }
+  std::vector<Polygon> close;
+  for (std::size_t k : near) close.push_back(all[k]);
+  auto img = rasterize_union(close, raster, Box{{-reach, -reach}, {reach, reach}});
+  if (!img) {
+    return Error{img.error().code, "the obstacles near the object: " + img.error().message};
+  }
+  auto out = std::make_shared<Obstacles>();
+  out->polygons = ObstacleSet(std::move(all));
+  out->image = std::move(img).value();
+  return out;
+}
+
+}  // namespace
+
+Result<Planner> Planner::create(const Polygon& contour, const PlanParams& params,
+                                const std::vector<Polygon>& obstacles) {
   if (auto p = params.validate()) return *p;
+  std::vector<Polygon> clean_obstacles;
+  clean_obstacles.reserve(obstacles.size());
+  for (std::size_t k = 0; k < obstacles.size(); ++k) {
+    auto c = clean_polygon(obstacles[k]);
+    if (!c) {
+      return Error{ErrorCode::kInvalidArgument,
+                   "obstacle " + std::to_string(k) + ": " + c.error().message};
+    }
+    clean_obstacles.push_back(std::move(c).value());
+  }
   auto cleaned = clean_polygon(contour);
   if (!cleaned) return cleaned.error();
   const Polygon& poly = cleaned.value();
@@ -166,8 +219,18 @@ Result<Planner> Planner::create(const Polygon& contour, const PlanParams& params
   if (!img) return img.error();
   pl.image_ = std::make_shared<ObjectImage>(std::move(img).value());
   pl.outline_ = std::make_shared<Outline>(std::move(centred));
+  if (!clean_obstacles.empty()) {
+    const auto near = obstacles_near(poly, params, clean_obstacles);
+    const double reach = hand_reach_mm(params.hand, params.generator, pl.info_.max_radius_mm,
+                                       params.raster.resolution_mm);
+    auto obs = make_obstacles(clean_obstacles, near, pl.info_.centroid, reach, params.raster);
+    if (!obs) return obs.error();
+    pl.obstacles_ = std::move(obs).value();
+    for (std::size_t k : near) pl.near_.push_back(clean_obstacles[k]);
+  }
   pl.generator_ = std::make_shared<GraspGenerator>(*pl.image_, *pl.outline_, pl.info_.max_radius_mm,
-                                                   params.hand, params.generator, params.quality);
+                                                   params.hand, params.generator, params.quality,
+                                                   pl.obstacles_.get());
   return pl;
 }
 
@@ -395,8 +458,9 @@ bool Planner::refine_chosen(std::vector<Grasp>& all, const std::vector<double>& 
 }
 
 Result<SearchResult> plan_grasp(const Polygon& contour, const PlanParams& params,
-                                const Executor& exec, const StopPredicate& stop) {
-  auto planner = Planner::create(contour, params);
+                                const Executor& exec, const StopPredicate& stop,
+                                const std::vector<Polygon>& obstacles) {
+  auto planner = Planner::create(contour, params, obstacles);
   if (!planner) return planner.error();
   return planner->search(exec, stop);
 }

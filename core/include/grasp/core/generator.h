@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "grasp/core/hand.h"
+#include "grasp/core/obstacles.h"
 #include "grasp/core/outline.h"
 #include "grasp/core/quality.h"
 #include "grasp/core/raster.h"
@@ -92,7 +93,7 @@ struct Grasp {
   HandPose pose;
   QualityTerms quality;
   Contacts contacts;
-  bool feasible = false;    ///< no object in any outer strip B_n
+  bool feasible = false;    ///< GraspGenerator::feasible: no object in B_n, no obstacle overlap
   bool enveloping = false;  ///< palm, index finger and thumb all touch the object (outline.h)
   bool converged = false;   ///< the main loop met the stopping rule before its cap
   int iterations = 0;       ///< main loop + feasibility pass
@@ -106,15 +107,29 @@ struct Grasp {
   Refinement refinement;
 };
 
+/// How far from the object's centroid (mm) any point of the hand can be in a pose the generator
+/// reaches: the palm within its start distance (object radius + h + start clearance), plus half
+/// the palm, the longer finger and two strips, plus a pixel. Obstacles beyond it cannot touch the
+/// hand of a plan (docs/method.md).
+double hand_reach_mm(const HandModel& hand, const GeneratorParams& params, double object_radius_mm,
+                     double resolution_mm);
+
 /// Algorithm 1 for one object image; reusable across approach angles and threads (const).
 class GraspGenerator {
  public:
   /// object: the raster that moves the links; outline: the same object's exact outline (same
-  /// frame), which the contacts and Q are measured on. Both must outlive the generator.
+  /// frame), which the contacts and Q are measured on. obstacles (same frame, or null): what the
+  /// hand must not overlap. All must outlive the generator.
   /// object_radius_mm: largest distance from the origin (centroid) to the contour.
   GraspGenerator(const ObjectImage& object, const Outline& outline, double object_radius_mm,
                  const HandModel& hand, const GeneratorParams& params,
-                 const QualityParams& quality);
+                 const QualityParams& quality, const Obstacles* obstacles = nullptr);
+  /// The feasibility rule, for every pose any stage scores: no object in any outer strip B_n
+  /// (h as count() fills it for links) and no obstacle overlapping either strip of any link
+  /// (exact polygons).
+  bool feasible(const std::array<LinkFrame, kLinkCount>& links, const Histogram& h) const;
+  /// Whether some obstacle overlaps either strip of link n (exact polygons).
+  bool obstacle_overlaps(const LinkFrame& link) const;
   /// Runs Algorithm 1 at approach angle θp (degrees) from start_pose(θp).
   Grasp run(double approach_deg) const;
   /// Runs Algorithm 1 from a given pose (its palm angle is the approach angle), e.g. a warm start
@@ -139,7 +154,9 @@ class GraspGenerator {
   HandModel hand_;
   GeneratorParams params_;
   QualityParams quality_;
+  const Obstacles* obstacles_ = nullptr;
   std::unique_ptr<OverlapCounter> counter_;
+  std::unique_ptr<OverlapCounter> obstacle_counter_;  ///< null when no obstacle is within reach
   std::shared_ptr<const class ClearanceMap> clearance_;
 };
 

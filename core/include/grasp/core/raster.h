@@ -286,5 +286,11 @@ struct ObjectImage {
 /// over max_pixels.
 Result<ObjectImage> rasterize(const Polygon& poly, const RasterParams& params,
                               int64_t max_pixels = 64'000'000);
+/// Rasterises the union of polys (each even-odd; where they overlap a pixel saturates at kFull)
+/// on the lattice window that covers their bounding box within clip (mm), with a margin of 1 px:
+/// obstacles, of which only what lies within the hand's reach matters. An empty window when none
+/// lies within clip.
+Result<ObjectImage> rasterize_union(const std::vector<Polygon>& polys, const RasterParams& params,
+                                    const Box& clip, int64_t max_pixels = 64'000'000);
 
 }  // namespace grasp

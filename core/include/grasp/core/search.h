@@ -111,10 +111,20 @@ struct SearchResult {
   std::vector<CurvePoint> curve;
 };
 
+/// Indices of the obstacles that could touch the hand of a plan for contour (all in one frame):
+/// those that meet the disc of hand_reach_mm about the contour's area centroid. The rest cannot
+/// change a plan. Empty when the contour is not a valid polygon. Planner::create and the results
+/// cache's key both use this one rule.
+std::vector<std::size_t> obstacles_near(const Polygon& contour, const PlanParams& params,
+                                        const std::vector<Polygon>& obstacles);
+
 /// Engine: validated object and image, reusable for many searches and evaluations.
 class Planner {
  public:
-  static Result<Planner> create(const Polygon& contour, const PlanParams& params);
+  /// obstacles: polygons in the contour's frame no strip of the hand may overlap (obstacles.h);
+  /// each must be a valid polygon (clean_polygon), else kInvalidArgument naming it.
+  static Result<Planner> create(const Polygon& contour, const PlanParams& params,
+                                const std::vector<Polygon>& obstacles = {});
   /// Algorithm 2 over params.search. kCancelled if stop fired.
   Result<SearchResult> search(const Executor& exec = serial_executor(),
                               const StopPredicate& stop = {}) const;
@@ -138,6 +148,8 @@ class Planner {
   const GraspGenerator& generator() const { return *generator_; }
   /// Link frames of a grasp (caller frame).
   std::array<LinkFrame, kLinkCount> links(const Grasp& g) const;
+  /// The obstacles near the object (obstacles_near), cleaned, in the caller frame.
+  const std::vector<Polygon>& near_obstacles() const { return near_; }
 
  private:
   Planner() = default;
@@ -151,11 +163,14 @@ class Planner {
   std::shared_ptr<ObjectImage> image_;
   std::shared_ptr<Outline> outline_;
   std::shared_ptr<GraspGenerator> generator_;
+  std::shared_ptr<Obstacles> obstacles_;  ///< object frame; null without obstacles
+  std::vector<Polygon> near_;
 };
 
 /// One call: validate, rasterise, search.
 Result<SearchResult> plan_grasp(const Polygon& contour, const PlanParams& params = {},
                                 const Executor& exec = serial_executor(),
-                                const StopPredicate& stop = {});
+                                const StopPredicate& stop = {},
+                                const std::vector<Polygon>& obstacles = {});
 
 }  // namespace grasp
