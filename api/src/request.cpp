@@ -94,10 +94,14 @@ std::string num(double v) {
 
 // ---------------------------------------------------------------- sections
 
-void read_polygon(const ObjectReader& root, const RequestLimits& limits, Polygon& out) {
+double read_units(const ObjectReader& root) {
   std::string units = "mm";
   root.choice("units", kUnits, units);
-  const double scale = millimetres_per(units);
+  return millimetres_per(units);
+}
+
+void read_polygon(const ObjectReader& root, const RequestLimits& limits, double scale,
+                  Polygon& out) {
   if (root.require("object") == nullptr) return;
   const ObjectReader object = root.object("object", {"polygon"});
   const json* poly = object.require("polygon");
@@ -119,6 +123,50 @@ void read_polygon(const ObjectReader& root, const RequestLimits& limits, Polygon
     std::array<double, 2> xy{};
     if (detail::read_numbers((*poly)[k], pointer_join(ptr, k), errors, xy, "an [x, y] vertex")) {
       out.push_back({scale * xy[0], scale * xy[1]});
+    }
+  }
+}
+
+void read_obstacles(const ObjectReader& root, const RequestLimits& limits, double scale,
+                    std::vector<Polygon>& out) {
+  const json* list = root.find("obstacles");
+  if (list == nullptr) return;
+  Errors& errors = root.errors();
+  const std::string ptr = root.pointer("obstacles");
+  if (!list->is_array()) {
+    errors.shape(ptr, ptr + " must be an array of polygons, got " + detail::type_name(*list));
+    return;
+  }
+  if (list->size() > limits.max_obstacles) {
+    errors.value(ptr, ptr + " holds " + std::to_string(list->size()) +
+                          " obstacles; the limit is " + std::to_string(limits.max_obstacles) +
+                          ": send only the obstacles near the object");
+    return;
+  }
+  std::size_t vertices = 0;
+  for (const json& poly : *list) vertices += poly.is_array() ? poly.size() : 0;
+  if (vertices > limits.max_obstacle_vertices) {
+    errors.value(ptr, ptr + " has " + std::to_string(vertices) + " vertices in all; the limit is " +
+                          std::to_string(limits.max_obstacle_vertices) +
+                          ": simplify the obstacles");
+    return;
+  }
+  out.resize(list->size());
+  for (std::size_t k = 0; k < list->size(); ++k) {
+    const json& poly = (*list)[k];
+    const std::string at = pointer_join(ptr, k);
+    if (!poly.is_array() || poly.size() < 3) {
+      errors.shape(at, at + " must be an array of at least 3 [x, y] vertices, got " +
+                           (poly.is_array() ? std::to_string(poly.size()) + " vertices"
+                                            : detail::type_name(poly)));
+      continue;
+    }
+    out[k].reserve(poly.size());
+    for (std::size_t v = 0; v < poly.size(); ++v) {
+      std::array<double, 2> xy{};
+      if (detail::read_numbers(poly[v], pointer_join(at, v), errors, xy, "an [x, y] vertex")) {
+        out[k].push_back({scale * xy[0], scale * xy[1]});
+      }
     }
   }
 }
@@ -215,17 +263,19 @@ void read_search(const ObjectReader& root, SearchParams& search) {
 
 /// Object, units, hand, quality, raster, generator: what plan and evaluate share.
 void read_common(const ObjectReader& root, const RequestLimits& limits, Polygon& polygon,
-                 PlanParams& params) {
-  read_polygon(root, limits, polygon);
+                 std::vector<Polygon>& obstacles, PlanParams& params) {
+  const double scale = read_units(root);
+  read_polygon(root, limits, scale, polygon);
+  read_obstacles(root, limits, scale, obstacles);
   read_hand(root, params.hand);
   read_quality(root, params.quality);
   read_raster(root, params.raster);
   read_generator(root, params.generator);
 }
 
-const std::vector<std::string_view> kCommonFields = {"object",   "units",     "hand",
-                                                     "quality",  "raster",    "resolution_mm",
-                                                     "coverage", "generator", "closure"};
+const std::vector<std::string_view> kCommonFields = {
+    "object",   "units",     "hand",    "quality",  "raster", "resolution_mm",
+    "coverage", "generator", "closure", "obstacles"};
 
 void read_closure(const ObjectReader& root, double& mu) {
   const ObjectReader c = root.object("closure", {"mu"});
@@ -510,7 +560,9 @@ std::string edge_name(std::size_t e, const std::vector<std::size_t>& index) {
 /// Refuses a polygon whose boundary touches or crosses itself, naming the vertices or edges
 /// (numbered as sent). Polygons clean_polygon refuses (not finite, beyond 1 km, fewer than 3
 /// distinct vertices, zero area) are left to it.
-std::optional<Problem> check_simple(const Polygon& polygon) {
+std::optional<Problem> check_simple(const Polygon& polygon,
+                                    const std::string& pointer = "/object/polygon",
+                                    const std::string& slug = "degenerate-object") {
   std::vector<Vec2> p;
   std::vector<std::size_t> index;  ///< p[k] is vertex index[k] of the request
   for (std::size_t k = 0; k < polygon.size(); ++k) {
@@ -541,24 +593,34 @@ std::optional<Problem> check_simple(const Polygon& polygon) {
   });
   for (std::size_t k = 1; k < order.size(); ++k) {
     if (p[order[k - 1]] == p[order[k]]) {
-      return make_problem(422, "degenerate-object",
+      return make_problem(422, slug,
                           "polygon vertex " + std::to_string(index[order[k - 1]]) + " and vertex " +
                               std::to_string(index[order[k]]) +
                               " are the same point, so the boundary touches itself" + fix,
-                          "/object/polygon");
+                          pointer);
     }
   }
   if (const auto pair = CrossingFinder(p).find()) {
     const auto [e1, e2] = std::minmax(pair->first, pair->second);
     return make_problem(
-        422, "degenerate-object",
+        422, slug,
         "polygon " + edge_name(e1, index) + " crosses or touches " + edge_name(e2, index) + fix,
-        "/object/polygon");
+        pointer);
   }
   return std::nullopt;
 }
 
 }  // namespace
+
+std::optional<Problem> check_obstacle(const Polygon& obstacle, const std::string& pointer) {
+  auto cleaned = clean_polygon(obstacle);
+  if (!cleaned) {
+    return make_problem(422, "invalid-argument",
+                        pointer + " is not an obstacle polygon: " + cleaned.error().message,
+                        pointer);
+  }
+  return check_simple(obstacle, pointer, "invalid-argument");
+}
 
 bool detail::is_simple_polygon(const Polygon& polygon) {
   return !check_simple(polygon).has_value();
@@ -610,12 +672,15 @@ ApiResult<PlanRequest> parse_plan_request(const json& request, const RequestLimi
   const ObjectReader root(&request, "", errors, with(kCommonFields, {"search", "alternatives"}));
   if (!root.present()) return errors.problem();
   PlanRequest out;
-  read_common(root, limits, out.polygon, out.params);
+  read_common(root, limits, out.polygon, out.obstacles, out.params);
   read_search(root, out.params.search);
   read_closure(root, out.closure_mu);
   if (!errors.empty()) return errors.problem();
   if (auto p = validate_params(out.params)) return *p;
   if (auto p = check_simple(out.polygon)) return *p;
+  for (std::size_t k = 0; k < out.obstacles.size(); ++k) {
+    if (auto p = check_obstacle(out.obstacles[k], pointer_join("/obstacles", k))) return *p;
+  }
   return out;
 }
 
@@ -625,12 +690,15 @@ ApiResult<EvaluateRequest> parse_evaluate_request(const json& request,
   const ObjectReader root(&request, "", errors, with(kCommonFields, {"poses"}));
   if (!root.present()) return errors.problem();
   EvaluateRequest out;
-  read_common(root, limits, out.polygon, out.params);
+  read_common(root, limits, out.polygon, out.obstacles, out.params);
   read_poses(root, limits, out.poses);
   read_closure(root, out.closure_mu);
   if (!errors.empty()) return errors.problem();
   if (auto p = validate_params(out.params)) return *p;
   if (auto p = check_simple(out.polygon)) return *p;
+  for (std::size_t k = 0; k < out.obstacles.size(); ++k) {
+    if (auto p = check_obstacle(out.obstacles[k], pointer_join("/obstacles", k))) return *p;
+  }
   for (std::size_t k = 0; k < out.poses.size(); ++k) {
     check_pose(out.poses[k], out.params.hand, pointer_join("/poses", k), errors);
   }

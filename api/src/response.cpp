@@ -86,7 +86,34 @@ Result<Polygon> canonical_contour(const Polygon& mm_polygon) {
   return std::move(c).value().contour;
 }
 
-std::string canonical_hash(const Polygon& poly, const PlanParams& params, double closure_mu) {
+std::vector<Polygon> canonical_obstacles(const std::vector<Polygon>& obstacles_mm,
+                                         const CanonicalContour& canonical,
+                                         const PlanParams& params) {
+  std::vector<Polygon> all;
+  all.reserve(obstacles_mm.size());
+  for (const Polygon& o : obstacles_mm) {
+    auto cleaned = clean_polygon(o);
+    if (!cleaned) continue;
+    Polygon p = std::move(cleaned).value();
+    for (Vec2& v : p) v = {round_fixed(v.x - canonical.offset.x), round_fixed(v.y - canonical.offset.y)};
+    auto again = clean_polygon(p);
+    if (!again) continue;
+    p = std::move(again).value();
+    orient_and_start(p);
+    all.push_back(std::move(p));
+  }
+  std::vector<Polygon> out;
+  for (std::size_t k : obstacles_near(canonical.contour, params, all)) out.push_back(all[k]);
+  std::sort(out.begin(), out.end(), [](const Polygon& a, const Polygon& b) {
+    return std::lexicographical_compare(
+        a.begin(), a.end(), b.begin(), b.end(),
+        [](Vec2 u, Vec2 v) { return u.x < v.x || (u.x == v.x && u.y < v.y); });
+  });
+  return out;
+}
+
+std::string canonical_hash(const Polygon& poly, const PlanParams& params, double closure_mu,
+                           const std::vector<Polygon>& obstacles) {
   Sha256 h;
   h.update("graspd contour hash\nalgorithm ");
   h.update(kAlgorithmVersion);
@@ -96,6 +123,13 @@ std::string canonical_hash(const Polygon& poly, const PlanParams& params, double
   h.update(params_json(params).dump());
   h.update("\n");
   if (closure_mu != kDefaultClosureMu) h.update("closure mu " + json(closure_mu).dump() + "\n");
+  if (!obstacles.empty()) {
+    h.update("obstacles " + std::to_string(obstacles.size()) + "\n");
+    for (const Polygon& o : obstacles) {
+      h.update("vertices " + std::to_string(o.size()) + "\n");
+      for (const Vec2& v : o) h.update(fixed_text(v.x) + " " + fixed_text(v.y) + "\n");
+    }
+  }
   return "sha256:" + to_hex(h.digest());
 }
 
@@ -111,6 +145,11 @@ json translate_result(const json& result, Vec2 offset) {
     p[0] = p[0].get<double>() + offset.x;
     p[1] = p[1].get<double>() + offset.y;
   };
+  if (auto obstacles = out.find("obstacles"); obstacles != out.end() && obstacles->is_array()) {
+    for (json& poly : *obstacles) {
+      for (json& v : poly) shift(v);
+    }
+  }
   const auto shift_grasp = [&](json& g) {
     if (!g.is_object()) return;
     if (auto palm = g.find("palm"); palm != g.end()) {
@@ -280,6 +319,14 @@ json grasp_json(const Grasp& g, const Planner& planner, const ClosureFrame* clos
 
 std::vector<std::string> result_warnings(const SearchResult& result, const Planner& planner) {
   std::vector<std::string> out;
+  if (!result.best.feasible && !planner.near_obstacles().empty()) {
+    out.emplace_back(
+        "no feasible grasp: at every approach angle some link of the hand still overlaps one of "
+        "the " +
+        std::to_string(planner.near_obstacles().size()) +
+        " obstacles near the object (or holds the object in an outer strip); the obstacles "
+        "leave the hand no room: move the part or its neighbours apart");
+  }
   if (result.best.enveloping) return out;
   const Contacts& c = result.best.contacts;
   std::string touching;
@@ -322,15 +369,25 @@ json result_json(const Planner& planner, const SearchResult& result, const std::
                      {"enveloping", c.enveloping},
                      {"iterations", c.iterations}});
   }
-  return {{"contour_hash", hash},
-          {"warnings", result_warnings(result, planner)},
-          {"algorithm_version", kAlgorithmVersion},
-          {"object", object_json(planner.object())},
-          {"best", grasp_json(result.best, planner, closure)},
-          {"alternatives", alternatives},
-          {"curve", curve},
-          {"params", params_json(planner.params())},
-          {"timing_ms", timing_json(timing)}};
+  json out = {{"contour_hash", hash},
+              {"warnings", result_warnings(result, planner)},
+              {"algorithm_version", kAlgorithmVersion},
+              {"object", object_json(planner.object())},
+              {"best", grasp_json(result.best, planner, closure)},
+              {"alternatives", alternatives},
+              {"curve", curve},
+              {"params", params_json(planner.params())},
+              {"timing_ms", timing_json(timing)}};
+  if (!planner.near_obstacles().empty()) {
+    json obstacles = json::array();
+    for (const Polygon& o : planner.near_obstacles()) {
+      json poly = json::array();
+      for (const Vec2& v : o) poly.push_back(xy(v));
+      obstacles.push_back(std::move(poly));
+    }
+    out["obstacles"] = std::move(obstacles);
+  }
+  return out;
 }
 
 }  // namespace grasp::api

@@ -26,8 +26,9 @@ ApiResult<CanonicalContour> canonical_for(const Polygon& polygon) {
   return std::move(c).value();
 }
 
-ApiResult<Planner> make_planner(const Polygon& canonical, const PlanParams& params) {
-  auto planner = Planner::create(canonical, params);
+ApiResult<Planner> make_planner(const Polygon& canonical, const PlanParams& params,
+                                const std::vector<Polygon>& obstacles = {}) {
+  auto planner = Planner::create(canonical, params, obstacles);
   if (!planner) return problem_from_error(planner.error(), kPolygonPointer);
   return std::move(planner).value();
 }
@@ -38,14 +39,16 @@ ApiResult<PreparedPlan> prepare_impl(const json& request, const RequestLimits& l
   auto canonical = canonical_for(req->polygon);
   if (!canonical) return canonical.problem();
   const double mu = req->closure_mu;
-  PreparedPlan plan{std::move(req).value().params, std::move(canonical).value(), {}, mu};
-  plan.contour_hash = canonical_hash(plan.canonical.contour, plan.params, plan.closure_mu);
+  PreparedPlan plan{req->params, std::move(canonical).value(), {}, mu, {}};
+  plan.obstacles = canonical_obstacles(req->obstacles, plan.canonical, plan.params);
+  plan.contour_hash =
+      canonical_hash(plan.canonical.contour, plan.params, plan.closure_mu, plan.obstacles);
   return plan;
 }
 
 ApiResult<json> plan_prepared_impl(const PreparedPlan& plan, const Executor& exec,
                                    const StopPredicate& stop, Clock::time_point t0) {
-  auto planner = make_planner(plan.canonical.contour, plan.params);
+  auto planner = make_planner(plan.canonical.contour, plan.params, plan.obstacles);
   if (!planner) return planner.problem();
   const auto sweep_start = Clock::now();
   auto result = planner->search(exec, stop);
@@ -84,7 +87,11 @@ ApiResult<json> evaluate_impl(const json& request, const RequestLimits& limits,
     }
     return make_problem(503, "cancelled", "no pose was scored: the evaluation was stopped");
   }
-  auto planner = make_planner(canonical->contour, req->params);
+  std::vector<Polygon> obstacles = req->obstacles;
+  for (Polygon& o : obstacles) {
+    for (Vec2& v : o) v = v - offset;
+  }
+  auto planner = make_planner(canonical->contour, req->params, obstacles);
   if (!planner) return planner.problem();
   const ClosureFrame closure = closure_frame(canonical->contour, req->closure_mu);
   const auto sweep_start = Clock::now();
@@ -114,7 +121,9 @@ ApiResult<json> evaluate_impl(const json& request, const RequestLimits& limits,
     return make_problem(503, "cancelled", detail);
   }
   json out = translate_result(
-      json{{"contour_hash", canonical_hash(canonical->contour, req->params, req->closure_mu)},
+      json{{"contour_hash",
+            canonical_hash(canonical->contour, req->params, req->closure_mu,
+                           canonical_obstacles(req->obstacles, *canonical, req->params))},
            {"algorithm_version", kAlgorithmVersion},
            {"object", object_json(planner->object())},
            {"grasps", std::move(each)},

@@ -672,3 +672,67 @@ TEST(ProblemJson, CoreCodesMapToStatuses) {
 
 }  // namespace
 }  // namespace grasp::api
+
+// ------------------------------------------------------------------ obstacles
+
+namespace grasp::api {
+namespace {
+
+json square_at(double x, double y, double side = 10) {
+  return {{x, y}, {x + side, y}, {x + side, y + side}, {x, y + side}};
+}
+
+TEST(ParseObstacles, ReadsPolygonsInTheObjectsUnits) {
+  json request = coarse_request();
+  request["units"] = "cm";
+  request["object"]["polygon"] = {{0, 0}, {5, 0}, {5, 3}, {0, 3}};
+  request["obstacles"] = {square_at(7, 0, 1), square_at(-3, 0, 1)};
+  auto r = parse_plan_request(request);
+  ASSERT_TRUE(r.ok()) << to_json(r.problem()).dump();
+  ASSERT_EQ(r->obstacles.size(), 2u);
+  EXPECT_EQ(r->obstacles[0][1], (Vec2{80, 0}));
+}
+
+TEST(ParseObstacles, BadObstaclesAreProblemsWithAPointer) {
+  struct Case {
+    json obstacles;
+    const char* slug;
+    const char* pointer;
+  };
+  const json bow_tie = {{0, 0}, {10, 10}, {10, 0}, {0, 10}};
+  const json line = {{0, 0}, {5, 0}, {10, 0}};
+  const Case cases[] = {
+      {json::object(), "invalid-request", "/obstacles"},
+      {json::array({json::array({{0, 0}, {1, 0}})}), "invalid-request", "/obstacles/0"},
+      {json::array({square_at(0, 0), json::array({{0, 0}, {1, "x"}, {2, 2}})}), "invalid-request",
+       "/obstacles/1/1/1"},
+      {json::array({square_at(0, 0), bow_tie}), "invalid-argument", "/obstacles/1"},
+      {json::array({line}), "invalid-argument", "/obstacles/0"},
+      {json::array({json::array({{0, 0}, {1e9, 0}, {0, 1e9}})}), "invalid-argument", "/obstacles/0"},
+  };
+  for (const Case& c : cases) {
+    json request = coarse_request();
+    request["obstacles"] = c.obstacles;
+    const Problem p = plan_problem(request);
+    EXPECT_EQ(slug(p), c.slug) << c.obstacles.dump() << ": " << p.detail;
+    EXPECT_EQ(p.pointer, c.pointer) << c.obstacles.dump() << ": " << p.detail;
+  }
+}
+
+TEST(ParseObstacles, TooManyObstaclesOrVerticesAreRefusedBeforeReadingThem) {
+  RequestLimits limits;
+  limits.max_obstacles = 3;
+  limits.max_obstacle_vertices = 10;
+  json request = coarse_request();
+  request["obstacles"] = json::array();
+  for (int k = 0; k < 4; ++k) request["obstacles"].push_back(square_at(100 + 20 * k, 0));
+  Problem p = plan_problem(request, limits);
+  EXPECT_EQ(slug(p), "invalid-argument");
+  EXPECT_TRUE(mentions(p.detail, "limit is 3")) << p.detail;
+  request["obstacles"] = {square_at(100, 0), square_at(120, 0), square_at(140, 0)};
+  p = plan_problem(request, limits);
+  EXPECT_TRUE(mentions(p.detail, "12 vertices")) << p.detail;
+}
+
+}  // namespace
+}  // namespace grasp::api

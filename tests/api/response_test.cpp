@@ -683,3 +683,58 @@ TEST(RunQuality, MustShowValuesAndDegenerateInputs) {
 
 }  // namespace
 }  // namespace grasp::api
+
+// ------------------------------------------------------------------ obstacles
+
+namespace grasp::api {
+namespace {
+
+json wall_request(double gap_mm, Vec2 shift = {0, 0}) {
+  json r = testing::coarse_request(
+      {{shift.x - 30, shift.y - 20}, {shift.x + 30, shift.y - 20}, {shift.x + 30, shift.y + 20},
+       {shift.x - 30, shift.y + 20}});
+  const double y = shift.y + 20 + gap_mm;
+  r["obstacles"] = {{{shift.x - 150, y}, {shift.x + 150, y}, {shift.x + 150, y + 10},
+                     {shift.x - 150, y + 10}}};
+  return r;
+}
+
+TEST(Obstacles, NearObstaclesAreInTheHashAndTheResultFarOnesAreNot) {
+  json free = wall_request(0);
+  free.erase("obstacles");
+  const auto plain = prepare_plan(free);
+  const auto near = prepare_plan(wall_request(25));
+  const auto far = prepare_plan(wall_request(400));
+  ASSERT_TRUE(plain.ok() && near.ok() && far.ok());
+  EXPECT_NE(near->contour_hash, plain->contour_hash);
+  EXPECT_EQ(far->contour_hash, plain->contour_hash) << "no obstacle near: the same problem";
+  EXPECT_EQ(near->obstacles.size(), 1u);
+  EXPECT_TRUE(far->obstacles.empty());
+  // The same scene moved: the same hash.
+  const auto moved = prepare_plan(wall_request(25, {1000.5, -20.25}));
+  ASSERT_TRUE(moved.ok());
+  EXPECT_EQ(moved->contour_hash, near->contour_hash);
+  const auto out = run_plan(wall_request(25, {1000.5, -20.25}), serial_executor());
+  ASSERT_TRUE(out.ok());
+  ASSERT_TRUE(out->contains("obstacles"));
+  EXPECT_NEAR((*out)["obstacles"][0][0][0].get<double>(), 1000.5 - 150, 1e-6);
+  const auto plain_out = run_plan(free, serial_executor());
+  EXPECT_FALSE(plain_out->contains("obstacles"));
+}
+
+TEST(Obstacles, NoRoomSaysSoInTheWarnings) {
+  json r = testing::coarse_request({{-30, -20}, {30, -20}, {30, 20}, {-30, 20}});
+  // A block covering all but the part's own pocket (a U of 300 mm walls, 1 mm off the part).
+  r["obstacles"] = {{{-331, 21}, {331, 21}, {331, 321}, {-331, 321}},
+                    {{-331, -321}, {331, -321}, {331, -21}, {-331, -21}},
+                    {{31, -21}, {331, -21}, {331, 21}, {31, 21}},
+                    {{-331, -21}, {-31, -21}, {-31, 21}, {-331, 21}}};
+  const auto out = run_plan(r, serial_executor());
+  ASSERT_TRUE(out.ok());
+  EXPECT_FALSE((*out)["best"]["feasible"].get<bool>());
+  ASSERT_FALSE((*out)["warnings"].empty());
+  EXPECT_NE((*out)["warnings"][0].get<std::string>().find("no feasible grasp"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace grasp::api

@@ -5,6 +5,7 @@ grasp_add_test(grasp_core_test
     generator_test.cpp
     geometry_test.cpp
     hand_test.cpp
+    obstacles_test.cpp
     outline_test.cpp
     quality_test.cpp
     raster_test.cpp

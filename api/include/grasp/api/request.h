@@ -13,6 +13,10 @@
 ///  * Derived hand fields (max_object_extent_mm, min_object_extent_mm) and the fixed units of
 ///    "quality" (angle_unit "deg", contact_length_unit "mm") are accepted only with the values
 ///    they have, for the same reason.
+///  * "obstacles" (plan and evaluate): polygons in the object's units and frame that no strip of
+///    the hand may overlap (the other parts of a scene, fixtures); each a simple polygon (422
+///    invalid-argument with /obstacles/k otherwise), at most max_obstacles of them and
+///    max_obstacle_vertices vertices in all.
 ///  * Parsed requests are validated with the core's rules (422 with a pointer to the field).
 
 #include <cstddef>
@@ -30,17 +34,21 @@ namespace grasp::api {
 struct RequestLimits {
   std::size_t max_vertices = 100000;  ///< object polygon vertices
   std::size_t max_poses = 10000;      ///< poses of one evaluate request
+  std::size_t max_obstacles = 64;     ///< obstacle polygons of one request (a scene's parts too)
+  std::size_t max_obstacle_vertices = 100000;  ///< vertices of all obstacles together
   int max_depth = 64;                 ///< JSON nesting depth
 };
 
 struct PlanRequest {
   Polygon polygon;          ///< mm, caller frame, as sent (not yet cleaned)
+  std::vector<Polygon> obstacles;  ///< mm, caller frame, simple polygons as sent
   PlanParams params;        ///< validated
   double closure_mu = 0.5;  ///< "closure": {"mu"}: friction of the wrench-space metrics (>= 0)
 };
 
 struct EvaluateRequest {
   Polygon polygon;              ///< mm, caller frame, as sent
+  std::vector<Polygon> obstacles;  ///< mm, caller frame, simple polygons as sent
   PlanParams params;            ///< validated (search part unused)
   double closure_mu = 0.5;      ///< "closure": {"mu"}
   std::vector<HandPose> poses;  ///< caller frame, mm and degrees, within the joint limits
@@ -59,6 +67,10 @@ ApiResult<EvaluateRequest> parse_evaluate_request(const nlohmann::json& request,
 
 /// Millimetres per unit: "mm" 1, "cm" 10, "m" 1000, "in" 25.4; 0 for anything else.
 double millimetres_per(std::string_view units);
+
+/// Refuses an obstacle that is not a simple polygon of non-zero area (422 invalid-argument at
+/// pointer); nullopt when it is one.
+std::optional<Problem> check_obstacle(const Polygon& obstacle, const std::string& pointer);
 
 /// The core's validation of params as a Problem (422) whose pointer names the offending field
 /// (its section when the rule spans fields); nullopt when valid.

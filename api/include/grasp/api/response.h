@@ -46,11 +46,22 @@ std::string contour_hash(const Polygon& mm_polygon, const PlanParams& params);
 /// The same hash for a contour that is already canonical (canonicalize is not idempotent to the
 /// last rounding digit, so a canonical contour is hashed as it is).
 /// A closure mu other than kDefaultClosureMu is part of the hash (the default leaves it as it was).
+/// obstacles: the canonical obstacles near the part (canonical_obstacles); none leaves the hash as
+/// it was, so a part with no obstacle near enough to touch the open hand is the same problem.
 std::string canonical_hash(const Polygon& canonical, const PlanParams& params,
-                           double closure_mu = kDefaultClosureMu);
+                           double closure_mu = kDefaultClosureMu,
+                           const std::vector<Polygon>& obstacles = {});
+
+/// The obstacles (mm, caller frame) that can touch the hand of a plan for the canonical contour
+/// (grasp::obstacles_near), moved into its frame (minus offset), rounded, oriented and started
+/// like a canonical contour, and sorted: the same neighbours in any order give the same list.
+/// Obstacles clean_polygon refuses are left out (requests are validated before).
+std::vector<Polygon> canonical_obstacles(const std::vector<Polygon>& obstacles_mm,
+                                         const CanonicalContour& canonical,
+                                         const PlanParams& params);
 
 /// A RESULT (or an evaluate answer) moved from the canonical frame into the caller's: offset is
-/// added to every position -- object centroid and bbox; palm x, y, link strips and contact
+/// added to every position -- object centroid and bbox, obstacles; palm x, y, link strips and contact
 /// centres, closure reference and contact points of "best", "alternatives" and "grasps". Angles and
 /// lengths are unchanged.
 nlohmann::json translate_result(const nlohmann::json& result_in_canonical_frame, Vec2 offset);

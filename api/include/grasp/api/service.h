@@ -62,8 +62,9 @@ ApiResult<nlohmann::json> run_quality_text(std::string_view body, const RequestL
 struct PreparedPlan {
   PlanParams params;           ///< validated
   CanonicalContour canonical;  ///< what is planned
-  std::string contour_hash;    ///< canonical_hash(canonical.contour, params, closure_mu)
+  std::string contour_hash;    ///< canonical_hash(canonical.contour, params, closure_mu, obstacles)
   double closure_mu = kDefaultClosureMu;
+  std::vector<Polygon> obstacles;  ///< canonical_obstacles: those near the part, canonical frame
 };
 ApiResult<PreparedPlan> prepare_plan(const nlohmann::json& request,
                                      const RequestLimits& limits = {});
