@@ -205,3 +205,45 @@ TEST(PlannerObstacles, EvaluateRejectsAPoseThroughAnObstacle) {
 
 }  // namespace
 }  // namespace grasp
+
+namespace grasp {
+namespace {
+
+// The refinement stage scores with the same feasibility rule: with a wall beside the part, a
+// search that refines and Planner::refine keep every refined grasp off the wall.
+TEST(PlannerObstacles, RefinedGraspsRespectObstacles) {
+  const Polygon rect = rectangle(60, 40);
+  PlanParams pp;
+  pp.search.refine.enabled = true;
+  pp.search.step_deg = 5;
+  // Closest to the best grasp's outer palm face without touching it: refinement is tempted
+  // across it.
+  auto free = Planner::create(rect, pp);
+  ASSERT_TRUE(free.ok());
+  const Grasp fb = free->search(thread_executor(2))->best;
+  const auto fl = place_links(pp.hand, fb.pose);
+  const Vec2 back = fl[kPalm].center() - (pp.hand.strip_mm + 0.05) * fl[kPalm].normal;
+  const Vec2 along = fl[kPalm].dir, out = -1.0 * fl[kPalm].normal;
+  const Polygon wall = {back - 200.0 * along, back + 200.0 * along,
+                        back + 200.0 * along + 10.0 * out, back - 200.0 * along + 10.0 * out};
+  auto walled = Planner::create(rect, pp, {wall});
+  ASSERT_TRUE(walled.ok());
+  ASSERT_TRUE(walled->evaluate(fb.pose).feasible) << "the wall clears the unrefined grasp";
+  const Grasp refined = walled->refine(fb);
+  EXPECT_TRUE(refined.refinement.refined);
+  EXPECT_TRUE(refined.feasible);
+  for (const LinkFrame& f : place_links(pp.hand, refined.pose)) {
+    EXPECT_FALSE(sampled_overlap(f, pp.hand.strip_mm, wall)) << "refined";
+  }
+  auto r = walled->search(thread_executor(2));
+  ASSERT_TRUE(r.ok());
+  for (const Grasp& g : grasps(*r)) {
+    if (!g.feasible) continue;
+    for (const LinkFrame& f : place_links(pp.hand, g.pose)) {
+      EXPECT_FALSE(sampled_overlap(f, pp.hand.strip_mm, wall)) << "approach " << g.approach_deg;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace grasp
