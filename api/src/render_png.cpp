@@ -86,6 +86,11 @@ double text_width(const std::string& s, double size) {
 }
 
 void draw_drawing(const Canvas& c, const GraspScene& s) {
+  for (const Polygon& p : s.obstacles) {
+    const std::vector<std::vector<cv::Point>> o = {to_points(c, p)};
+    cv::fillPoly(c.img, o, bgr(detail::kObstacleFill), cv::LINE_AA, kShift);
+    cv::polylines(c.img, o, true, bgr(detail::kObstacleStroke), 1, cv::LINE_AA, kShift);
+  }
   const std::vector<std::vector<cv::Point>> object = {to_points(c, s.object)};
   cv::fillPoly(c.img, object, bgr(detail::kObjectFill), cv::LINE_AA, kShift);
   cv::polylines(c.img, object, true, bgr(detail::kObjectStroke), 1, cv::LINE_AA, kShift);

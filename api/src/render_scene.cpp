@@ -90,6 +90,44 @@ std::string grasp_label(int which) {
   return which == 0 ? "best grasp" : "alternative " + std::to_string(which);
 }
 
+namespace {
+
+/// Sutherland-Hodgman: poly clipped to the box (exact for the filled area of any simple polygon;
+/// edges along the box where a concave polygon leaves and re-enters it).
+Polygon clip_to_box(const Polygon& poly, const Box& box) {
+  Polygon out = poly;
+  for (int side = 0; side < 4 && !out.empty(); ++side) {
+    auto in = [&](Vec2 v) {
+      switch (side) {
+        case 0: return v.x >= box.min.x;
+        case 1: return v.x <= box.max.x;
+        case 2: return v.y >= box.min.y;
+        default: return v.y <= box.max.y;
+      }
+    };
+    auto cut = [&](Vec2 a, Vec2 c) {
+      const bool vertical = side < 2;
+      const double edge = side == 0 ? box.min.x : side == 1 ? box.max.x : side == 2 ? box.min.y : box.max.y;
+      const double t = vertical ? (edge - a.x) / (c.x - a.x) : (edge - a.y) / (c.y - a.y);
+      return a + t * (c - a);
+    };
+    Polygon next;
+    for (std::size_t k = 0; k < out.size(); ++k) {
+      const Vec2 a = out[k], c = out[(k + 1) % out.size()];
+      if (in(a)) {
+        next.push_back(a);
+        if (!in(c)) next.push_back(cut(a, c));
+      } else if (in(c)) {
+        next.push_back(cut(a, c));
+      }
+    }
+    out = std::move(next);
+  }
+  return out;
+}
+
+}  // namespace
+
 GraspScene grasp_scene(const json& result, const json& grasp, const Polygon& polygon_mm,
                        double width_px, double max_height_px, bool y_down, Caption caption) {
   GraspScene s;
@@ -129,6 +167,19 @@ GraspScene grasp_scene(const json& result, const json& grasp, const Polygon& pol
     for (const Vec2& v : outer_mm[k]) b.add(v);
   }
   b.add(arrow_from_mm);
+  // Obstacles are drawn where they come near: clipped to the picture's box widened by 20 mm.
+  std::vector<Polygon> obstacles_mm;
+  if (const auto o = result.find("obstacles"); o != result.end() && o->is_array()) {
+    const Box clip{{b.x0 - 20, b.y0 - 20}, {b.x1 + 20, b.y1 + 20}};
+    for (const json& poly : *o) {
+      Polygon p;
+      for (const json& v : poly) p.push_back(point_of(v));
+      p = clip_to_box(p, clip);
+      if (p.size() < 3) continue;
+      for (const Vec2& v : p) b.add(v);
+      obstacles_mm.push_back(std::move(p));
+    }
+  }
 
   // Drawing area above the caption band.
   const double lines = s.caption_lines + (s.legend ? 1.2 : 0.0);
@@ -149,6 +200,11 @@ GraspScene grasp_scene(const json& result, const json& grasp, const Polygon& pol
   s.height = s.caption_top + caption_h;
 
   for (const Vec2& v : object) s.object.push_back(m(v));
+  for (const Polygon& p : obstacles_mm) {
+    Polygon px;
+    for (const Vec2& v : p) px.push_back(m(v));
+    s.obstacles.push_back(std::move(px));
+  }
   for (std::size_t k = 0; k < links.size() && k < kLinkCount; ++k) {
     SceneLink& l = s.links[k];
     l.id = links[k].at("id").get<int>();

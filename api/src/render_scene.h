@@ -30,6 +30,8 @@ struct LinkColours {
 LinkColours link_colours(int link);
 inline constexpr Rgb kObjectFill{226, 226, 226};
 inline constexpr Rgb kObjectStroke{70, 70, 70};
+inline constexpr Rgb kObstacleFill{150, 120, 100};
+inline constexpr Rgb kObstacleStroke{90, 70, 55};
 inline constexpr Rgb kContact{200, 20, 30};
 inline constexpr Rgb kArrow{60, 60, 60};
 inline constexpr Rgb kText{20, 20, 20};
@@ -53,6 +55,8 @@ struct GraspScene {
   double caption_top = 0;        ///< y where the caption band starts
   double px_per_mm = 1;
   Polygon object;
+  /// The RESULT's "obstacles", clipped to the drawing (20 mm around the object and the hand).
+  std::vector<Polygon> obstacles;
   std::array<SceneLink, kLinkCount> links;
   Vec2 palm;           ///< midpoint of the palm's inner surface
   Vec2 d, t;           ///< unit: approach direction (toward the object), toward the index finger

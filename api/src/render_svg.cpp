@@ -101,8 +101,19 @@ std::string arrow(Vec2 a, Vec2 b, double width, const Rgb& colour, std::string_v
 
 // ---------------------------------------------------------------- one grasp
 
+std::string obstacles_svg(const GraspScene& s, const std::string& prefix) {
+  std::string out;
+  for (std::size_t k = 0; k < s.obstacles.size(); ++k) {
+    out += "<polygon id=\"" + prefix + "obstacle-" + std::to_string(k) +
+           "\" class=\"obstacle\" points=\"" + points_attr(s.obstacles[k]) + "\" fill=\"" +
+           detail::kObstacleFill.hex() + "\" stroke=\"" + detail::kObstacleStroke.hex() +
+           "\" stroke-width=\"1\" stroke-linejoin=\"round\"/>\n";
+  }
+  return out;
+}
+
 std::string object_svg(const GraspScene& s, const std::string& prefix) {
-  return "<polygon id=\"" + prefix + "object\" points=\"" + points_attr(s.object) + "\" fill=\"" +
+  return obstacles_svg(s, prefix) + "<polygon id=\"" + prefix + "object\" points=\"" + points_attr(s.object) + "\" fill=\"" +
          detail::kObjectFill.hex() + "\" stroke=\"" + detail::kObjectStroke.hex() +
          "\" stroke-width=\"1.2\" stroke-linejoin=\"round\"/>\n";
 }
