@@ -391,7 +391,8 @@ ApiResult<ImageOptions> image_options_from_json(const json& j, const ImageOption
   detail::Errors errors;
   const detail::ObjectReader r(
       &j, pointer, errors,
-      {"pixels_per_mm", "fit_mm", "polarity", "threshold", "min_speck_px", "max_pixels"});
+      {"pixels_per_mm", "fit_mm", "polarity", "threshold", "min_speck_px", "max_pixels",
+       "objects"});
   ImageOptions out = defaults;
   double v = 0;
   if (r.number("pixels_per_mm", v)) out.pixels_per_mm = v;
@@ -402,6 +403,8 @@ ApiResult<ImageOptions> image_options_from_json(const json& j, const ImageOption
                    : polarity == "light_on_dark" ? Polarity::kLightOnDark
                                                  : Polarity::kAuto;
   }
+  std::string objects;
+  if (r.choice("objects", {"largest", "all"}, objects)) out.all_objects = objects == "all";
   int t = 0;
   if (r.integer("threshold", t)) out.threshold = t;
   r.integer("min_speck_px", out.min_speck_px);
@@ -424,44 +427,61 @@ ApiResult<ImageOptions> image_options_from_json(const json& j, const ImageOption
   return out;
 }
 
-ApiResult<ImageObject> extract_object(std::string_view bytes, std::string_view declared_type,
-                                      const ImageOptions& options) {
+namespace {
+
+/// The mask of an image and its regions, largest first (statuses above).
+struct Segmented {
+  ImageObject base;  ///< header, polarity, threshold, specks_removed
+  cv::Mat gray, mask;
+  std::vector<Region> regions;
+};
+
+ApiResult<Segmented> segment(std::string_view bytes, std::string_view declared_type,
+                             const ImageOptions& options) {
   if (auto p = options.validate()) return *p;
   auto header = read_image_header(bytes, declared_type, options.max_pixels);
   if (!header) return header.problem();
   auto decoded = decode(bytes, *header);
   if (!decoded) return decoded.problem();
-
-  ImageObject out;
-  out.header = *header;
+  Segmented out;
+  out.base.header = *header;
   bool alpha_mask = false;
-  const cv::Mat gray = to_gray(*decoded, alpha_mask);
-  const cv::Mat light = light_pixels(gray, options.threshold, out.threshold);
-  cv::Mat mask = object_mask(light, alpha_mask, options.polarity, out.polarity);
-  out.specks_removed = remove_specks(mask, options.min_speck_px);
-  const std::vector<Region> regions = regions_of(mask);
-  if (regions.empty()) {
+  out.gray = to_gray(*decoded, alpha_mask);
+  const cv::Mat light = light_pixels(out.gray, options.threshold, out.base.threshold);
+  out.mask = object_mask(light, alpha_mask, options.polarity, out.base.polarity);
+  out.base.specks_removed = remove_specks(out.mask, options.min_speck_px);
+  out.regions = regions_of(out.mask);
+  if (out.regions.empty()) {
     return no_object("no object in the " + std::to_string(header->width_px) + " x " +
                      std::to_string(header->height_px) + " px image (threshold " +
-                     std::to_string(out.threshold) + ", polarity " + polarity_name(out.polarity) +
-                     (out.specks_removed ? ", " + std::to_string(out.specks_removed) +
-                                               " specks below min_speck_px removed"
-                                         : std::string()) +
+                     std::to_string(out.base.threshold) + ", polarity " +
+                     polarity_name(out.base.polarity) +
+                     (out.base.specks_removed ? ", " + std::to_string(out.base.specks_removed) +
+                                                    " specks below min_speck_px removed"
+                                              : std::string()) +
                      "): check the polarity and threshold");
   }
-  const Region& object = regions.front();
+  return out;
+}
+
+/// One region's object: its sub-pixel outline (or the pixel one where that is not simple), in mm
+/// at ppm (0: fit_mm on this region's outline), its border warning.
+ImageObject object_of(const Segmented& seg, const Region& region, const ImageOptions& options,
+                      double ppm) {
+  ImageObject out = seg.base;
   const std::optional<Polygon> fine = detail::subpixel_outline(
-      gray, mask, object.contour, out.polarity == Polarity::kLightOnDark,
+      seg.gray, seg.mask, region.contour, out.polarity == Polarity::kLightOnDark,
       options.threshold ? std::optional<double>(*options.threshold + 0.5) : std::nullopt);
   const auto to_mm = [&](const Polygon& px) {
-    out.pixels_per_mm =
-        options.pixels_per_mm ? *options.pixels_per_mm : longer_side(px) / *options.fit_mm;
+    out.pixels_per_mm = ppm > 0                 ? ppm
+                        : options.pixels_per_mm ? *options.pixels_per_mm
+                                                : longer_side(px) / *options.fit_mm;
     Polygon mm;
     mm.reserve(px.size());
     for (const Vec2& v : px) mm.push_back((1.0 / out.pixels_per_mm) * v);
     return mm;
   };
-  out.polygon_px = fine ? *fine : object.outline;
+  out.polygon_px = fine ? *fine : region.outline;
   out.polygon_mm = to_mm(out.polygon_px);
   // The planner checks the outline in mm and plans it with its coordinates rounded
   // (canonical_contour): features within a thousandth of a pixel could touch there. Such an
@@ -470,15 +490,60 @@ ApiResult<ImageObject> extract_object(std::string_view bytes, std::string_view d
     const auto canonical = canonical_contour(out.polygon_mm);
     if (!canonical || !detail::is_simple_polygon(out.polygon_mm) ||
         !detail::is_simple_polygon(*canonical)) {
-      out.polygon_px = object.outline;
+      out.polygon_px = region.outline;
       out.polygon_mm = to_mm(out.polygon_px);
     }
   }
   out.area_px = std::abs(shoelace(out.polygon_px));
-  if (regions.size() > 1) out.warnings.push_back(others_warning(regions, out.pixels_per_mm));
-  if (auto w = border_warning(object.box, header->width_px, header->height_px))
+  if (auto w = border_warning(region.box, out.header.width_px, out.header.height_px))
     out.warnings.push_back(*w);
   return out;
+}
+
+}  // namespace
+
+ApiResult<ImageObject> extract_object(std::string_view bytes, std::string_view declared_type,
+                                      const ImageOptions& options) {
+  auto seg = segment(bytes, declared_type, options);
+  if (!seg) return seg.problem();
+  ImageObject out = object_of(*seg, seg->regions.front(), options, 0);
+  if (seg->regions.size() > 1) {
+    out.warnings.insert(out.warnings.begin(), others_warning(seg->regions, out.pixels_per_mm));
+  }
+  return out;
+}
+
+ApiResult<std::vector<ImageObject>> extract_objects(std::string_view bytes,
+                                                    std::string_view declared_type,
+                                                    const ImageOptions& options,
+                                                    std::size_t max_objects) {
+  auto seg = segment(bytes, declared_type, options);
+  if (!seg) return seg.problem();
+  if (seg->regions.size() > max_objects) {
+    return make_problem(422, "invalid-argument",
+                        std::to_string(seg->regions.size()) +
+                            " objects found in the image; a scene plans at most " +
+                            std::to_string(max_objects) +
+                            ": crop the image, raise /image/min_speck_px, or plan the largest "
+                            "alone (\"objects\": \"largest\")",
+                        "/image/objects");
+  }
+  std::vector<ImageObject> out;
+  out.reserve(seg->regions.size());
+  out.push_back(object_of(*seg, seg->regions.front(), options, 0));
+  const double ppm = out.front().pixels_per_mm;
+  for (std::size_t k = 1; k < seg->regions.size(); ++k)
+    out.push_back(object_of(*seg, seg->regions[k], options, ppm));
+  return out;
+}
+
+void sort_by_best_q(std::vector<json>& results) {
+  auto key = [](const json& r) {
+    const json& best = r.at("best");
+    return std::pair{best.at("feasible").get<bool>(), best.at("q").get<double>()};
+  };
+  std::stable_sort(results.begin(), results.end(),
+                   [&](const json& a, const json& b) { return key(a) > key(b); });
 }
 
 json image_info_json(const ImageObject& o) {
@@ -505,6 +570,56 @@ json image_plan_request(const ImageObject& object, const json& request_fields) {
   return request;
 }
 
+namespace {
+
+/// One object's RESULT in the image frame: run_plan of its polygon, palm_px, "image", warnings.
+ApiResult<json> plan_object(const ImageObject& object, const json& fields, const Executor& exec,
+                            const StopPredicate& stop, const RequestLimits& limits) {
+  auto result = run_plan(image_plan_request(object, fields), exec, stop, limits);
+  if (!result) {
+    Problem p = result.problem();
+    if (p.pointer == kPolygonPointer) {
+      const Box box = bounding_box(object.polygon_mm);
+      p.pointer = "/image";
+      p.detail += " (the object found in the image is " + fixed1(box.max.x - box.min.x) + " x " +
+                  fixed1(box.max.y - box.min.y) + " mm at " + num(object.pixels_per_mm) +
+                  " px/mm: check /image/pixels_per_mm or /image/fit_mm)";
+      for (FieldError& e : p.errors) {
+        if (e.pointer == kPolygonPointer) e.pointer = "/image";
+      }
+    }
+    return p;
+  }
+  json out = std::move(result).value();
+  move_result_to(out, area_centroid(object.polygon_mm));
+  add_palm_px(out, object.pixels_per_mm);
+  out["image"] = image_info_json(object);
+  json warnings = object.warnings;  // the image's first, then the plan's
+  for (const json& w : out.value("warnings", json::array())) warnings.push_back(w);
+  out["warnings"] = std::move(warnings);
+  return out;
+}
+
+std::string where_text(const ImageObject& o) {
+  const Box b = bounding_box(o.polygon_mm);
+  return "the object of " + fixed1(o.area_px / (o.pixels_per_mm * o.pixels_per_mm)) +
+         " mm^2 at (" + fixed1(0.5 * (b.min.x + b.max.x)) + ", " + fixed1(0.5 * (b.min.y + b.max.y)) +
+         ") mm";
+}
+
+}  // namespace
+
+ApiResult<json> scene_request_fields(const json& fields, const std::vector<ImageObject>& objects,
+                                     std::size_t k) {
+  json out = fields;
+  json obstacles = out.contains("obstacles") ? out["obstacles"] : json::array();
+  for (std::size_t j = 0; j < objects.size(); ++j) {
+    if (j != k) obstacles.push_back(polygon_json(objects[j].polygon_mm));
+  }
+  out["obstacles"] = std::move(obstacles);
+  return out;
+}
+
 ApiResult<json> plan_image(std::string_view bytes, std::string_view declared_type,
                            const json& options, const Executor& exec, const StopPredicate& stop,
                            const ImageOptions& defaults, const RequestLimits& limits) {
@@ -513,35 +628,44 @@ ApiResult<json> plan_image(std::string_view bytes, std::string_view declared_typ
     ImageOptions image;
     auto fields = request_fields_of(options, defaults, limits, image);
     if (!fields) return fields.problem();
-    auto object = extract_object(bytes, declared_type, image);
-    if (!object) return object.problem();
-    const double image_ms = ms_since(t0);
-    auto result = run_plan(image_plan_request(*object, *fields), exec, stop, limits);
-    if (!result) {
-      Problem p = result.problem();
-      if (p.pointer == kPolygonPointer) {
-        const Box box = bounding_box(object->polygon_mm);
-        p.pointer = "/image";
-        p.detail += " (the object found in the image is " + fixed1(box.max.x - box.min.x) + " x " +
-                    fixed1(box.max.y - box.min.y) + " mm at " + num(object->pixels_per_mm) +
-                    " px/mm: check /image/pixels_per_mm or /image/fit_mm)";
-        for (FieldError& e : p.errors) {
-          if (e.pointer == kPolygonPointer) e.pointer = "/image";
-        }
-      }
-      return p;
+    if (!image.all_objects) {
+      auto object = extract_object(bytes, declared_type, image);
+      if (!object) return object.problem();
+      const double image_ms = ms_since(t0);
+      auto planned = plan_object(*object, *fields, exec, stop, limits);
+      if (!planned) return planned;
+      json out = std::move(planned).value();
+      json& timing = out["timing_ms"];
+      timing["image"] = image_ms;
+      timing["total"] = ms_since(t0);
+      return out;
     }
-    json out = std::move(result).value();
-    move_result_to(out, area_centroid(object->polygon_mm));
-    add_palm_px(out, object->pixels_per_mm);
-    out["image"] = image_info_json(*object);
-    json warnings = object->warnings;  // the image's first, then the plan's
-    for (const json& w : out.value("warnings", json::array())) warnings.push_back(w);
-    out["warnings"] = std::move(warnings);
-    json& timing = out["timing_ms"];
-    timing["image"] = image_ms;
-    timing["total"] = ms_since(t0);
-    return out;
+    const std::size_t sent = fields->contains("obstacles") ? (*fields)["obstacles"].size() : 0;
+    const std::size_t room = limits.max_obstacles >= sent ? limits.max_obstacles - sent : 0;
+    auto objects = extract_objects(bytes, declared_type, image, room + 1);
+    if (!objects) return objects.problem();
+    const double image_ms = ms_since(t0);
+    const std::size_t n = objects->size();
+    std::vector<std::optional<ApiResult<json>>> each(n);
+    exec(n, [&](std::size_t k) {
+      auto part = scene_request_fields(*fields, *objects, k);
+      each[k] = plan_object((*objects)[k], *part, serial_executor(), stop, limits);
+    });
+    std::vector<json> results;
+    json warnings = json::array();
+    for (std::size_t k = 0; k < n; ++k) {
+      const ApiResult<json>& r = *each[k];
+      if (r) {
+        results.push_back(*r);
+        continue;
+      }
+      if (r.problem().status >= 500) return r.problem();  // cancelled: the deadline covers all
+      warnings.push_back(where_text((*objects)[k]) + " was not planned: " + r.problem().detail);
+    }
+    sort_by_best_q(results);
+    return json{{"objects", std::move(results)},
+                {"warnings", std::move(warnings)},
+                {"timing_ms", {{"image", image_ms}, {"total", ms_since(t0)}}}};
   } catch (const std::exception& e) {
     return make_problem(500, "internal-error", std::string("internal error: ") + e.what());
   }

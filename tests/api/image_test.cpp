@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -724,6 +725,135 @@ TEST(PlanImage, ImageAndTracedPolygonGiveTheSameBestGrasp) {
   }
   EXPECT_LT(diff / static_cast<double>(ci.size()), 0.02);
   EXPECT_LT(robust_diff / static_cast<double>(ci.size()), 0.02);
+}
+
+}  // namespace
+}  // namespace grasp::api
+
+// ---------------------------------------------------------------- scenes
+
+namespace grasp::api {
+namespace {
+
+bool inside_polygon(const Polygon& poly, Vec2 p) {
+  bool in = false;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const Vec2 a = poly[i], b = poly[j];
+    if ((a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y))
+      in = !in;
+  }
+  return in;
+}
+
+Polygon polygon_of(const json& j) {
+  Polygon p;
+  for (const json& v : j) p.push_back({v[0].get<double>(), v[1].get<double>()});
+  return p;
+}
+
+/// Whether a point of the link's rectangle (both strips, from the GRASP's quads), sampled every
+/// 0.1 mm, lies inside poly: independent of the planner's exact test.
+bool link_meets(const json& link, const Polygon& poly) {
+  const Polygon inner = polygon_of(link.at("inner")), outer = polygon_of(link.at("outer"));
+  // inner = base, tip, tip + h n, base + h n; outer = base, tip, tip - h n, base - h n.
+  const Vec2 a = outer[3], b = outer[2], c = inner[2];
+  const double along = norm(b - a), across = norm(c - b);
+  const int ns = static_cast<int>(std::ceil(along / 0.1)), nt = static_cast<int>(std::ceil(across / 0.1));
+  for (int s = 0; s <= ns; ++s) {
+    for (int t = 0; t <= nt; ++t) {
+      const Vec2 p = a + (static_cast<double>(s) / ns) * (b - a) + (static_cast<double>(t) / nt) * (c - b);
+      if (inside_polygon(poly, p)) return true;
+    }
+  }
+  return false;
+}
+
+std::vector<const json*> grasps_of(const json& result) {
+  std::vector<const json*> out = {&result.at("best")};
+  for (const json& g : result.at("alternatives")) out.push_back(&g);
+  return out;
+}
+
+/// Every part's best grasp and alternatives, where feasible, keep every link off every other part.
+void expect_clear_of_neighbours(const json& scene) {
+  const json& objects = scene.at("objects");
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    for (const json* g : grasps_of(objects[k])) {
+      for (std::size_t j = 0; j < objects.size(); ++j) {
+        if (j == k) continue;
+        const Polygon other = polygon_of(objects[j].at("image").at("polygon"));
+        for (const json& link : g->at("links")) {
+          EXPECT_FALSE(link_meets(link, other))
+              << "part " << k << " approach " << g->at("approach_deg") << " link "
+              << link.at("name") << " overlaps part " << j;
+        }
+      }
+    }
+  }
+}
+
+TEST(PlanScene, ThreePartsTwelveMillimetresApartGiveThreeResultsInQOrderClearOfEachOther) {
+  const double ppm = 4;
+  cv::Mat img = canvas(4 * 230, 4 * 100);
+  // Left to right: a 50 x 30 rectangle, a 44 x 34 ellipse, a 40 x 40 square turned 20 degrees;
+  // 12 mm between neighbouring outlines along the row.
+  fill(img, rect_mm({40, 50}, 50, 30), ppm, 0);
+  fill(img, ellipse_mm({65 + 12 + 22, 50}, 44, 34), ppm, 0);
+  const double half = 20 * (std::cos(20 * kPi / 180) + std::sin(20 * kPi / 180));  // 25.6
+  fill(img, rect_mm({121 + 12 + half, 50}, 40, 40, 20), ppm, 0);
+  const json options = {{"image", {{"pixels_per_mm", ppm}, {"objects", "all"}}},
+                        {"search", {{"step_deg", 2}}}};
+  auto out = plan_image(encode(img), "image/png", options, serial_executor());
+  ASSERT_TRUE(out.ok()) << to_json(out.problem()).dump();
+  const json& objects = out->at("objects");
+  ASSERT_EQ(objects.size(), 3u) << out->dump().substr(0, 400);
+  for (std::size_t k = 0; k + 1 < objects.size(); ++k) {
+    EXPECT_GE(objects[k]["best"]["q"].get<double>(), objects[k + 1]["best"]["q"].get<double>());
+  }
+  std::set<std::string> hashes;
+  for (const json& r : objects) {
+    EXPECT_TRUE(r["best"]["feasible"].get<bool>());
+    EXPECT_EQ(r["obstacles"].size(), 2u) << "each part's neighbours are its obstacles";
+    hashes.insert(r["contour_hash"].get<std::string>());
+    EXPECT_FALSE(r["image"]["polygon"].empty());
+  }
+  EXPECT_EQ(hashes.size(), 3u);
+  expect_clear_of_neighbours(*out);
+  // The largest-only default is unchanged: one RESULT, warning of the other two.
+  json largest = options;
+  largest["image"].erase("objects");
+  auto one = plan_image(encode(img), "image/png", largest, serial_executor());
+  ASSERT_TRUE(one.ok());
+  EXPECT_FALSE(one->contains("objects"));
+  EXPECT_NE(one->at("warnings")[0].get<std::string>().find("3 objects found"), std::string::npos);
+}
+
+TEST(PlanScene, BadObjectsOptionAndTooManyPartsAreProblems) {
+  cv::Mat img = canvas(400, 200);
+  for (int k = 0; k < 4; ++k) fill(img, rect_mm({10.0 + 22 * k, 20}, 12, 12), 4, 0);
+  json options = {{"image", {{"pixels_per_mm", 4}, {"objects", "bogus"}}}};
+  auto bogus = plan_image(encode(img), "image/png", options, serial_executor());
+  ASSERT_FALSE(bogus.ok());
+  EXPECT_EQ(bogus.problem().status, 400);
+  EXPECT_EQ(bogus.problem().pointer, "/image/objects");
+  options["image"]["objects"] = "all";
+  RequestLimits limits;
+  limits.max_obstacles = 2;  // at most 3 parts
+  auto many = plan_image(encode(img), "image/png", options, serial_executor(), {}, {}, limits);
+  ASSERT_FALSE(many.ok());
+  EXPECT_EQ(many.problem().status, 422);
+  EXPECT_EQ(many.problem().pointer, "/image/objects");
+  EXPECT_NE(many.problem().detail.find("4 objects found"), std::string::npos);
+}
+
+TEST(PlanScene, CancelledSceneIsACancelledProblem) {
+  cv::Mat img = canvas(400, 200);
+  fill(img, rect_mm({30, 25}, 40, 30), 4, 0);
+  fill(img, rect_mm({80, 25}, 40, 30), 4, 0);
+  const json options = {{"image", {{"pixels_per_mm", 4}, {"objects", "all"}}}};
+  auto out = plan_image(encode(img), "image/png", options, serial_executor(), [] { return true; });
+  ASSERT_FALSE(out.ok());
+  EXPECT_EQ(problem_slug(out.problem()), "cancelled");
 }
 
 }  // namespace

@@ -70,6 +70,10 @@ struct ImageOptions {
   std::optional<int> threshold;  ///< gray level 0..254, light means gray > threshold; Otsu if unset
   int min_speck_px = 64;         ///< object components with fewer pixels are noise, [0, 1e9]
   std::int64_t max_pixels = 16'000'000;  ///< width x height limit (413 above), [1, 2^31 - 1]
+  /// "objects": "largest" (false, the default: one plan, the largest region, a warning naming
+  /// the others) or "all" (true: a scene, every region above min_speck_px planned with the
+  /// others as obstacles).
+  bool all_objects = false;
   /// 422 invalid-argument with a pointer under "/image" when a value is out of range.
   std::optional<Problem> validate() const;
 };
@@ -116,6 +120,23 @@ struct ImageObject {
 /// Decodes the bytes and extracts the object (statuses above).
 ApiResult<ImageObject> extract_object(std::string_view bytes, std::string_view declared_type,
                                       const ImageOptions& options);
+/// A scene: every region above min_speck_px, largest first, each with its own outline and
+/// warnings (border contact), all at one scale (pixels_per_mm, or fit_mm applied to the largest
+/// region). More than max_objects regions: 422 invalid-argument at /image/objects.
+ApiResult<std::vector<ImageObject>> extract_objects(std::string_view bytes,
+                                                    std::string_view declared_type,
+                                                    const ImageOptions& options,
+                                                    std::size_t max_objects);
+
+/// A scene part's plan REQUEST fields: `fields` with every object but objects[k] appended to its
+/// "obstacles" (mm, image frame).
+ApiResult<nlohmann::json> scene_request_fields(const nlohmann::json& fields,
+                                               const std::vector<ImageObject>& objects,
+                                               std::size_t k);
+
+/// The pick order of a scene: feasible best grasps first, then higher best Q, then the order
+/// given (stable). results: RESULTs.
+void sort_by_best_q(std::vector<nlohmann::json>& results);
 
 /// The "image" member of an image plan's RESULT: {"format", "width_px", "height_px",
 /// "pixels_per_mm", "polarity", "threshold", "area_px", "specks_removed", "warnings",
@@ -139,6 +160,11 @@ nlohmann::json image_plan_request(const ImageObject& object, const nlohmann::jso
 ///   "palm_px": [x, y] in best and every alternative (pixel units, image frame),
 ///   "timing_ms": {"image": decode + extraction, "total" including it, "sweep"}.
 /// defaults: the image options' defaults and limits (the server's max_pixels).
+/// With "image": {"objects": "all"} a scene: {"objects": [RESULT, ...] (sort_by_best_q), each the
+/// RESULT of one region with every other region as an obstacle (beside the request's own
+/// "obstacles") and its own "image" (polygon, warnings), "timing_ms": {"image", "total"}}. One
+/// region per exec index (each planned serially), the stop predicate shared: a deadline covers
+/// the scene. At most 1 + limits.max_obstacles regions.
 ApiResult<nlohmann::json> plan_image(std::string_view bytes, std::string_view declared_type,
                                      const nlohmann::json& options, const Executor& exec,
                                      const StopPredicate& stop = {},
