@@ -13,3 +13,5 @@ grasp_add_test(grasp_image_test
     image_test.cpp
     render_test.cpp
   DEPS grasp::api opencv::core opencv::imgproc opencv::imgcodecs)
+# The scene test reads MPEG-7 silhouettes from ../shared/data/mpeg7 beside the source tree.
+target_compile_definitions(grasp_image_test PRIVATE GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

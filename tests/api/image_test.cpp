@@ -9,6 +9,11 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <set>
+#include <thread>
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -854,6 +859,67 @@ TEST(PlanScene, CancelledSceneIsACancelledProblem) {
   auto out = plan_image(encode(img), "image/png", options, serial_executor(), [] { return true; });
   ASSERT_FALSE(out.ok());
   EXPECT_EQ(problem_slug(out.problem()), "cancelled");
+}
+
+}  // namespace
+}  // namespace grasp::api
+
+namespace grasp::api {
+namespace {
+
+/// Runs body(0..n-1) on `threads` threads, each index once.
+Executor threads_executor(int threads) {
+  return [threads](std::size_t n, const std::function<void(std::size_t)>& body) {
+    std::atomic<std::size_t> next{0};
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) {
+      pool.emplace_back([&] {
+        for (std::size_t k = next++; k < n; k = next++) body(k);
+      });
+    }
+    for (std::thread& t : pool) t.join();
+  };
+}
+
+// Eight MPEG-7 silhouettes (../shared/data/mpeg7, skipped when absent), each scaled into a 45 mm
+// box, in a 4 x 2 grid of 60 mm cells: planned as one scene within graspd's largest deadline
+// (--max-deadline-ms, 60 s) on two threads, every part clear of the others.
+TEST(PlanScene, EightMpeg7PartsPlanWithinTheDeadline) {
+  const std::string folder = GRASP_SOURCE_DIR "/../shared/data/mpeg7";
+  const char* names[] = {"apple-1.png",  "bat-1.png",  "Bone-1.png",    "bell-1.png",
+                         "device0-1.png", "fork-1.png", "hammer-1.png", "key-1.png"};
+  const double ppm = 4, cell_mm = 60, box_mm = 45;
+  cv::Mat scene(static_cast<int>(2 * cell_mm * ppm), static_cast<int>(4 * cell_mm * ppm), CV_8UC1,
+                cv::Scalar(0));
+  int found = 0;
+  for (int k = 0; k < 8; ++k) {
+    cv::Mat part = cv::imread(folder + "/" + names[k], cv::IMREAD_GRAYSCALE);
+    if (part.empty()) continue;
+    cv::Mat bw;
+    cv::threshold(part, bw, 127, 255, cv::THRESH_BINARY);
+    const cv::Rect r = cv::boundingRect(bw);
+    const double s = box_mm * ppm / std::max(r.width, r.height);
+    cv::Mat small;
+    cv::resize(bw(r), small, cv::Size(), s, s, cv::INTER_AREA);
+    const int x = static_cast<int>(((k % 4) + 0.5) * cell_mm * ppm) - small.cols / 2;
+    const int y = static_cast<int>(((k / 4) + 0.5) * cell_mm * ppm) - small.rows / 2;
+    small.copyTo(scene(cv::Rect(x, y, small.cols, small.rows)));
+    ++found;
+  }
+  if (found < 8) GTEST_SKIP() << "MPEG-7 silhouettes not found under " << folder;
+  const json options = {{"image", {{"pixels_per_mm", ppm}, {"objects", "all"}}}};
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto out = plan_image(encode(scene), "image/png", options, threads_executor(2),
+                        [&] { return std::chrono::steady_clock::now() >= deadline; });
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(out.ok()) << to_json(out.problem()).dump() << " after " << s << " s";
+  ASSERT_EQ(out->at("objects").size(), 8u) << out->at("warnings").dump();
+  std::cout << "[ scene    ] 8 MPEG-7 parts in " << s << " s\n";
+  int feasible = 0;
+  for (const json& r : out->at("objects")) feasible += r["best"]["feasible"].get<bool>();
+  EXPECT_EQ(feasible, 8);
+  expect_clear_of_neighbours(*out);
 }
 
 }  // namespace
