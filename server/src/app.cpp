@@ -88,9 +88,18 @@ ImageDecoder make_image_decoder(std::int64_t max_pixels) {
     const nlohmann::json options = in.options.is_null() ? nlohmann::json::object() : in.options;
     auto o = api::image_options_from_json(options, defaults, "/object");
     if (!o) return o.problem();
+    if (o->all_objects) {
+      auto all = api::extract_objects(in.bytes, in.media_type, *o,
+                                      api::RequestLimits{}.max_obstacles + 1);
+      if (!all) return all.problem();
+      DecodedImage out{all->front().polygon_mm, api::image_info_json(all->front()), {}};
+      for (const api::ImageObject& part : *all)
+        out.objects.push_back({part.polygon_mm, api::image_info_json(part), {}});
+      return out;
+    }
     auto obj = api::extract_object(in.bytes, in.media_type, *o);
     if (!obj) return obj.problem();
-    return DecodedImage{obj->polygon_mm, api::image_info_json(*obj)};
+    return DecodedImage{obj->polygon_mm, api::image_info_json(*obj), {}};
   };
 }
 

@@ -118,15 +118,16 @@ namespace {
 
 /// The flat option names of a raw image body's query string, also accepted at the top of a
 /// multipart body's options part: where each one goes in the request.
-constexpr std::array<std::string_view, 7> kShorthands = {
-    "pixels_per_mm", "fit_mm", "alternatives", "from_deg", "to_deg", "step_deg", "deadline_ms"};
+constexpr std::array<std::string_view, 8> kShorthands = {
+    "pixels_per_mm", "fit_mm",      "alternatives", "from_deg",
+    "to_deg",        "step_deg",    "deadline_ms",  "objects"};
 
 /// Puts one shorthand option where it belongs: image options, the request's top level, or
 /// request.search. A name given both ways (e.g. step_deg and search.step_deg) is a 400.
 std::optional<api::Problem> apply_shorthand(std::string_view name, json value, json& request,
                                             json& image_options, std::string_view where) {
   json* target = &request;
-  if (name == "pixels_per_mm" || name == "fit_mm") {
+  if (name == "pixels_per_mm" || name == "fit_mm" || name == "objects") {
     target = &image_options;
   } else if (name == "from_deg" || name == "to_deg" || name == "step_deg") {
     json& search = request["search"];
@@ -222,8 +223,9 @@ std::optional<api::Problem> Server::Impl::read_query_options(
       return api::make_problem(400, "invalid-request",
                                "query parameter " + name + " is given more than once");
     }
-    const json value = json::parse(text, nullptr, false);
-    if (!value.is_number()) {
+    // objects=all|largest is the one text parameter; every other is a number.
+    const json value = name == "objects" ? json(text) : json::parse(text, nullptr, false);
+    if (name != "objects" && !value.is_number()) {
       return api::make_problem(
           400, "invalid-request",
           "query parameter " + name + " must be a number, got \"" + text + "\"");
@@ -243,10 +245,20 @@ std::optional<api::Problem> Server::Impl::read_query_options(
 }
 
 std::optional<api::Problem> Server::Impl::decode_into(json& request, const ImageInput& image,
-                                                      json* info) const {
+                                                      json* info,
+                                                      std::vector<DecodedImage>* scene) const {
   auto decoded = hooks.image_decoder(image);
   if (!decoded) return decoded.problem();
   if (info) *info = decoded->info;
+  if (!decoded->objects.empty()) {
+    if (scene == nullptr) {
+      return api::make_problem(422, "invalid-argument",
+                               "\"objects\": \"all\" plans a scene (POST /v1/grasps); evaluate "
+                               "scores poses of one object: drop it",
+                               "/object/objects");
+    }
+    *scene = decoded->objects;
+  }
   if (const auto units = request.find("units"); units != request.end() && *units != "mm") {
     return api::make_problem(
         422, "invalid-argument",
@@ -278,10 +290,11 @@ api::ApiResult<Server::Impl::PlanInput> Server::Impl::read_plan_input(const Requ
   auto deadline = take_deadline(request);
   if (!deadline) return deadline.problem();
   json info;
+  std::vector<DecodedImage> scene;
   if (image) {
-    if (auto p = decode_into(request, *image, &info)) return *p;
+    if (auto p = decode_into(request, *image, &info, &scene)) return *p;
   }
-  return PlanInput{std::move(request), *deadline, std::move(info)};
+  return PlanInput{std::move(request), *deadline, std::move(info), std::move(scene)};
 }
 
 // ------------------------------------------------------------------ sweeps
@@ -359,9 +372,16 @@ api::ApiResult<json> Server::Impl::sweep_plan(const api::PreparedPlan& plan,
                                               std::shared_ptr<const detail::PeerWatch> peer) {
   Admission::Ticket ticket;
   if (auto p = admit(client, ticket)) return *p;
+  return run_sweep(plan, deadline, std::move(peer), pool.executor());
+}
+
+api::ApiResult<json> Server::Impl::run_sweep(const api::PreparedPlan& plan,
+                                             Clock::time_point deadline,
+                                             std::shared_ptr<const detail::PeerWatch> peer,
+                                             const Executor& exec) {
   const auto t0 = Clock::now();
   auto abandoned = std::make_shared<std::atomic<bool>>(false);
-  auto r = api::plan_prepared(plan, pool.executor(),
+  auto r = api::plan_prepared(plan, exec,
                               stop_at(deadline, plan.contour_hash, std::move(peer), abandoned));
   if (r.ok() && r->contains("object") && r.value()["object"].is_object()) {
     // The canonical contour, kept with the cached RESULT for the render routes (never answered).
@@ -404,6 +424,7 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
   if (!prepared) {
     auto input = read_plan_input(req);
     if (!input) return problem(res, input.problem());
+    if (!input->scene.empty()) return handle_scene(req, res, *input);
     auto made = api::prepare_plan(input->request, limits);
     if (!made) return problem(res, made.problem());
     api::PreparedPlan fresh = std::move(made).value();
@@ -475,6 +496,92 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
     out["image"] = image_info;
   }
   res.set_header("ETag", etag);
+  json_answer(res, 200, out);
+}
+
+namespace {
+
+/// The image-frame answer of one scene part from its cached RESULT.
+json scene_part_answer(const CachedResult& cached, Vec2 offset, const json& info, bool hit,
+                       const std::string& request_id, double total_ms) {
+  json out = api::translate_result(cached.result(), offset);
+  out["object"].erase("polygon");
+  out["timing_ms"] = {{"total", total_ms}, {"sweep", hit ? 0.0 : cached.sweep_ms}};
+  out["cache"] = hit ? "hit" : "miss";
+  out["request_id"] = request_id;
+  if (const auto ppm = info.find("pixels_per_mm"); ppm != info.end() && ppm->is_number()) {
+    api::add_palm_px(out, ppm->get<double>());
+  }
+  json warnings = info.value("warnings", json::array());
+  for (const json& w : out.value("warnings", json::array())) warnings.push_back(w);
+  out["warnings"] = std::move(warnings);
+  out["image"] = info;
+  return out;
+}
+
+}  // namespace
+
+void Server::Impl::handle_scene(const Request& req, Response& res, const PlanInput& input) {
+  detail::RequestContext& ctx = detail::context();
+  const std::size_t n = input.scene.size();
+  // Every part's REQUEST: the scene's fields, its outline, the others (and any obstacles sent).
+  json sent_obstacles = input.request.value("obstacles", json::array());
+  std::vector<std::optional<api::PreparedPlan>> plans(n);
+  json warnings = json::array();
+  for (std::size_t k = 0; k < n; ++k) {
+    json request = input.request;
+    json points = json::array();
+    for (const Vec2& v : input.scene[k].polygon_mm) points.push_back({v.x, v.y});
+    request["object"] = {{"polygon", std::move(points)}};
+    json obstacles = sent_obstacles;
+    for (std::size_t j = 0; j < n; ++j) {
+      if (j == k) continue;
+      json poly = json::array();
+      for (const Vec2& v : input.scene[j].polygon_mm) poly.push_back({v.x, v.y});
+      obstacles.push_back(std::move(poly));
+    }
+    request["obstacles"] = std::move(obstacles);
+    auto made = api::prepare_plan(request, limits);
+    if (!made) {
+      if (made.problem().status == 400 || k == 0) return problem(res, made.problem());
+      warnings.push_back("part " + std::to_string(k) + " (by area, largest 0) was not planned: " +
+                         made.problem().detail);
+      continue;
+    }
+    plans[k] = std::move(made).value();
+  }
+  Admission::Ticket ticket;  // one sweep slot for the whole scene
+  if (auto p = admit(req.remote_addr, ticket)) return problem(res, *p);
+  const auto deadline = ctx.start + std::chrono::milliseconds(input.deadline_ms);
+  std::vector<ResultCache::Outcome> outcomes(n);
+  // One part per worker, each swept serially; the scene's deadline stops them all.
+  pool.executor()(n, [&](std::size_t k) {
+    if (!plans[k]) return;
+    const api::PreparedPlan& plan = *plans[k];
+    outcomes[k] = cache.get_or_compute(
+        plan.contour_hash, [&] { return run_sweep(plan, deadline, nullptr, serial_executor()); },
+        deadline);
+  });
+  std::vector<json> parts;
+  std::string source = "hit";
+  const double total_ms = ms_since(ctx.start);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!plans[k]) continue;
+    const ResultCache::Outcome& o = outcomes[k];
+    if (!o.value) return problem(res, *o.problem);
+    const bool hit = o.source == ResultCache::Source::kHit;
+    if (!hit) source = "miss";
+    parts.push_back(
+        scene_part_answer(*o.value, plans[k]->canonical.offset, input.scene[k].info, hit, ctx.id,
+                          total_ms));
+  }
+  if (source == "miss") memory_return.after_sweep(cache.stats().evicted_bytes);
+  ctx.cache = source;
+  api::sort_by_best_q(parts);
+  json out = {{"objects", std::move(parts)},
+              {"warnings", std::move(warnings)},
+              {"timing_ms", {{"total", ms_since(ctx.start)}}},
+              {"request_id", ctx.id}};
   json_answer(res, 200, out);
 }
 

@@ -133,6 +133,7 @@ struct Server::Impl {
     nlohmann::json request;  ///< a REQUEST of the api: object.polygon, no deadline_ms
     long deadline_ms = 0;
     nlohmann::json image;  ///< the image decoder's info, null for a polygon
+    std::vector<DecodedImage> scene;  ///< a scene's parts (image "objects": "all"), else empty
   };
   api::ApiResult<PlanInput> read_plan_input(const httplib::Request& req) const;
   std::optional<api::Problem> take_image_object(nlohmann::json& request,
@@ -143,8 +144,12 @@ struct Server::Impl {
                                                  nlohmann::json& request,
                                                  std::optional<ImageInput>& image) const;
   /// Decodes the image and puts its outline into request.object; *info: the decoder's info.
+  /// A scene: every part planned with the others as obstacles, one part per worker.
+  void handle_scene(const httplib::Request& req, httplib::Response& res, const PlanInput& input);
+  /// scene: where a scene's parts go (null: a scene is refused, as evaluate does).
   std::optional<api::Problem> decode_into(nlohmann::json& request, const ImageInput& image,
-                                          nlohmann::json* info) const;
+                                          nlohmann::json* info,
+                                          std::vector<DecodedImage>* scene = nullptr) const;
   api::ApiResult<long> take_deadline(nlohmann::json& request) const;
   /// The request's connection, watched for its client going away (null: not found).
   std::shared_ptr<const detail::PeerWatch> peer_of(const httplib::Request& req) const;
@@ -153,6 +158,10 @@ struct Server::Impl {
                                 const std::vector<std::size_t>& not_scored) const;
   /// peer: the leader's connection (null: not found); the sweep stops once it is gone and no
   /// other request waits for the same contour_hash.
+  /// The sweep of an admitted plan on exec (the pool's executor, or serial for a scene's part).
+  api::ApiResult<nlohmann::json> run_sweep(const api::PreparedPlan& plan, Clock::time_point deadline,
+                                           std::shared_ptr<const detail::PeerWatch> peer,
+                                           const Executor& exec);
   api::ApiResult<nlohmann::json> sweep_plan(const api::PreparedPlan& plan,
                                             const std::string& client, Clock::time_point deadline,
                                             std::shared_ptr<const detail::PeerWatch> peer);

@@ -44,7 +44,7 @@ grasp::server::ImageDecoder image_decoder(std::int64_t max_pixels) {
     if (!o) return o.problem();
     auto obj = grasp::api::extract_object(in.bytes, in.media_type, *o);
     if (!obj) return obj.problem();
-    return grasp::server::DecodedImage{obj->polygon_mm, grasp::api::image_info_json(*obj)};
+    return grasp::server::DecodedImage{obj->polygon_mm, grasp::api::image_info_json(*obj), {}};
   };
 }
 

@@ -30,6 +30,12 @@ add_test(NAME graspd_media_types
     --graspd $<TARGET_FILE:graspd> --openapi ${PROJECT_SOURCE_DIR}/server/openapi.json)
 set_tests_properties(graspd_media_types PROPERTIES TIMEOUT 120)
 
+# Scenes (scenes_test.py): a picture of three parts planned with objects=all, raw, JSON, multipart.
+add_test(NAME graspd_scenes
+  COMMAND ${GRASP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scenes_test.py
+    --graspd $<TARGET_FILE:graspd> --openapi ${PROJECT_SOURCE_DIR}/server/openapi.json)
+set_tests_properties(graspd_scenes PROPERTIES TIMEOUT 300)
+
 # End to end: graspctl and every examples/curl script against graspd (GRASPD_URL, or one it starts).
 add_test(NAME graspd_e2e
   COMMAND ${GRASP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/e2e_test.py

@@ -13,6 +13,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "grasp/api/problem.h"
 #include "grasp/core/geometry.h"
@@ -34,6 +35,9 @@ struct ImageInput {
 struct DecodedImage {
   Polygon polygon_mm;   ///< the object's outline, mm, the image's frame: what is planned
   nlohmann::json info;  ///< null, or added to the answer as "image" (format, size, warnings...)
+  /// A scene (image options "objects": "all"): every part, largest first, each planned with the
+  /// others as obstacles; empty for a single-part request.
+  std::vector<DecodedImage> objects;
 };
 
 /// Image bytes -> the object's outline, or a Problem (400/413/415/422). Runs on an HTTP thread;

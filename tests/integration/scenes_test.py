@@ -1,0 +1,129 @@
+#!/usr/bin/env python3
+"""Scenes over HTTP: a picture of three parts 12 mm apart planned with ?objects=all (raw body),
+"objects": "all" in a JSON object.image and in a multipart options part; the answer's parts in
+pick order, each with its neighbours as obstacles and its own cache entry; the largest-only
+default unchanged; objects=bogus a 400. The real graspd and image decoder (graspd_test's harness:
+every answer validated against the served OpenAPI document).
+"""
+
+import base64
+import json
+import struct
+import sys
+import unittest
+import zlib
+
+import graspd_test as gt
+
+PPM = 2  # px per mm
+
+
+def png(width, height, pixel):
+    """An 8-bit greyscale PNG; pixel(x, y) -> 0..255."""
+    rows = b"".join(b"\x00" + bytes(pixel(x, y) for x in range(width)) for y in range(height))
+
+    def chunk(kind, data):
+        return (struct.pack(">I", len(data)) + kind + data
+                + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
+
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(rows))
+            + chunk(b"IEND", b""))
+
+
+# Three dark rectangles on white (mm): 50 x 30, 40 x 34, 44 x 30, 12 mm apart along x.
+PARTS = [(10, 20, 50, 30), (72, 18, 40, 34), (124, 20, 44, 30)]
+
+
+def three_parts():
+    def pixel(x, y):
+        cx, cy = (x + 0.5) / PPM, (y + 0.5) / PPM
+        return 0 if any(px <= cx <= px + w and py <= cy <= py + h for px, py, w, h in PARTS) else 255
+    return png(180 * PPM, 70 * PPM, pixel)
+
+
+def inside(poly, p):
+    x, y = p
+    ins = False
+    j = len(poly) - 1
+    for i in range(len(poly)):
+        (xi, yi), (xj, yj) = poly[i], poly[j]
+        if (yi > y) != (yj > y) and x < xi + (y - yi) * (xj - xi) / (yj - yi):
+            ins = not ins
+        j = i
+    return ins
+
+
+def link_meets(link, poly):
+    """A 0.25 mm grid over the link's rectangle (both strips) against a polygon."""
+    a, b, c = link["outer"][3], link["outer"][2], link["inner"][2]
+    n = 40
+    for s in range(n + 1):
+        for t in range(9):
+            p = (a[0] + s / n * (b[0] - a[0]) + t / 8 * (c[0] - b[0]),
+                 a[1] + s / n * (b[1] - a[1]) + t / 8 * (c[1] - b[1]))
+            if inside(poly, p):
+                return True
+    return False
+
+
+class Scenes(gt.ServerCase):
+    FLAGS = ("--workers", "2")
+    IMAGE = three_parts()
+
+    def check_scene(self, r, what):
+        self.assertEqual(r.status, 200, f"{what}: {r}")
+        parts = r.json()["objects"]
+        self.assertEqual(len(parts), 3, what)
+        qs = [p["best"]["q"] for p in parts]
+        self.assertEqual(qs, sorted(qs, reverse=True), what)
+        self.assertEqual(len({p["contour_hash"] for p in parts}), 3, what)
+        for k, part in enumerate(parts):
+            self.assertTrue(part["best"]["feasible"], what)
+            self.assertEqual(len(part["obstacles"]), 2, what)
+            for g in [part["best"]] + part["alternatives"]:
+                for j, other in enumerate(parts):
+                    if j == k:
+                        continue
+                    for link in g["links"]:
+                        self.assertFalse(link_meets(link, other["image"]["polygon"]),
+                                         f"{what}: part {k} link {link['name']} meets part {j}")
+        return parts
+
+    def test_raw_body_with_objects_all(self):
+        r = self.g.request("POST", "/v1/grasps?pixels_per_mm=2&step_deg=5&objects=all", self.IMAGE,
+                           headers={"Content-Type": "image/png"})
+        parts = self.check_scene(r, "raw")
+        # The same scene again: every part from the cache.
+        r = self.g.request("POST", "/v1/grasps?pixels_per_mm=2&step_deg=5&objects=all", self.IMAGE,
+                           headers={"Content-Type": "image/png"})
+        again = self.check_scene(r, "raw again")
+        self.assertEqual([p["cache"] for p in again], ["hit"] * 3)
+        self.assertEqual([p["contour_hash"] for p in again], [p["contour_hash"] for p in parts])
+
+    def test_json_and_multipart(self):
+        body = {"object": {"image": base64.b64encode(self.IMAGE).decode(), "pixels_per_mm": PPM,
+                           "objects": "all"}, "search": {"step_deg": 5}}
+        self.check_scene(self.g.request("POST", "/v1/grasps", body), "json")
+        mp = gt.multipart_body(self.IMAGE, {"image": {"pixels_per_mm": PPM, "objects": "all"},
+                                            "search": {"step_deg": 5}})
+        self.check_scene(self.g.request("POST", "/v1/grasps", mp[0], headers=mp[1]), "multipart")
+
+    def test_largest_is_the_default_and_bogus_is_refused(self):
+        r = self.g.request("POST", "/v1/grasps?pixels_per_mm=2&step_deg=30", self.IMAGE,
+                           headers={"Content-Type": "image/png"})
+        self.assertEqual(r.status, 200)
+        self.assertNotIn("objects", r.json())
+        self.assertIn("3 objects found", r.json()["warnings"][0])
+        r = self.g.request("POST", "/v1/grasps?pixels_per_mm=2&objects=bogus", self.IMAGE,
+                           headers={"Content-Type": "image/png"})
+        self.assertEqual(r.status, 400, r)
+        self.assertEqual(r.json()["type"], "/problems/invalid-request")
+
+
+def main():
+    return gt.run_cases(__doc__, Scenes)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
