@@ -463,6 +463,81 @@ ApiResult<std::string> render_grasp_svg(const json& result, const Polygon& polyg
   });
 }
 
+ApiResult<std::string> render_scene_svg(const json& scene, const RenderOptions& options) {
+  if (auto p = check_options(options)) return *p;
+  return detail::guard_result([&]() -> ApiResult<std::string> {
+    const json& parts = scene.at("objects");
+    if (!parts.is_array() || parts.empty()) {
+      return make_problem(422, "invalid-argument",
+                          "not a scene: \"objects\" must be a non-empty array of RESULTs");
+    }
+    auto point = [](const json& v) { return Vec2{v.at(0).get<double>(), v.at(1).get<double>()}; };
+    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+    auto add = [&](Vec2 v) {
+      x0 = std::min(x0, v.x), y0 = std::min(y0, v.y), x1 = std::max(x1, v.x), y1 = std::max(y1, v.y);
+    };
+    for (const json& r : parts) {
+      for (const json& v : r.at("image").at("polygon")) add(point(v));
+      for (const json& l : r.at("best").at("links")) {
+        for (const char* strip : {"inner", "outer"})
+          for (const json& v : l.at(strip)) add(point(v));
+      }
+    }
+    const double w = options.width_px, margin = 0.03 * w, font = std::clamp(w / 55.0, 10.0, 18.0);
+    const double th = title_height(options, font);
+    const double scale = (w - 2 * margin) / std::max(x1 - x0, 1.0);
+    const double h = th + 2 * margin + scale * std::max(y1 - y0, 1.0) + 1.6 * font;
+    auto m = [&](Vec2 v) {
+      const double y = options.y_down ? v.y - y0 : y1 - v.y;
+      return Vec2{margin + scale * (v.x - x0), th + margin + scale * y};
+    };
+    std::string out = svg_open(w, h);
+    if (th > 0)
+      out += text({0.04 * w, 1.4 * font}, 1.2 * font, options.title, detail::kText,
+                  "font-weight=\"bold\"");
+    for (std::size_t k = 0; k < parts.size(); ++k) {
+      const json& r = parts[k];
+      const json& best = r.at("best");
+      const bool feasible = best.at("feasible").get<bool>();
+      std::vector<Vec2> outline;
+      for (const json& v : r.at("image").at("polygon")) outline.push_back(m(point(v)));
+      out += "<g id=\"part-" + std::to_string(k + 1) + "\" class=\"part\"" +
+             (feasible ? "" : " opacity=\"0.45\"") + ">\n<polygon class=\"object\" points=\"" +
+             points_attr(outline) + "\" fill=\"" + detail::kObjectFill.hex() + "\" stroke=\"" +
+             detail::kObjectStroke.hex() + "\" stroke-width=\"1.2\"/>\n";
+      for (const json& l : best.at("links")) {
+        const auto c = detail::link_colours(l.at("id").get<int>());
+        for (const char* strip : {"inner", "outer"}) {
+          std::vector<Vec2> q;
+          for (const json& v : l.at(strip)) q.push_back(m(point(v)));
+          const Rgb& fill = std::string(strip) == "inner" ? c.inner : c.outer;
+          out += "<polygon class=\"" + std::string(strip) + "\" points=\"" + points_attr(q) +
+                 "\" fill=\"" + fill.hex() + "\" stroke=\"" + c.outer.hex() +
+                 "\" stroke-width=\"0.5\"/>\n";
+        }
+        const json& contact = l.at("contact");
+        if (contact.is_object()) {
+          const Vec2 p = m(point(contact.at("center")));
+          out += "<circle cx=\"" + n2(p.x) + "\" cy=\"" + n2(p.y) + "\" r=\"" + n2(0.25 * font) +
+                 "\" fill=\"" + detail::kContact.hex() + "\"/>\n";
+        }
+      }
+      const Vec2 c = m(point(r.at("object").at("centroid")));
+      out += text({c.x - 1.2 * font, c.y - 0.2 * font}, 1.3 * font, std::to_string(k + 1),
+                  detail::kText, "font-weight=\"bold\"");
+      out += text({c.x - 1.2 * font, c.y + 1.1 * font}, 0.9 * font,
+                  (feasible ? "Q " : "infeasible, Q ") + fixed(best.at("q").get<double>(), 2),
+                  detail::kText);
+      out += "</g>\n";
+    }
+    out += text({margin, h - 0.5 * font}, 0.9 * font,
+                std::to_string(parts.size()) +
+                    " parts in pick order (1 first), each planned with the others as obstacles",
+                detail::kMuted);
+    return out + "</svg>\n";
+  });
+}
+
 ApiResult<std::string> render_sheet_svg(const json& result, const Polygon& polygon_mm,
                                         const RenderOptions& options) {
   if (auto p = check_options(options)) return *p;

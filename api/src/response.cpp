@@ -337,6 +337,16 @@ std::vector<std::string> result_warnings(const SearchResult& result, const Plann
   }
   const HandModel& hand = planner.params().hand;
   const Box& b = planner.object().bbox;
+  if (!planner.near_obstacles().empty()) {
+    out.emplace_back(
+        "no enveloping grasp: at no approach angle do the palm, the index finger and the thumb all "
+        "touch the object (the best grasp touches " +
+        (touching.empty() ? std::string("nothing") : touching) + ") clear of the " +
+        std::to_string(planner.near_obstacles().size()) +
+        " obstacles near it: the open hand meets them before it closes on the part at most "
+        "approaches (docs/method.md, \"Obstacles\"); give the part more room");
+    return out;
+  }
   char buf[640];
   std::snprintf(
       buf, sizeof buf,

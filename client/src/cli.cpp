@@ -108,8 +108,12 @@ Image input (PNG, JPEG, BMP, TIFF, PBM/PGM/PPM; the object is the largest outlin
                         light_on_dark
   --threshold N         gray level 0-254 (light means gray > N); default Otsu's
   --min-speck-px N      drop object specks smaller than N pixels (default 64)
+  --objects all         plan every part of the picture (a scene), each with all the others as
+                        obstacles, printed in pick order (best Q first); largest (the default)
+                        plans the largest part alone and warns of the others
 Results are then in mm in the image frame (origin top-left, x right, y down, angles from +x toward
-+y, i.e. clockwise on the screen); the RESULT adds "image", "warnings" and "palm_px".
++y, i.e. clockwise on the screen); the RESULT adds "image", "warnings" and "palm_px". A scene's
+JSON is {"objects": [RESULT, ...], "warnings", "timing_ms"}.
 
 REQUEST fields: object.polygon [[x, y], ...] (required), units, hand, search {from_deg, to_deg,
 step_deg, alternative_separation_deg}, alternatives, quality {s_ind, s_th, s_p},
@@ -186,6 +190,8 @@ draws the result:
   --y-up           draw +y upward (default: +y down, as in images)
   --threads N      worker threads, as for plan
   --image FILE, --pixels-per-mm, --fit-mm, --polarity, --threshold, --min-speck-px: as for plan
+  --objects all    a scene: one picture of every part with its best grasp (scene.svg with --out,
+                   or --svg FILE), and result.json with --out
 Prints the files written, one per line.
 )";
 
@@ -335,6 +341,8 @@ std::optional<int> parse_picture_option(const std::vector<std::string>& args, st
     if (!code) {
       if (auto n = number("--min-speck-px", v)) o.image_options["min_speck_px"] = *n;
     }
+  } else if (option_value(args, k, "--objects", v, code, o, err)) {
+    if (!code) o.image_options["objects"] = v;
   } else if (!render) {
     return kNotMine;
   } else if (option_value(args, k, "--out", v, code, o, err)) {
@@ -622,6 +630,22 @@ void print_image_text(const json& result, std::ostream& out) {
   for (const json& w : result.at("warnings")) out << "warning    " << w.get<std::string>() << "\n";
 }
 
+/// A scene: each part in pick order, its image line, its plan; then the scene's warnings.
+void print_scene_text(const json& scene, std::ostream& out) {
+  const json& parts = scene.at("objects");
+  std::size_t k = 0;
+  for (const json& r : parts) {
+    const json& c = r.at("object").at("centroid");
+    out << "part " << ++k << " of " << parts.size() << "  centroid (" << c[0].get<double>() << ", "
+        << c[1].get<double>() << ") mm, " << r.value("obstacles", json::array()).size()
+        << " obstacles near\n";
+    print_image_text(r, out);
+    print_plan_text(r, out);
+    out << "\n";
+  }
+  for (const json& w : scene.at("warnings")) out << "warning    " << w.get<std::string>() << "\n";
+}
+
 void print_quality_text(const json& m, std::ostream& out) {
   const auto pair = [](const json& p) {
     std::ostringstream s;
@@ -648,7 +672,8 @@ int run_request(const Options& o, std::istream& in, std::ostream& out, std::ostr
   if (!image && !o.image_options.empty()) {
     return usage_error(
         err,
-        "--pixels-per-mm, --fit-mm, --polarity, --threshold and --min-speck-px go with --image",
+        "--pixels-per-mm, --fit-mm, --polarity, --threshold, --min-speck-px and --objects go with "
+        "--image",
         o.command);
   }
   if (image && o.positional.size() > 1)
@@ -668,6 +693,8 @@ int run_request(const Options& o, std::istream& in, std::ostream& out, std::ostr
     print_evaluate_text(r.body, out);
   } else if (o.command == "quality") {
     print_quality_text(r.body, out);
+  } else if (r.body.contains("objects")) {
+    print_scene_text(r.body, out);
   } else {
     if (image && r.body.contains("image")) print_image_text(r.body, out);
     print_plan_text(r.body, out);
@@ -711,11 +738,49 @@ std::variant<Planned, Outcome> plan_for_render(const Options& o, std::istream& i
   return Planned{std::move(r.body), parsed->polygon};
 }
 
+/// render --objects all: the scene picture (and result.json with --out).
+int render_scene(const Options& o, std::istream& in, std::ostream& out, std::ostream& err) {
+  if (!o.png.empty() || !o.curve.empty() || !o.sheet.empty() || !o.wrench.empty() ||
+      o.grasp != 0) {
+    return usage_error(err, "a scene is one picture: --out DIR or --svg FILE", o.command);
+  }
+  std::string svg = o.svg, result_path;
+  if (!o.out_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.out_dir, ec);
+    if (ec) {
+      err << "graspctl: cannot create '" << o.out_dir << "': " << ec.message() << "\n";
+      return kExitIo;
+    }
+    if (svg.empty()) svg = (std::filesystem::path(o.out_dir) / "scene.svg").string();
+    result_path = (std::filesystem::path(o.out_dir) / "result.json").string();
+  }
+  if (svg.empty()) return usage_error(err, "say where to write: --out DIR or --svg FILE", o.command);
+  const Outcome r = run_one(o, o.image, o.positional.empty() ? "" : o.positional[0], in);
+  if (!r.ok) return report(r, err);
+  api::RenderOptions ro;
+  ro.width_px = o.width ? o.width : 960;
+  ro.y_down = !o.y_up;
+  ro.title = std::filesystem::path(o.image).filename().string();
+  auto bytes = api::render_scene_svg(r.body, ro);
+  if (!bytes) return report_problem(bytes.problem(), err);
+  if (!write_file(svg, *bytes, err)) return kExitIo;
+  out << svg << "\n";
+  if (!result_path.empty()) {
+    if (!write_file(result_path, r.body.dump(2, ' ', false, json::error_handler_t::replace) + "\n",
+                    err))
+      return kExitIo;
+    out << result_path << "\n";
+  }
+  return write_output(out, err);
+}
+
 int run_render(const Options& o, std::istream& in, std::ostream& out, std::ostream& err) {
   if (!o.image_options.empty() && o.image.empty()) {
     return usage_error(
         err,
-        "--pixels-per-mm, --fit-mm, --polarity, --threshold and --min-speck-px go with --image",
+        "--pixels-per-mm, --fit-mm, --polarity, --threshold, --min-speck-px and --objects go with "
+        "--image",
         o.command);
   }
   if (o.image.empty() ? o.positional.size() != 1 : o.positional.size() > 1) {
@@ -750,6 +815,7 @@ int run_render(const Options& o, std::istream& in, std::ostream& out, std::ostre
         err, "say where to write: --out DIR, or --svg, --png, --curve, --sheet, --wrench FILE",
         o.command);
   }
+  if (o.image_options.value("objects", "") == "all") return render_scene(o, in, out, err);
   auto outcome = plan_for_render(o, in);
   if (const auto* failed = std::get_if<Outcome>(&outcome)) return report(*failed, err);
   const Planned* planned = &std::get<Planned>(outcome);

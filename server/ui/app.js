@@ -21,7 +21,8 @@ const state = {
   imageUrl: '',        // object URL of the image
   extra: {},           // fields of a pasted REQUEST the form does not show (generator, hand, ...)
   sent: null,          // what the last plan sent: {kind, body | file+query, polygon_mm, frame}
-  result: null,        // the last RESULT
+  result: null,        // the last RESULT (of a scene: the part shown)
+  scene: null,         // the last scene answer {objects: [RESULT...]}, or null
   shown: null,         // {grasp, label}
   atAngle: new Map(),  // approach_deg -> grasp planned at that angle alone
 };
@@ -186,6 +187,7 @@ function buildRequest(searchOverride, alternativesOverride) {
     if (scale.value !== undefined) query.set(scale.kind, String(scale.value));
     for (const [k, v] of Object.entries(search)) query.set(k, String(v));
     if (alternatives !== undefined) query.set('alternatives', String(alternatives));
+    if ($('all-objects').checked) query.set('objects', 'all');
     const ext = (state.image.name.split('.').pop() || '').toLowerCase();
     const contentType = IMAGE_TYPES[ext] || state.image.type || 'application/octet-stream';
     return { kind: 'image', file: state.image, query: query.toString(), contentType, frame: 'y-down' };
@@ -258,9 +260,30 @@ async function plan() {
   $('token-box').classList.remove('needed');
   setStatus(`answered in ${fmt(performance.now() - t0, 0)} ms`);
   state.sent = req;
-  state.result = answer.data;
+  state.scene = Array.isArray(answer.data.objects) ? answer.data : null;
+  state.result = state.scene ? state.scene.objects[0] : answer.data;
   state.atAngle = new Map();
-  showResult();
+  showScene();
+  if (state.result) showResult();
+}
+
+/// A scene's parts as buttons in pick order; the chosen one is the RESULT shown.
+function showScene() {
+  const box = $('scene-parts');
+  box.replaceChildren();
+  box.hidden = !state.scene;
+  if (!state.scene) return;
+  html('span', {}, `${state.scene.objects.length} parts in pick order: `, box);
+  state.scene.objects.forEach((part, i) => {
+    const b = html('button', { type: 'button', 'data-part': i + 1, 'aria-pressed': String(part === state.result) },
+      `${i + 1}: Q ${fmt(part.best.q, 3)}${part.best.feasible ? '' : ' (infeasible)'}`, box);
+    b.addEventListener('click', () => {
+      state.result = part;
+      state.atAngle = new Map();
+      showScene();
+      showResult();
+    });
+  });
 }
 
 /// Plans at one approach angle alone (from_deg = to_deg) for a curve point that is neither the
@@ -287,7 +310,14 @@ async function planAtAngle(angle) {
     return null;
   }
   setStatus(`planned at ${deg(angle)}`);
-  const grasp = answer.data.best;
+  // A scene answers every part again: take the part at the shown one's centroid.
+  let planned = answer.data;
+  if (Array.isArray(planned.objects)) {
+    const [cx, cy] = state.result.object.centroid;
+    const dist = (r) => Math.hypot(r.object.centroid[0] - cx, r.object.centroid[1] - cy);
+    planned = planned.objects.reduce((a, b) => (dist(a) <= dist(b) ? a : b));
+  }
+  const grasp = planned.best;
   if (grasp) state.atAngle.set(angle, grasp);
   return grasp;
 }
@@ -504,6 +534,20 @@ function drawGrasp() {
     }, box);
   }
   const pts = (list) => list.map(P).map(([x, y]) => `${round(x, 4)},${round(y, 4)}`).join(' ');
+  // Obstacles near the part (a scene's other parts, or those the request sent); in a scene the
+  // other parts' best grasps faded.
+  for (const o of state.result.obstacles || []) {
+    svg('polygon', { class: 'obstacle', points: pts(o), 'stroke-width': 1 }, box);
+  }
+  for (const part of (state.scene && state.scene.objects) || []) {
+    if (part === state.result || !part.best) continue;
+    const g = svg('g', { class: 'scene-hand' }, box);
+    for (const link of part.best.links || []) {
+      const finger = fingerOf(link);
+      if (link.outer) svg('polygon', { class: `link-outer ${finger}`, points: pts(link.outer), 'stroke-width': 1 }, g);
+      if (link.inner) svg('polygon', { class: `link-inner ${finger}`, points: pts(link.inner), 'stroke-width': 1 }, g);
+    }
+  }
   if (polygon.length) svg('polygon', { class: 'object', points: pts(polygon), 'stroke-width': 1.5 }, box);
 
   if (grasp) {

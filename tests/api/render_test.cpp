@@ -536,3 +536,52 @@ TEST(RenderWrench, GraspWithoutClosureOrMissingIs422) {
 
 }  // namespace
 }  // namespace grasp::api
+
+// ---------------------------------------------------------------- obstacles and scenes
+
+namespace grasp::api {
+namespace {
+
+std::size_t count_of(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
+}
+
+TEST(RenderObstacles, AResultsObstaclesAreDrawnClippedAndTheSceneShowsEveryPart) {
+  const Polygon rect = {{-30, -20}, {30, -20}, {30, 20}, {-30, 20}};
+  json request = {{"object", {{"polygon", {{-30, -20}, {30, -20}, {30, 20}, {-30, 20}}}}},
+                  {"search", {{"step_deg", 10}}},
+                  {"obstacles", {{{-150, 45}, {150, 45}, {150, 55}, {-150, 55}}}}};
+  auto r = run_plan(request, serial_executor());
+  ASSERT_TRUE(r.ok());
+  auto svg = render_grasp_svg(*r, rect);
+  ASSERT_TRUE(svg.ok());
+  EXPECT_EQ(count_of(*svg, "class=\"obstacle\""), 1u);
+  auto png = render_grasp_png(*r, rect);
+  ASSERT_TRUE(png.ok());
+  // Without obstacles nothing of the kind is drawn.
+  request.erase("obstacles");
+  auto plain = run_plan(request, serial_executor());
+  EXPECT_EQ(count_of(*render_grasp_svg(*plain, rect), "class=\"obstacle\""), 0u);
+
+  // A scene of two parts: one group per part, in pick order.
+  json second = *plain;
+  json first = *r;
+  for (json* part : {&first, &second}) {
+    json poly = json::array();
+    for (const Vec2& v : rect) poly.push_back({v.x, v.y});
+    (*part)["image"] = {{"polygon", poly}};
+  }
+  const json scene = {{"objects", {first, second}}, {"warnings", json::array()}};
+  auto picture = render_scene_svg(scene);
+  ASSERT_TRUE(picture.ok()) << to_json(picture.problem()).dump();
+  EXPECT_NE(picture->find("id=\"part-1\""), std::string::npos);
+  EXPECT_NE(picture->find("id=\"part-2\""), std::string::npos);
+  EXPECT_EQ(count_of(*picture, "class=\"object\""), 2u);
+  EXPECT_FALSE(render_scene_svg(json{{"objects", json::array()}}).ok());
+  EXPECT_FALSE(render_scene_svg(*plain).ok());
+}
+
+}  // namespace
+}  // namespace grasp::api

@@ -172,6 +172,22 @@ def cases():
         None, headers={"Content-Type": "image/png"}, path="/v1/grasps?pixels_per_mm=4")
     add("image query parameter not a number", square_png(), 400, "invalid-request", "number",
         headers={"Content-Type": "image/png"}, path="/v1/grasps?pixels_per_mm=four")
+    # obstacles and scenes
+    sq = lambda x, y, a=10: [[x, y], [x + a, y], [x + a, y + a], [x, y + a]]
+    add("65 obstacles", poly(rectangle(70, 50), obstacles=[sq(100 + 20 * k, 0) for k in range(65)]), 422,
+        "invalid-argument", "limit is 64")
+    add("obstacles of 10^5 + 1 vertices", poly(rectangle(70, 50), obstacles=[[[k * 1e-3, (k % 2) * 1e-3 + 100] for k in range(100001)]]),
+        422, "invalid-argument", "100000")
+    add("obstacle reaching past 1 km", poly(rectangle(70, 50), obstacles=[[[-2e6, 60], [2e6, 60], [2e6, 70], [-2e6, 70]]]),
+        422, "invalid-argument", "obstacles/0")
+    add("obstacle 1e7 mm out", poly(rectangle(70, 50), obstacles=[sq(1e7, 0)]), 422, "invalid-argument", "obstacles/0")
+    add("self-crossing obstacle", poly(rectangle(70, 50), obstacles=[[[100, 0], [110, 10], [110, 0], [100, 10]]]), 422,
+        "invalid-argument", "crosses")
+    add("obstacle of two points", poly(rectangle(70, 50), obstacles=[[[100, 0], [110, 0]]]), 400, "invalid-request",
+        "at least 3")
+    add("obstacles not an array", poly(rectangle(70, 50), obstacles={"a": 1}), 400, "invalid-request", "array")
+    add("objects=bogus", square_png(), 400, "invalid-request", "objects",
+        headers={"Content-Type": "image/png"}, path="/v1/grasps?pixels_per_mm=4&objects=bogus")
     add("base64 that is not base64", {"object": {"image": "%%%not base64%%%", "pixels_per_mm": 4}}, 400,
         "invalid-request", "base64")
     return out

@@ -76,6 +76,13 @@ ApiResult<std::string> render_wrench_svg(const nlohmann::json& result,
 ApiResult<std::string> render_closure_svg(const nlohmann::json& closure,
                                           const RenderOptions& options = {});
 
+/// A whole scene (the {"objects": [RESULT...]} of a plan with objects=all): every part's outline
+/// (its image.polygon), its best grasp's strips and contacts, and its pick number and Q at its
+/// centroid (<g id="part-K"> in pick order, K from 1). Infeasible best grasps are drawn faded.
+/// options.grasp is ignored. 422 for JSON that is not a scene.
+ApiResult<std::string> render_scene_svg(const nlohmann::json& scene,
+                                        const RenderOptions& options = {});
+
 /// One picture of a contact sheet: the best grasp of `result`.
 struct ContactSheetTile {
   const nlohmann::json* result = nullptr;  ///< not owned; must outlive the call
