@@ -181,7 +181,7 @@ def cases():
     add("obstacle reaching past 1 km", poly(rectangle(70, 50), obstacles=[[[-2e6, 60], [2e6, 60], [2e6, 70], [-2e6, 70]]]),
         422, "invalid-argument", "obstacles/0")
     add("obstacle 1e7 mm out", poly(rectangle(70, 50), obstacles=[sq(1e7, 0)]), 422, "invalid-argument", "obstacles/0")
-    add("self-crossing obstacle", poly(rectangle(70, 50), obstacles=[[[100, 0], [110, 10], [110, 0], [100, 10]]]), 422,
+    add("self-crossing obstacle", poly(rectangle(70, 50), obstacles=[[[100, 0], [120, 10], [120, 0], [100, 14], [90, 5]]]), 422,
         "invalid-argument", "crosses")
     add("obstacle of two points", poly(rectangle(70, 50), obstacles=[[[100, 0], [110, 0]]]), 400, "invalid-request",
         "at least 3")

@@ -15,7 +15,7 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { promisify } from 'node:util';
 
-import { discPng } from './png.mjs';
+import { discPng, grayPng } from './png.mjs';
 
 const HERE = path.dirname(fileURLToPath(import.meta.url));
 const ROOT = path.resolve(HERE, '..', '..');
@@ -342,6 +342,35 @@ test('plans an example and shows the grasp and Q the API answers', { timeout: 60
   await page.screenshot({ path: path.join(ARTIFACTS, 'ui-angle.png'), fullPage: true });
 
   assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('every part of a picture: the scene in pick order, obstacles and neighbours drawn', { timeout: 60000 }, async () => {
+  // Two discs of radius 20 mm, 50 mm apart at 4 px/mm.
+  const png = grayPng(480, 200, (x, y) =>
+    (Math.hypot(x + 0.5 - 100, y + 0.5 - 100) <= 80 || Math.hypot(x + 0.5 - 380, y + 0.5 - 100) <= 80 ? 20 : 235));
+  const probe = await fetch(`${open.base}/v1/grasps?pixels_per_mm=4&step_deg=30&objects=all`, {
+    method: 'POST', headers: { 'Content-Type': 'image/png' }, body: png,
+  });
+  if (probe.status === 415) return;  // no image decoding in this graspd
+  assert.equal(probe.status, 200);
+  const expected = await probe.json();
+  const page = await openUi(open);
+  const sent = recordPlans(page);
+  await page.click('#tab-image');
+  await page.setInputFiles('#image-file', { name: 'two.png', mimeType: 'image/png', buffer: png });
+  await page.fill('#scale-value', '4');
+  await page.fill('#step-deg', '30');
+  await page.check('#all-objects');
+  await planOnPage(page);
+  assert.equal(new URL(sent[0].url).searchParams.get('objects'), 'all');
+  assert.equal(await page.locator('#scene-parts button').count(), 2);
+  assert.equal(await page.textContent('#q-value'), expected.objects[0].best.q.toFixed(4));
+  assert.ok(await page.locator('#grasp-svg polygon.obstacle').count() >= 1, 'the neighbour is drawn as an obstacle');
+  assert.ok(await page.locator('#grasp-svg .scene-hand').count() >= 1, 'the neighbour\'s grasp is drawn');
+  await page.click('#scene-parts button[data-part="2"]');
+  assert.equal(await page.getAttribute('#scene-parts button[data-part="2"]', 'aria-pressed'), 'true');
+  await page.screenshot({ path: path.join(ARTIFACTS, 'ui-scene.png'), fullPage: true });
   await page.close();
 });
 
