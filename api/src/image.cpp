@@ -389,10 +389,9 @@ std::optional<Problem> ImageOptions::validate() const {
 ApiResult<ImageOptions> image_options_from_json(const json& j, const ImageOptions& defaults,
                                                 const std::string& pointer) {
   detail::Errors errors;
-  const detail::ObjectReader r(
-      &j, pointer, errors,
-      {"pixels_per_mm", "fit_mm", "polarity", "threshold", "min_speck_px", "max_pixels",
-       "objects"});
+  const detail::ObjectReader r(&j, pointer, errors,
+                               {"pixels_per_mm", "fit_mm", "polarity", "threshold", "min_speck_px",
+                                "max_pixels", "objects"});
   ImageOptions out = defaults;
   double v = 0;
   if (r.number("pixels_per_mm", v)) out.pixels_per_mm = v;
@@ -452,14 +451,14 @@ ApiResult<Segmented> segment(std::string_view bytes, std::string_view declared_t
   out.base.specks_removed = remove_specks(out.mask, options.min_speck_px);
   out.regions = regions_of(out.mask);
   if (out.regions.empty()) {
-    return no_object("no object in the " + std::to_string(header->width_px) + " x " +
-                     std::to_string(header->height_px) + " px image (threshold " +
-                     std::to_string(out.base.threshold) + ", polarity " +
-                     polarity_name(out.base.polarity) +
-                     (out.base.specks_removed ? ", " + std::to_string(out.base.specks_removed) +
-                                                    " specks below min_speck_px removed"
-                                              : std::string()) +
-                     "): check the polarity and threshold");
+    return no_object(
+        "no object in the " + std::to_string(header->width_px) + " x " +
+        std::to_string(header->height_px) + " px image (threshold " +
+        std::to_string(out.base.threshold) + ", polarity " + polarity_name(out.base.polarity) +
+        (out.base.specks_removed
+             ? ", " + std::to_string(out.base.specks_removed) + " specks below min_speck_px removed"
+             : std::string()) +
+        "): check the polarity and threshold");
   }
   return out;
 }
@@ -602,9 +601,8 @@ ApiResult<json> plan_object(const ImageObject& object, const json& fields, const
 
 std::string where_text(const ImageObject& o) {
   const Box b = bounding_box(o.polygon_mm);
-  return "the object of " + fixed1(o.area_px / (o.pixels_per_mm * o.pixels_per_mm)) +
-         " mm^2 at (" + fixed1(0.5 * (b.min.x + b.max.x)) + ", " + fixed1(0.5 * (b.min.y + b.max.y)) +
-         ") mm";
+  return "the object of " + fixed1(o.area_px / (o.pixels_per_mm * o.pixels_per_mm)) + " mm^2 at (" +
+         fixed1(0.5 * (b.min.x + b.max.x)) + ", " + fixed1(0.5 * (b.min.y + b.max.y)) + ") mm";
 }
 
 }  // namespace

@@ -99,15 +99,22 @@ Polygon clip_to_box(const Polygon& poly, const Box& box) {
   for (int side = 0; side < 4 && !out.empty(); ++side) {
     auto in = [&](Vec2 v) {
       switch (side) {
-        case 0: return v.x >= box.min.x;
-        case 1: return v.x <= box.max.x;
-        case 2: return v.y >= box.min.y;
-        default: return v.y <= box.max.y;
+        case 0:
+          return v.x >= box.min.x;
+        case 1:
+          return v.x <= box.max.x;
+        case 2:
+          return v.y >= box.min.y;
+        default:
+          return v.y <= box.max.y;
       }
     };
     auto cut = [&](Vec2 a, Vec2 c) {
       const bool vertical = side < 2;
-      const double edge = side == 0 ? box.min.x : side == 1 ? box.max.x : side == 2 ? box.min.y : box.max.y;
+      const double edge = side == 0   ? box.min.x
+                          : side == 1 ? box.max.x
+                          : side == 2 ? box.min.y
+                                      : box.max.y;
       const double t = vertical ? (edge - a.x) / (c.x - a.x) : (edge - a.y) / (c.y - a.y);
       return a + t * (c - a);
     };

@@ -113,9 +113,9 @@ std::string obstacles_svg(const GraspScene& s, const std::string& prefix) {
 }
 
 std::string object_svg(const GraspScene& s, const std::string& prefix) {
-  return obstacles_svg(s, prefix) + "<polygon id=\"" + prefix + "object\" points=\"" + points_attr(s.object) + "\" fill=\"" +
-         detail::kObjectFill.hex() + "\" stroke=\"" + detail::kObjectStroke.hex() +
-         "\" stroke-width=\"1.2\" stroke-linejoin=\"round\"/>\n";
+  return obstacles_svg(s, prefix) + "<polygon id=\"" + prefix + "object\" points=\"" +
+         points_attr(s.object) + "\" fill=\"" + detail::kObjectFill.hex() + "\" stroke=\"" +
+         detail::kObjectStroke.hex() + "\" stroke-width=\"1.2\" stroke-linejoin=\"round\"/>\n";
 }
 
 std::string links_svg(const GraspScene& s, const std::string& prefix) {
@@ -474,7 +474,8 @@ ApiResult<std::string> render_scene_svg(const json& scene, const RenderOptions& 
     auto point = [](const json& v) { return Vec2{v.at(0).get<double>(), v.at(1).get<double>()}; };
     double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
     auto add = [&](Vec2 v) {
-      x0 = std::min(x0, v.x), y0 = std::min(y0, v.y), x1 = std::max(x1, v.x), y1 = std::max(y1, v.y);
+      x0 = std::min(x0, v.x), y0 = std::min(y0, v.y), x1 = std::max(x1, v.x),
+      y1 = std::max(y1, v.y);
     };
     for (const json& r : parts) {
       for (const json& v : r.at("image").at("polygon")) add(point(v));

@@ -138,8 +138,8 @@ void read_obstacles(const ObjectReader& root, const RequestLimits& limits, doubl
     return;
   }
   if (list->size() > limits.max_obstacles) {
-    errors.value(ptr, ptr + " holds " + std::to_string(list->size()) +
-                          " obstacles; the limit is " + std::to_string(limits.max_obstacles) +
+    errors.value(ptr, ptr + " holds " + std::to_string(list->size()) + " obstacles; the limit is " +
+                          std::to_string(limits.max_obstacles) +
                           ": send only the obstacles near the object");
     return;
   }
@@ -274,8 +274,8 @@ void read_common(const ObjectReader& root, const RequestLimits& limits, Polygon&
 }
 
 const std::vector<std::string_view> kCommonFields = {
-    "object",   "units",     "hand",    "quality",  "raster", "resolution_mm",
-    "coverage", "generator", "closure", "obstacles"};
+    "object",        "units",    "hand",      "quality", "raster",
+    "resolution_mm", "coverage", "generator", "closure", "obstacles"};
 
 void read_closure(const ObjectReader& root, double& mu) {
   const ObjectReader c = root.object("closure", {"mu"});

@@ -95,7 +95,8 @@ std::vector<Polygon> canonical_obstacles(const std::vector<Polygon>& obstacles_m
     auto cleaned = clean_polygon(o);
     if (!cleaned) continue;
     Polygon p = std::move(cleaned).value();
-    for (Vec2& v : p) v = {round_fixed(v.x - canonical.offset.x), round_fixed(v.y - canonical.offset.y)};
+    for (Vec2& v : p)
+      v = {round_fixed(v.x - canonical.offset.x), round_fixed(v.y - canonical.offset.y)};
     auto again = clean_polygon(p);
     if (!again) continue;
     p = std::move(again).value();
@@ -105,9 +106,9 @@ std::vector<Polygon> canonical_obstacles(const std::vector<Polygon>& obstacles_m
   std::vector<Polygon> out;
   for (std::size_t k : obstacles_near(canonical.contour, params, all)) out.push_back(all[k]);
   std::sort(out.begin(), out.end(), [](const Polygon& a, const Polygon& b) {
-    return std::lexicographical_compare(
-        a.begin(), a.end(), b.begin(), b.end(),
-        [](Vec2 u, Vec2 v) { return u.x < v.x || (u.x == v.x && u.y < v.y); });
+    return std::lexicographical_compare(a.begin(), a.end(), b.begin(), b.end(), [](Vec2 u, Vec2 v) {
+      return u.x < v.x || (u.x == v.x && u.y < v.y);
+    });
   });
   return out;
 }

@@ -740,8 +740,7 @@ std::variant<Planned, Outcome> plan_for_render(const Options& o, std::istream& i
 
 /// render --objects all: the scene picture (and result.json with --out).
 int render_scene(const Options& o, std::istream& in, std::ostream& out, std::ostream& err) {
-  if (!o.png.empty() || !o.curve.empty() || !o.sheet.empty() || !o.wrench.empty() ||
-      o.grasp != 0) {
+  if (!o.png.empty() || !o.curve.empty() || !o.sheet.empty() || !o.wrench.empty() || o.grasp != 0) {
     return usage_error(err, "a scene is one picture: --out DIR or --svg FILE", o.command);
   }
   std::string svg = o.svg, result_path;
@@ -755,7 +754,8 @@ int render_scene(const Options& o, std::istream& in, std::ostream& out, std::ost
     if (svg.empty()) svg = (std::filesystem::path(o.out_dir) / "scene.svg").string();
     result_path = (std::filesystem::path(o.out_dir) / "result.json").string();
   }
-  if (svg.empty()) return usage_error(err, "say where to write: --out DIR or --svg FILE", o.command);
+  if (svg.empty())
+    return usage_error(err, "say where to write: --out DIR or --svg FILE", o.command);
   const Outcome r = run_one(o, o.image, o.positional.empty() ? "" : o.positional[0], in);
   if (!r.ok) return report(r, err);
   api::RenderOptions ro;

@@ -93,11 +93,10 @@ Forces forces_from(const Histogram& h, const HandModel& hand, double res) {
 /// contact.
 void add_obstacle_forces(const Histogram& ho, const HandModel& hand, double res, Forces& f) {
   for (int n = 0; n < kLinkCount; ++n) {
-    const int64_t hits = ho[static_cast<size_t>(label_inner(n) + 1)] +
-                         ho[static_cast<size_t>(label_outer(n) + 1)];
+    const int64_t hits =
+        ho[static_cast<size_t>(label_inner(n) + 1)] + ho[static_cast<size_t>(label_outer(n) + 1)];
     if (hits == 0) continue;
-    f.outer[static_cast<size_t>(n)] +=
-        static_cast<double>(hits) / kFull / (hand.length(n) / res);
+    f.outer[static_cast<size_t>(n)] += static_cast<double>(hits) / kFull / (hand.length(n) / res);
     f.outer_clear = false;
     (n == kPalm ? f.palm_touching : n < kPalm ? f.index_touching : f.thumb_touching) = true;
   }

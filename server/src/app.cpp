@@ -89,8 +89,8 @@ ImageDecoder make_image_decoder(std::int64_t max_pixels) {
     auto o = api::image_options_from_json(options, defaults, "/object");
     if (!o) return o.problem();
     if (o->all_objects) {
-      auto all = api::extract_objects(in.bytes, in.media_type, *o,
-                                      api::RequestLimits{}.max_obstacles + 1);
+      auto all =
+          api::extract_objects(in.bytes, in.media_type, *o, api::RequestLimits{}.max_obstacles + 1);
       if (!all) return all.problem();
       DecodedImage out{all->front().polygon_mm, api::image_info_json(all->front()), {}};
       for (const api::ImageObject& part : *all)

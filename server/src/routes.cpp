@@ -118,9 +118,9 @@ namespace {
 
 /// The flat option names of a raw image body's query string, also accepted at the top of a
 /// multipart body's options part: where each one goes in the request.
-constexpr std::array<std::string_view, 8> kShorthands = {
-    "pixels_per_mm", "fit_mm",      "alternatives", "from_deg",
-    "to_deg",        "step_deg",    "deadline_ms",  "objects"};
+constexpr std::array<std::string_view, 8> kShorthands = {"pixels_per_mm", "fit_mm", "alternatives",
+                                                         "from_deg",      "to_deg", "step_deg",
+                                                         "deadline_ms",   "objects"};
 
 /// Puts one shorthand option where it belongs: image options, the request's top level, or
 /// request.search. A name given both ways (e.g. step_deg and search.step_deg) is a 400.
@@ -544,8 +544,8 @@ void Server::Impl::handle_scene(const Request& req, Response& res, const PlanInp
     auto made = api::prepare_plan(request, limits);
     if (!made) {
       if (made.problem().status == 400 || k == 0) return problem(res, made.problem());
-      warnings.push_back("part " + std::to_string(k) + " (by area, largest 0) was not planned: " +
-                         made.problem().detail);
+      warnings.push_back("part " + std::to_string(k) +
+                         " (by area, largest 0) was not planned: " + made.problem().detail);
       continue;
     }
     plans[k] = std::move(made).value();
@@ -571,9 +571,8 @@ void Server::Impl::handle_scene(const Request& req, Response& res, const PlanInp
     if (!o.value) return problem(res, *o.problem);
     const bool hit = o.source == ResultCache::Source::kHit;
     if (!hit) source = "miss";
-    parts.push_back(
-        scene_part_answer(*o.value, plans[k]->canonical.offset, input.scene[k].info, hit, ctx.id,
-                          total_ms));
+    parts.push_back(scene_part_answer(*o.value, plans[k]->canonical.offset, input.scene[k].info,
+                                      hit, ctx.id, total_ms));
   }
   if (source == "miss") memory_return.after_sweep(cache.stats().evicted_bytes);
   ctx.cache = source;

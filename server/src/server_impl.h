@@ -159,7 +159,8 @@ struct Server::Impl {
   /// peer: the leader's connection (null: not found); the sweep stops once it is gone and no
   /// other request waits for the same contour_hash.
   /// The sweep of an admitted plan on exec (the pool's executor, or serial for a scene's part).
-  api::ApiResult<nlohmann::json> run_sweep(const api::PreparedPlan& plan, Clock::time_point deadline,
+  api::ApiResult<nlohmann::json> run_sweep(const api::PreparedPlan& plan,
+                                           Clock::time_point deadline,
                                            std::shared_ptr<const detail::PeerWatch> peer,
                                            const Executor& exec);
   api::ApiResult<nlohmann::json> sweep_plan(const api::PreparedPlan& plan,

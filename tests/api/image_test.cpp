@@ -2,19 +2,19 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <functional>
+#include <iostream>
 #include <numbers>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <set>
-#include <thread>
-#include <atomic>
-#include <chrono>
-#include <functional>
-#include <iostream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "grasp/api/response.h"
@@ -744,8 +744,7 @@ bool inside_polygon(const Polygon& poly, Vec2 p) {
   bool in = false;
   for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
     const Vec2 a = poly[i], b = poly[j];
-    if ((a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y))
-      in = !in;
+    if ((a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y)) in = !in;
   }
   return in;
 }
@@ -763,10 +762,12 @@ bool link_meets(const json& link, const Polygon& poly) {
   // inner = base, tip, tip + h n, base + h n; outer = base, tip, tip - h n, base - h n.
   const Vec2 a = outer[3], b = outer[2], c = inner[2];
   const double along = norm(b - a), across = norm(c - b);
-  const int ns = static_cast<int>(std::ceil(along / 0.1)), nt = static_cast<int>(std::ceil(across / 0.1));
+  const int ns = static_cast<int>(std::ceil(along / 0.1)),
+            nt = static_cast<int>(std::ceil(across / 0.1));
   for (int s = 0; s <= ns; ++s) {
     for (int t = 0; t <= nt; ++t) {
-      const Vec2 p = a + (static_cast<double>(s) / ns) * (b - a) + (static_cast<double>(t) / nt) * (c - b);
+      const Vec2 p =
+          a + (static_cast<double>(s) / ns) * (b - a) + (static_cast<double>(t) / nt) * (c - b);
       if (inside_polygon(poly, p)) return true;
     }
   }
@@ -886,7 +887,7 @@ Executor threads_executor(int threads) {
 // (--max-deadline-ms, 60 s) on two threads, every part clear of the others.
 TEST(PlanScene, EightMpeg7PartsPlanWithinTheDeadline) {
   const std::string folder = GRASP_SOURCE_DIR "/../shared/data/mpeg7";
-  const char* names[] = {"apple-1.png",  "bat-1.png",  "Bone-1.png",    "bell-1.png",
+  const char* names[] = {"apple-1.png",   "bat-1.png",  "Bone-1.png",   "bell-1.png",
                          "device0-1.png", "fork-1.png", "hammer-1.png", "key-1.png"};
   const double ppm = 4, cell_mm = 60, box_mm = 45;
   cv::Mat scene(static_cast<int>(2 * cell_mm * ppm), static_cast<int>(4 * cell_mm * ppm), CV_8UC1,

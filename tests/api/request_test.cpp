@@ -708,7 +708,8 @@ TEST(ParseObstacles, BadObstaclesAreProblemsWithAPointer) {
        "/obstacles/1/1/1"},
       {json::array({square_at(0, 0), bow_tie}), "invalid-argument", "/obstacles/1"},
       {json::array({line}), "invalid-argument", "/obstacles/0"},
-      {json::array({json::array({{0, 0}, {1e9, 0}, {0, 1e9}})}), "invalid-argument", "/obstacles/0"},
+      {json::array({json::array({{0, 0}, {1e9, 0}, {0, 1e9}})}), "invalid-argument",
+       "/obstacles/0"},
   };
   for (const Case& c : cases) {
     json request = coarse_request();

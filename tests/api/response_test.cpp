@@ -690,12 +690,13 @@ namespace grasp::api {
 namespace {
 
 json wall_request(double gap_mm, Vec2 shift = {0, 0}) {
-  json r = testing::coarse_request(
-      {{shift.x - 30, shift.y - 20}, {shift.x + 30, shift.y - 20}, {shift.x + 30, shift.y + 20},
-       {shift.x - 30, shift.y + 20}});
+  json r = testing::coarse_request({{shift.x - 30, shift.y - 20},
+                                    {shift.x + 30, shift.y - 20},
+                                    {shift.x + 30, shift.y + 20},
+                                    {shift.x - 30, shift.y + 20}});
   const double y = shift.y + 20 + gap_mm;
-  r["obstacles"] = {{{shift.x - 150, y}, {shift.x + 150, y}, {shift.x + 150, y + 10},
-                     {shift.x - 150, y + 10}}};
+  r["obstacles"] = {
+      {{shift.x - 150, y}, {shift.x + 150, y}, {shift.x + 150, y + 10}, {shift.x - 150, y + 10}}};
   return r;
 }
 

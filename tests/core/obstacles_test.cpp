@@ -34,7 +34,8 @@ bool sampled_overlap(const LinkFrame& f, double h, const Polygon& poly) {
   const int across = static_cast<int>(std::ceil(2 * h / 0.1));
   for (int s = 0; s <= along; ++s) {
     for (int t = 0; t <= across; ++t) {
-      const Vec2 p = f.base + (f.length_mm * s / along) * f.dir + (-h + 2 * h * t / across) * f.normal;
+      const Vec2 p =
+          f.base + (f.length_mm * s / along) * f.dir + (-h + 2 * h * t / across) * f.normal;
       if (inside(p)) return true;
     }
   }
@@ -171,8 +172,14 @@ TEST(PlannerObstacles, NoRoomGivesEveryGraspInfeasible) {
   const Polygon rect = rectangle(60, 40);
   const double k = 1, t = 300;
   const std::vector<Polygon> walls = {
-      {{-30 - k - t, 20 + k}, {30 + k + t, 20 + k}, {30 + k + t, 20 + k + t}, {-30 - k - t, 20 + k + t}},
-      {{-30 - k - t, -20 - k - t}, {30 + k + t, -20 - k - t}, {30 + k + t, -20 - k}, {-30 - k - t, -20 - k}},
+      {{-30 - k - t, 20 + k},
+       {30 + k + t, 20 + k},
+       {30 + k + t, 20 + k + t},
+       {-30 - k - t, 20 + k + t}},
+      {{-30 - k - t, -20 - k - t},
+       {30 + k + t, -20 - k - t},
+       {30 + k + t, -20 - k},
+       {-30 - k - t, -20 - k}},
       {{30 + k, -20 - k}, {30 + k + t, -20 - k}, {30 + k + t, 20 + k}, {30 + k, 20 + k}},
       {{-30 - k - t, -20 - k}, {-30 - k, -20 - k}, {-30 - k, 20 + k}, {-30 - k - t, 20 + k}}};
   const SearchResult r = search(rect, walls);

@@ -61,9 +61,9 @@ std::vector<Polygon> canonical_obstacles(const std::vector<Polygon>& obstacles_m
                                          const PlanParams& params);
 
 /// A RESULT (or an evaluate answer) moved from the canonical frame into the caller's: offset is
-/// added to every position -- object centroid and bbox, obstacles; palm x, y, link strips and contact
-/// centres, closure reference and contact points of "best", "alternatives" and "grasps". Angles and
-/// lengths are unchanged.
+/// added to every position -- object centroid and bbox, obstacles; palm x, y, link strips and
+/// contact centres, closure reference and contact points of "best", "alternatives" and "grasps".
+/// Angles and lengths are unchanged.
 nlohmann::json translate_result(const nlohmann::json& result_in_canonical_frame, Vec2 offset);
 
 /// Hand dimensions by name: link_length_mm, strip_mm, joint_limits_deg, max/min_object_extent_mm.

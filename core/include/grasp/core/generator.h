@@ -122,8 +122,8 @@ class GraspGenerator {
   /// hand must not overlap. All must outlive the generator.
   /// object_radius_mm: largest distance from the origin (centroid) to the contour.
   GraspGenerator(const ObjectImage& object, const Outline& outline, double object_radius_mm,
-                 const HandModel& hand, const GeneratorParams& params,
-                 const QualityParams& quality, const Obstacles* obstacles = nullptr);
+                 const HandModel& hand, const GeneratorParams& params, const QualityParams& quality,
+                 const Obstacles* obstacles = nullptr);
   /// The feasibility rule, for every pose any stage scores: no object in any outer strip B_n
   /// (h as count() fills it for links) and no obstacle overlapping either strip of any link
   /// (exact polygons).
