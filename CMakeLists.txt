@@ -22,6 +22,9 @@ add_subdirectory(api)
 add_subdirectory(client)
 add_subdirectory(server)
 
+if(GRASP_BUILD_TESTS OR GRASP_BUILD_BENCH)
+  add_subdirectory(tests/support)  # camera-like captures, shared by the tests and the benches
+endif()
 if(GRASP_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -8,6 +8,7 @@ grasp_add_library(grasp_api ALIAS grasp::api
     src/response.cpp
     src/service.cpp
     src/sha256.cpp
+    src/similar.cpp
   PUBLIC_DEPS grasp::core nlohmann_json::nlohmann_json)
 # SHA-256 of contour_hash from libcrypto (libssl-dev, which cpp-httplib's pkg-config file needs).
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)

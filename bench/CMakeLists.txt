@@ -39,7 +39,7 @@ grasp_warnings(mpeg7_validate)
 # robust_carry: the chosen approach carried over to moved captures of MPEG-7 silhouettes, ranked by
 # Q and by q_robust (docs/validation.md); not a test.
 add_executable(robust_carry robust_carry.cpp)
-target_link_libraries(robust_carry PRIVATE grasp::api grasp::client opencv::core opencv::imgproc
+target_link_libraries(robust_carry PRIVATE grasp::api grasp::client grasp_camera_capture opencv::core
   opencv::imgcodecs)
 grasp_warnings(robust_carry)
 
@@ -56,3 +56,10 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 add_executable(httplib_floor httplib_floor.cpp)
 target_link_libraries(httplib_floor PRIVATE PkgConfig::HTTPLIB Threads::Threads)
 grasp_warnings(httplib_floor)
+
+# similar_match: the similar-part key's matches and false matches over MPEG-7 (bench/README.md,
+# docs/method.md); not a test.
+add_executable(similar_match similar_match.cpp)
+target_link_libraries(similar_match PRIVATE grasp::api grasp_camera_capture opencv::core
+  opencv::imgcodecs)
+grasp_warnings(similar_match)

@@ -21,11 +21,11 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "camera_capture.h"  // tests/support
 #include "grasp/api/image.h"
 #include "grasp/client/executor.h"
 
@@ -40,27 +40,9 @@ constexpr double kTurnDeg = 1.0;
 
 struct Capture {
   std::string name;
-  cv::Mat affine;   ///< 2 x 3, source pixel -> capture pixel
+  grasp::testing::CaptureMotion motion;
   double turn_deg;  ///< what the motion adds to an approach angle
 };
-
-std::string png(const cv::Mat& img) {
-  std::vector<uchar> buf;
-  cv::imencode(".png", img, buf);
-  return {buf.begin(), buf.end()};
-}
-
-/// Turn by a degrees from +x toward +y (the image frame's y points down) about c.
-cv::Mat turn(cv::Point2d c, double a_deg) {
-  const double a = a_deg * CV_PI / 180.0, cs = std::cos(a), sn = std::sin(a);
-  cv::Mat m = (cv::Mat_<double>(2, 3) << cs, -sn, c.x - cs * c.x + sn * c.y, sn, cs,
-               c.y - sn * c.x - cs * c.y);
-  return m;
-}
-
-cv::Mat shift(double dx, double dy) {
-  return (cv::Mat_<double>(2, 3) << 1, 0, dx, 0, 1, dy);
-}
 
 std::optional<json> plan(const std::string& bytes, const json& options, const grasp::Executor& ex) {
   auto r = grasp::api::plan_image(bytes, "image/png", options, ex);
@@ -118,8 +100,7 @@ int main(int argc, char** argv) {
   for (std::size_t f = 0; f < files.size(); f += every) {
     const cv::Mat img = cv::imread(files[f].string(), cv::IMREAD_GRAYSCALE);
     if (img.empty()) continue;
-    const std::string bytes = png(img);
-    const cv::Point2d c(0.5 * (img.cols - 1), 0.5 * (img.rows - 1));
+    const std::string bytes = grasp::testing::png_bytes(img);
     std::optional<json> first;
     double ppmm = 0;
     std::vector<Capture> captures;
@@ -132,23 +113,22 @@ int main(int argc, char** argv) {
       if (r == 0) {
         ppmm = (*res)["image"]["pixels_per_mm"].get<double>();
         const double px = kShiftMm * ppmm;
-        captures = {{"shift x", shift(px, 0), 0},
-                    {"shift y", shift(0, px), 0},
-                    {"turn +1", turn(c, kTurnDeg), kTurnDeg},
-                    {"turn -1", turn(c, -kTurnDeg), -kTurnDeg}};
+        captures = {{"shift x", {0, px, 0}, 0},
+                    {"shift y", {0, 0, px}, 0},
+                    {"turn +1", {kTurnDeg, 0, 0}, kTurnDeg},
+                    {"turn -1", {-kTurnDeg, 0, 0}, -kTurnDeg}};
       }
       const double q0 = best["q"].get<double>(), a0 = best["approach_deg"].get<double>();
       std::vector<double> shown;
       tally[r].chosen_q += q0;
       ++tally[r].objects;
       for (const Capture& cap : captures) {
-        cv::Mat moved;
-        cv::warpAffine(img, moved, cap.affine, img.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+        const cv::Mat moved = grasp::testing::capture(img, cap.motion);  // resampled only
         double a = std::fmod(a0 + cap.turn_deg + 360.0, 360.0);
         const json options = {
             {"image", {{"pixels_per_mm", ppmm}}},
             {"search", {{"from_deg", a}, {"to_deg", a}, {"step_deg", 1}, {"rank", ranks[r]}}}};
-        auto there = plan(png(moved), options, ex);
+        auto there = plan(grasp::testing::png_bytes(moved), options, ex);
         if (!there) {  // the capture's outline was refused: no pair, counted apart
           ++tally[r].refused;
           continue;

@@ -13,6 +13,7 @@ grasp_add_library(grasp_core ALIAS grasp::core
     src/raster.cpp
     src/refine.cpp
     src/search.cpp
+    src/shape_match.cpp
     src/status.cpp)
 
 find_package(PkgConfig REQUIRED)

@@ -669,12 +669,14 @@ std::optional<Problem> validate_params(const PlanParams& params) {
 
 ApiResult<PlanRequest> parse_plan_request(const json& request, const RequestLimits& limits) {
   Errors errors;
-  const ObjectReader root(&request, "", errors, with(kCommonFields, {"search", "alternatives"}));
+  const ObjectReader root(&request, "", errors,
+                          with(kCommonFields, {"search", "alternatives", "cache"}));
   if (!root.present()) return errors.problem();
   PlanRequest out;
   read_common(root, limits, out.polygon, out.obstacles, out.params);
   read_search(root, out.params.search);
   read_closure(root, out.closure_mu);
+  root.object("cache", {"similar"}).boolean("similar", out.similar);
   if (!errors.empty()) return errors.problem();
   if (auto p = validate_params(out.params)) return *p;
   if (auto p = check_simple(out.polygon)) return *p;

@@ -39,7 +39,7 @@ ApiResult<PreparedPlan> prepare_impl(const json& request, const RequestLimits& l
   auto canonical = canonical_for(req->polygon);
   if (!canonical) return canonical.problem();
   const double mu = req->closure_mu;
-  PreparedPlan plan{req->params, std::move(canonical).value(), {}, mu, {}};
+  PreparedPlan plan{req->params, std::move(canonical).value(), {}, mu, {}, req->similar};
   plan.obstacles = canonical_obstacles(req->obstacles, plan.canonical, plan.params);
   plan.contour_hash =
       canonical_hash(plan.canonical.contour, plan.params, plan.closure_mu, plan.obstacles);

@@ -457,6 +457,11 @@ bool Planner::refine_chosen(std::vector<Grasp>& all, const std::vector<double>& 
   return !cancelled.load();
 }
 
+std::vector<std::size_t> choose_grasps(const std::vector<Grasp>& grasps, const SearchParams& sp) {
+  if (grasps.empty()) return {};
+  return choose(grasps, sp);
+}
+
 Result<SearchResult> plan_grasp(const Polygon& contour, const PlanParams& params,
                                 const Executor& exec, const StopPredicate& stop,
                                 const std::vector<Polygon>& obstacles) {

@@ -44,6 +44,7 @@ struct PlanRequest {
   std::vector<Polygon> obstacles;  ///< mm, caller frame, simple polygons as sent
   PlanParams params;        ///< validated
   double closure_mu = 0.5;  ///< "closure": {"mu"}: friction of the wrench-space metrics (>= 0)
+  bool similar = true;      ///< "cache": {"similar"}: may be answered from a similar part
 };
 
 struct EvaluateRequest {

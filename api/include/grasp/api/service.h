@@ -65,6 +65,9 @@ struct PreparedPlan {
   std::string contour_hash;    ///< canonical_hash(canonical.contour, params, closure_mu, obstacles)
   double closure_mu = kDefaultClosureMu;
   std::vector<Polygon> obstacles;  ///< canonical_obstacles: those near the part, canonical frame
+  /// "cache": {"similar"}: a results cache may answer from a similar part (api/similar.h).
+  /// Not part of contour_hash: it changes where an answer may come from, not a full plan.
+  bool similar = true;
 };
 ApiResult<PreparedPlan> prepare_plan(const nlohmann::json& request,
                                      const RequestLimits& limits = {});

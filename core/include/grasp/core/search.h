@@ -167,6 +167,12 @@ class Planner {
   std::vector<Polygon> near_;
 };
 
+/// The search's choice among grasps (e.g. grasps carried over from a similar part and scored
+/// again): indices of the best by the ranking of params.rank (feasible, enveloping, then the rank
+/// score; ties keep the lower index), then up to sp.alternatives others that are feasible, have
+/// Q > 0, envelop when the best does and lie alternative_separation_deg apart. Empty for none.
+std::vector<std::size_t> choose_grasps(const std::vector<Grasp>& grasps, const SearchParams& sp);
+
 /// One call: validate, rasterise, search.
 Result<SearchResult> plan_grasp(const Polygon& contour, const PlanParams& params = {},
                                 const Executor& exec = serial_executor(),

@@ -1,0 +1,229 @@
+#include "grasp/api/similar.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "grasp/api/render.h"
+#include "grasp/api/response.h"
+#include "grasp/api/sha256.h"
+
+namespace grasp::api {
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+std::string similar_group(const PlanParams& params, double closure_mu) {
+  Sha256 h;
+  h.update("graspd similar group\nalgorithm ");
+  h.update(kAlgorithmVersion);
+  h.update("\nparams ");
+  h.update(params_json(params).dump());
+  h.update("\nclosure mu " + json(closure_mu).dump() + "\n");
+  return "sha256:" + to_hex(h.digest());
+}
+
+double bucket_position(double area_mm2) {
+  return std::log(area_mm2) / std::log1p(kSimilarBucketWidth);
+}
+
+const json* member(const json& j, const char* name) {
+  if (!j.is_object()) return nullptr;
+  const auto it = j.find(name);
+  return it == j.end() ? nullptr : &*it;
+}
+
+double number_or(const json* j, double fallback) {
+  return j != nullptr && j->is_number() ? j->get<double>() : fallback;
+}
+
+/// A GRASP's pose (palm and joints_deg as grasp_json writes them), or nullopt.
+std::optional<HandPose> pose_of(const json& g) {
+  const json* palm = member(g, "palm");
+  const json* joints = member(g, "joints_deg");
+  if (palm == nullptr || joints == nullptr) return std::nullopt;
+  const json* index = member(*joints, "index");
+  const json* thumb = member(*joints, "thumb");
+  if (index == nullptr || thumb == nullptr || !index->is_array() || index->size() != 3 ||
+      !thumb->is_array() || thumb->size() != 2) {
+    return std::nullopt;
+  }
+  HandPose p;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  p.palm = {number_or(member(*palm, "x"), nan), number_or(member(*palm, "y"), nan)};
+  p.palm_angle_deg = number_or(member(*palm, "angle_deg"), nan);
+  for (std::size_t k = 0; k < 3; ++k) p.joint_deg[k] = number_or(&(*index)[k], nan);
+  for (std::size_t k = 0; k < 2; ++k) p.joint_deg[4 + k] = number_or(&(*thumb)[k], nan);
+  const bool finite = std::isfinite(p.palm.x) && std::isfinite(p.palm.y) &&
+                      std::isfinite(p.palm_angle_deg) &&
+                      std::all_of(p.joint_deg.begin(), p.joint_deg.end(),
+                                  [](double v) { return std::isfinite(v); });
+  if (!finite) return std::nullopt;
+  return p;
+}
+
+double angular_distance(double a, double b) {
+  const double d = std::fmod(std::abs(a - b), 360.0);
+  return std::min(d, 360.0 - d);
+}
+
+/// The search's choice among the re-verified grasps: the best by ranks_above, then the
+/// alternatives as Planner::search takes them (feasible, Q > 0, enveloping when the best is,
+/// apart by the separation).
+SearchResult choose(std::vector<Grasp> grasps, const SearchParams& sp) {
+  std::stable_sort(grasps.begin(), grasps.end(),
+                   [&](const Grasp& a, const Grasp& b) { return ranks_above(a, b, sp.rank); });
+  SearchResult out;
+  out.best = grasps.front();
+  std::vector<double> taken = {out.best.approach_deg};
+  for (std::size_t k = 1; k < grasps.size(); ++k) {
+    const Grasp& g = grasps[k];
+    if (static_cast<int>(out.alternatives.size()) >= sp.alternatives) break;
+    if (!g.feasible || g.quality.q <= 0 || (out.best.enveloping && !g.enveloping)) continue;
+    const bool far = std::all_of(taken.begin(), taken.end(), [&](double a) {
+      return angular_distance(a, g.approach_deg) >= sp.alternative_separation_deg;
+    });
+    if (!far) continue;
+    taken.push_back(g.approach_deg);
+    out.alternatives.push_back(g);
+  }
+  // The curve: the re-verified approaches only, in angle order (no sweep was run).
+  std::sort(grasps.begin(), grasps.end(),
+            [](const Grasp& a, const Grasp& b) { return a.approach_deg < b.approach_deg; });
+  for (const Grasp& g : grasps) {
+    out.curve.push_back(
+        {g.approach_deg, g.quality.q, g.q_robust, g.feasible, g.enveloping, g.iterations});
+  }
+  return out;
+}
+
+std::string why_not(const Grasp& best, const SimilarSeed& seed) {
+  if (!best.feasible) return "no re-verified grasp is feasible on this outline";
+  if (seed.best_enveloping && !best.enveloping)
+    return "no re-verified grasp envelops this outline";
+  return "the re-verified best Q " + json(best.quality.q).dump() + " is below " +
+         json(kSimilarMinQRatio).dump() + " x the cached best Q " + json(seed.best_q).dump();
+}
+
+}  // namespace
+
+ShapeKey shape_key(const PreparedPlan& plan) {
+  ShapeKey key;
+  key.group = similar_group(plan.params, plan.closure_mu);
+  key.signature = shape_signature(plan.canonical.contour);
+  const double area = key.signature.area_mm2;
+  key.bucket = area > 0 ? static_cast<int>(std::floor(bucket_position(area))) : 0;
+  return key;
+}
+
+std::array<int, 2> lookup_buckets(const ShapeKey& key) {
+  const double area = key.signature.area_mm2;
+  if (!(area > 0)) return {key.bucket, key.bucket};
+  const double at = bucket_position(area) - key.bucket;  // in [0, 1)
+  return {key.bucket, at < 0.5 ? key.bucket - 1 : key.bucket + 1};
+}
+
+std::string index_name(const std::string& group, int bucket) {
+  return "similar:" + group + ":" + std::to_string(bucket);
+}
+
+std::string signature_text(const ShapeSignature& s) {
+  json out = json::array({s.area_mm2});
+  for (double v : s.spectrum) out.push_back(v);
+  return out.dump();
+}
+
+std::optional<ShapeSignature> parse_signature(std::string_view text) {
+  const json j = json::parse(text, nullptr, false);
+  if (!j.is_array() || j.size() != kSignatureHarmonics + 1) return std::nullopt;
+  for (const json& v : j) {
+    if (!v.is_number() || !std::isfinite(v.get<double>())) return std::nullopt;
+  }
+  ShapeSignature s;
+  s.area_mm2 = j[0].get<double>();
+  for (std::size_t k = 0; k < s.spectrum.size(); ++k) s.spectrum[k] = j[k + 1].get<double>();
+  return s;
+}
+
+std::optional<SimilarSeed> similar_seed(const json& result) {
+  const json* object = member(result, "object");
+  const json* polygon = object != nullptr ? member(*object, "polygon") : nullptr;
+  const json* best = member(result, "best");
+  const json* hash = member(result, "contour_hash");
+  if (polygon == nullptr || best == nullptr || hash == nullptr || !hash->is_string())
+    return std::nullopt;
+  auto contour = polygon_from_json(*polygon);
+  if (!contour || contour->size() < 3) return std::nullopt;
+  SimilarSeed seed;
+  seed.contour_hash = hash->get<std::string>();
+  seed.contour = std::move(*contour);
+  const auto first = pose_of(*best);
+  if (!first) return std::nullopt;
+  seed.poses.push_back(*first);
+  seed.best_q = number_or(member(*best, "q"), 0.0);
+  const json* feasible = member(*best, "feasible");
+  const json* enveloping = member(*best, "enveloping");
+  seed.best_feasible = feasible != nullptr && feasible->is_boolean() && feasible->get<bool>();
+  seed.best_enveloping =
+      enveloping != nullptr && enveloping->is_boolean() && enveloping->get<bool>();
+  if (const json* alts = member(result, "alternatives"); alts != nullptr && alts->is_array()) {
+    for (const json& g : *alts) {
+      if (auto p = pose_of(g)) seed.poses.push_back(*p);
+    }
+  }
+  return seed;
+}
+
+bool same_part(const ShapeAlignment& a) {
+  return a.rms_mm <= kSimilarRmsMm && a.max_mm <= kSimilarMaxMm;
+}
+
+ApiResult<SimilarVerdict> verify_similar(const PreparedPlan& plan, const SimilarSeed& seed,
+                                         const ShapeAlignment& alignment, const Executor& exec) {
+  const auto t0 = Clock::now();
+  SimilarVerdict verdict;
+  if (seed.poses.empty() || !seed.best_feasible) {
+    verdict.reason = "the cached result has no feasible grasp to carry over";
+    return verdict;
+  }
+  auto planner = Planner::create(plan.canonical.contour, plan.params);
+  if (!planner) return problem_from_error(planner.error(), "/object/polygon");
+  const auto verify_start = Clock::now();
+  std::vector<Grasp> grasps(seed.poses.size());
+  exec(grasps.size(), [&](std::size_t k) {
+    grasps[k] = planner->evaluate(move_pose(seed.poses[k], alignment.motion));
+  });
+  const double verify_ms = ms_since(verify_start);
+  const SearchResult chosen = choose(grasps, plan.params.search);
+  const Grasp& best = chosen.best;
+  verdict.best_q = best.quality.q;
+  const bool good = best.feasible && (best.enveloping || !seed.best_enveloping) &&
+                    best.quality.q >= kSimilarMinQRatio * seed.best_q;
+  if (!good) {
+    verdict.reason = why_not(best, seed);
+    return verdict;
+  }
+  const ClosureFrame closure = closure_frame(plan.canonical.contour, plan.closure_mu);
+  verdict.result = result_json(*planner, chosen, plan.contour_hash, {}, &closure);
+  verdict.result["similar"] = {
+      {"source_hash", seed.contour_hash},
+      {"rotation_deg", alignment.motion.rotation_deg},
+      {"translation_mm", {alignment.motion.translation.x, alignment.motion.translation.y}},
+      {"outline_rms_mm", alignment.rms_mm},
+      {"outline_max_mm", alignment.max_mm},
+      {"reverified", grasps.size()},
+      {"source_best_q", seed.best_q},
+      {"min_q_ratio", kSimilarMinQRatio},
+      {"refined", false}};
+  verdict.result["timing_ms"] = timing_json({ms_since(t0), verify_ms});
+  verdict.accepted = true;
+  return verdict;
+}
+
+}  // namespace grasp::api
