@@ -124,6 +124,20 @@ const std::vector<Option>& options() {
        [](Config& c, const std::string& v) {
          return parse_bytes(v, 0, std::size_t{1} << 40, c.cache_bytes);
        }},
+      {"similar-cache",
+       "on: a part seen again (moved, turned, a slightly different edge) is answered from its "
+       "cached grasps re-verified on the new outline; off: exact hits only",
+       "on",
+       [](Config& c, const std::string& v) -> std::string {
+         if (v == "on") {
+           c.similar_cache = true;
+         } else if (v == "off") {
+           c.similar_cache = false;
+         } else {
+           return "must be on or off, got \"" + v + "\"";
+         }
+         return {};
+       }},
       {"max-body-bytes", "largest request body; larger ones get 413 before they are read", "8M",
        [](Config& c, const std::string& v) {
          return parse_bytes(v, 1024, std::size_t{1} << 31, c.max_body_bytes);

@@ -240,8 +240,20 @@ std::string Metrics::render(const Gauges& g) const {
   counter(out, "graspd_http_connections_closed_for_fairness_total",
           "Connections answered 429 and closed for being past --client-connections.",
           static_cast<double>(g.http_connections_over_client_limit));
-  counter(out, "graspd_cache_hits_total", "Plan requests answered from the cache.",
+  counter(out, "graspd_cache_hits_total",
+          "Plan requests answered from the cache (exact hits: the same canonical contour).",
           static_cast<double>(g.cache.hits));
+  counter(out, "graspd_cache_similar_hits_total",
+          "Plan requests answered from a similar part's cached grasps, re-verified on their own "
+          "outline.",
+          static_cast<double>(g.cache.similar_hits));
+  counter(out, "graspd_cache_similar_rejections_total",
+          "Plan requests whose similar part's grasps, re-verified, were not good enough (then "
+          "planned fully).",
+          static_cast<double>(g.cache.similar_rejections));
+  counter(out, "graspd_cache_similar_unmatched_total",
+          "Plan requests not held exactly for which no stored outline aligned as the same part.",
+          static_cast<double>(g.cache.similar_unmatched));
   counter(out, "graspd_cache_misses_total",
           "Plan requests not in the cache that led the computation (single flight).",
           static_cast<double>(g.cache.misses));

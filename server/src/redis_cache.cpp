@@ -206,9 +206,18 @@ std::optional<std::string> RedisCache::get(const std::string& contour_hash) {
 }
 
 void RedisCache::put(const std::string& contour_hash, std::shared_ptr<const std::string> value) {
+  enqueue({key(contour_hash), std::move(value), {}});
+}
+
+void RedisCache::similar_add(const std::string& index, const std::string& field,
+                             std::string value) {
+  enqueue({prefix_ + index, std::make_shared<const std::string>(std::move(value)), field});
+}
+
+void RedisCache::enqueue(Write w) {
   {
     const std::lock_guard<std::mutex> lock(mutex_);
-    if (value->size() > options_.max_value_bytes) {
+    if (w.value->size() > options_.max_value_bytes) {
       ++stats_.too_large;
       return;
     }
@@ -220,9 +229,37 @@ void RedisCache::put(const std::string& contour_hash, std::shared_ptr<const std:
       ++stats_.writes_dropped;
       return;
     }
-    queue_.push_back({key(contour_hash), std::move(value)});
+    queue_.push_back(std::move(w));
   }
   wake_.notify_one();
+}
+
+std::vector<std::pair<std::string, std::string>> RedisCache::similar_members(
+    const std::string& index) {
+  std::vector<std::pair<std::string, std::string>> out;
+  ConnPtr conn = acquire();
+  if (!conn) return out;
+  const std::string k = prefix_ + index;
+  Reply r(static_cast<redisReply*>(redisCommand(conn->ctx, "HGETALL %b", k.data(), k.size())));
+  if (!r) {
+    const std::string error = conn->ctx->errstr;
+    conn.reset();
+    failed(error);
+    return out;
+  }
+  if (r->type == REDIS_REPLY_ARRAY) {
+    for (std::size_t k2 = 0; k2 + 1 < r->elements; k2 += 2) {
+      const redisReply* f = r->element[k2];
+      const redisReply* v = r->element[k2 + 1];
+      if (f->type == REDIS_REPLY_STRING && v->type == REDIS_REPLY_STRING)
+        out.emplace_back(std::string(f->str, f->len), std::string(v->str, v->len));
+    }
+  } else {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.errors;  // WRONGTYPE and the like: the connection itself is fine
+  }
+  release(std::move(conn));
+  return out;
 }
 
 bool RedisCache::wait_written(std::chrono::milliseconds timeout) {
@@ -245,9 +282,20 @@ RedisStats RedisCache::stats() const {
 
 bool RedisCache::write_one(Conn& conn, const Write& w) {
   const auto ttl = static_cast<long long>(options_.ttl.count());
-  Reply r(
-      static_cast<redisReply*>(redisCommand(conn.ctx, "SET %b %b EX %lld", w.key.data(),
-                                            w.key.size(), w.value->data(), w.value->size(), ttl)));
+  Reply r;
+  if (w.field.empty()) {
+    r.reset(static_cast<redisReply*>(redisCommand(conn.ctx, "SET %b %b EX %lld", w.key.data(),
+                                                  w.key.size(), w.value->data(), w.value->size(),
+                                                  ttl)));
+  } else {
+    r.reset(static_cast<redisReply*>(redisCommand(conn.ctx, "HSET %b %b %b", w.key.data(),
+                                                  w.key.size(), w.field.data(), w.field.size(),
+                                                  w.value->data(), w.value->size())));
+    if (r && r->type != REDIS_REPLY_ERROR) {
+      r.reset(static_cast<redisReply*>(
+          redisCommand(conn.ctx, "EXPIRE %b %lld", w.key.data(), w.key.size(), ttl)));
+    }
+  }
   if (!r) return false;
   const std::lock_guard<std::mutex> lock(mutex_);
   if (r->type == REDIS_REPLY_ERROR) {

@@ -2,7 +2,9 @@
 // The shared second cache level: canonical RESULT texts in Redis (hiredis), behind the local LRU
 // (result_cache.h). Keys: "graspd:v<kRedisFormat>:<contour_hash>" (the hash already covers the
 // contour, the parameters and api::kAlgorithmVersion); values: the canonical RESULT as JSON
-// text, with a TTL, at most max_value_bytes.
+// text, with a TTL, at most max_value_bytes. The shared similar-part index (api/similar.h):
+// "graspd:v<kRedisFormat>:similar:<group>:<bucket>", a Redis hash whose fields are contour_hash
+// values and whose values are their signature texts, with the same TTL (renewed by each write).
 //
 // A slow or absent Redis never stalls a request: every connect and command has a timeout
 // (<= 50 ms); after a failure the level is "down" and requests skip it at once (no connection
@@ -74,6 +76,11 @@ class RedisCache {
   /// Queues SET key value EX ttl for the background thread; drops it when the queue is full,
   /// Redis is down or the value is over max_value_bytes.
   void put(const std::string& contour_hash, std::shared_ptr<const std::string> value);
+  /// Queues HSET index field value (and EXPIRE index ttl) for the background thread, as put.
+  void similar_add(const std::string& index, const std::string& field, std::string value);
+  /// The fields and values of the similar-part index named index (HGETALL); empty when absent,
+  /// down, timed out or on an error.
+  std::vector<std::pair<std::string, std::string>> similar_members(const std::string& index);
   /// Waits until the write queue is empty and no write is running, at most timeout (tests).
   bool wait_written(std::chrono::milliseconds timeout);
 
@@ -95,7 +102,9 @@ class RedisCache {
   struct Write {
     std::string key;
     std::shared_ptr<const std::string> value;
+    std::string field;  ///< set: HSET key field value + EXPIRE (the similar-part index)
   };
+  void enqueue(Write w);
 
   /// A connected, selected context, or null with *error set.
   ConnPtr connect(std::string* error) const;

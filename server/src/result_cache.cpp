@@ -1,7 +1,9 @@
 #include "grasp/server/result_cache.h"
 
+#include <algorithm>
 #include <condition_variable>
 #include <exception>
+#include <unordered_set>
 #include <utility>
 
 #include "grasp/api/response.h"
@@ -125,7 +127,19 @@ ResultCache::ResultCache(std::size_t max_entries, std::size_t max_bytes,
 
 ResultCache::~ResultCache() = default;
 
-CachedPtr ResultCache::from_redis(const std::string& key) {
+SimilarPtr make_similar_entry(const api::ShapeKey& key, const json& result) {
+  auto seed = api::similar_seed(result);
+  if (!seed) return nullptr;
+  auto entry = std::make_shared<SimilarEntry>();
+  entry->bytes = sizeof(SimilarEntry) + key.group.size() + seed->contour_hash.size() +
+                 seed->contour.size() * sizeof(Vec2) + seed->poses.size() * sizeof(HandPose);
+  entry->key = key;
+  entry->seed = std::move(*seed);
+  return entry;
+}
+
+CachedPtr ResultCache::from_redis(const std::string& key, const api::ShapeKey* shape,
+                                  SimilarPtr* similar) {
   if (!redis_) return nullptr;
   auto text = redis_->get(key);
   if (!text) return nullptr;
@@ -134,9 +148,11 @@ CachedPtr ResultCache::from_redis(const std::string& key) {
     redis_->count_bad_value();
     return nullptr;
   }
+  SimilarPtr entry = shape ? make_similar_entry(*shape, parsed) : nullptr;
   auto value = std::make_shared<const CachedResult>(parsed, std::move(*text), key.size());
+  if (similar) *similar = entry;
   const std::lock_guard<std::mutex> lock(mutex_);
-  insert_locked(key, value);
+  insert_locked(key, value, std::move(entry));
   return value;
 }
 
@@ -151,20 +167,36 @@ CachedPtr ResultCache::lookup_locked(const std::string& key) {
   return it->second.value;
 }
 
-void ResultCache::insert_locked(const std::string& key, CachedPtr value) {
-  if (max_entries_ == 0 || value->bytes > max_bytes_) return;  // could never fit
-  if (entries_.count(key)) return;
+namespace {
+
+std::size_t entry_bytes(const CachedPtr& value, const SimilarPtr& similar) {
+  return value->bytes + (similar ? similar->bytes : 0);
+}
+
+}  // namespace
+
+void ResultCache::insert_locked(const std::string& key, CachedPtr value, SimilarPtr similar) {
+  if (max_entries_ == 0 || entry_bytes(value, similar) > max_bytes_) return;  // could never fit
+  if (const auto it = entries_.find(key); it != entries_.end()) {
+    if (similar && !it->second.similar) {  // held before without a shape: index it now
+      stats_.bytes += similar->bytes;
+      it->second.similar = std::move(similar);
+      evict_locked();
+    }
+    return;
+  }
   lru_.push_front(key);
-  stats_.bytes += value->bytes;
-  entries_.emplace(key, Entry{std::move(value), lru_.begin()});
+  stats_.bytes += entry_bytes(value, similar);
+  entries_.emplace(key, Entry{std::move(value), lru_.begin(), std::move(similar)});
   evict_locked();
 }
 
 void ResultCache::evict_locked() {
   while (!lru_.empty() && (entries_.size() > max_entries_ || stats_.bytes > max_bytes_)) {
     const auto it = entries_.find(lru_.back());
-    stats_.bytes -= it->second.value->bytes;
-    stats_.evicted_bytes += it->second.value->bytes;
+    const std::size_t bytes = entry_bytes(it->second.value, it->second.similar);
+    stats_.bytes -= bytes;
+    stats_.evicted_bytes += bytes;
     entries_.erase(it);
     lru_.pop_back();
     ++stats_.evictions;
@@ -179,6 +211,83 @@ CachedPtr ResultCache::find(const std::string& key) {
   return from_redis(key);
 }
 
+CachedPtr ResultCache::find_local(const std::string& key) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return lookup_locked(key);
+}
+
+std::vector<SimilarPtr> ResultCache::similar_candidates(const api::ShapeKey& shape,
+                                                        std::size_t limit, bool local) {
+  std::vector<std::pair<double, SimilarPtr>> found;
+  if (local) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [key, entry] : entries_) {
+      if (!entry.similar || entry.similar->key.group != shape.group) continue;
+      const double d = signature_distance(shape.signature, entry.similar->key.signature);
+      if (d <= api::kSimilarSignatureBound) found.emplace_back(d, entry.similar);
+    }
+  } else if (redis_) {
+    // The shared index: the signatures of this group's two nearest area buckets.
+    struct Remote {
+      double distance;
+      std::string hash;
+      api::ShapeKey key;
+    };
+    std::vector<Remote> remote;
+    std::unordered_set<std::string> seen;
+    for (int bucket : api::lookup_buckets(shape)) {
+      const auto members = redis_->similar_members(api::index_name(shape.group, bucket));
+      for (const auto& [hash, text] : members) {
+        const auto signature = api::parse_signature(text);
+        if (!signature || !seen.insert(hash).second) continue;
+        const double d = signature_distance(shape.signature, *signature);
+        if (d <= api::kSimilarSignatureBound) {
+          remote.push_back({d, hash, api::ShapeKey{shape.group, *signature, bucket}});
+        }
+      }
+    }
+    std::stable_sort(remote.begin(), remote.end(),
+                     [](const Remote& a, const Remote& b) { return a.distance < b.distance; });
+    for (const Remote& r : remote) {
+      if (found.size() >= limit) break;
+      {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        if (entries_.count(r.hash)) continue;  // held here: a local candidate already
+      }
+      SimilarPtr entry;
+      try {
+        from_redis(r.hash, &r.key, &entry);
+      } catch (const std::exception&) {
+        entry = nullptr;  // e.g. out of memory parsing it: not a candidate
+      }
+      if (entry) found.emplace_back(r.distance, std::move(entry));
+    }
+  }
+  std::stable_sort(found.begin(), found.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<SimilarPtr> out;
+  for (auto& [d, entry] : found) {
+    if (out.size() >= limit) break;
+    out.push_back(std::move(entry));
+  }
+  return out;
+}
+
+void ResultCache::count_similar(SimilarOutcome outcome) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  switch (outcome) {
+    case SimilarOutcome::kHit:
+      ++stats_.similar_hits;
+      break;
+    case SimilarOutcome::kRejected:
+      ++stats_.similar_rejections;
+      break;
+    case SimilarOutcome::kUnmatched:
+      ++stats_.similar_unmatched;
+      break;
+  }
+}
+
 CacheStats ResultCache::stats() const {
   const std::lock_guard<std::mutex> lock(mutex_);
   CacheStats s = stats_;
@@ -187,7 +296,8 @@ CacheStats ResultCache::stats() const {
   return s;
 }
 
-void ResultCache::compute_into(const std::string& key, const Compute& compute, Outcome& out) {
+void ResultCache::compute_into(const std::string& key, const Compute& compute, Outcome& out,
+                               const api::ShapeKey* shape, SimilarPtr& similar) {
   try {
     auto r = compute();
     if (!r.ok()) {
@@ -196,7 +306,14 @@ void ResultCache::compute_into(const std::string& key, const Compute& compute, O
     }
     std::string text = dump(*r);
     out.value = std::make_shared<const CachedResult>(*r, std::move(text), key.size());
-    if (redis_) redis_->put(key, out.value->text);
+    if (shape) similar = make_similar_entry(*shape, *r);
+    if (redis_) {
+      redis_->put(key, out.value->text);
+      if (similar) {
+        redis_->similar_add(api::index_name(shape->group, shape->bucket), key,
+                            api::signature_text(shape->signature));
+      }
+    }
   } catch (const std::exception& e) {
     out.problem =
         api::make_problem(500, "internal-error", std::string("internal error: ") + e.what());
@@ -206,7 +323,8 @@ void ResultCache::compute_into(const std::string& key, const Compute& compute, O
 }
 
 ResultCache::Outcome ResultCache::get_or_compute(const std::string& key, const Compute& compute,
-                                                 Clock::time_point deadline) {
+                                                 Clock::time_point deadline,
+                                                 const api::ShapeKey* shape) {
   for (;;) {
     std::shared_ptr<Flight> flight;
     bool leader = false;
@@ -229,8 +347,9 @@ ResultCache::Outcome ResultCache::get_or_compute(const std::string& key, const C
     if (leader) {
       Outcome out;
       out.source = Source::kMiss;
+      SimilarPtr similar;
       try {
-        out.value = from_redis(key);  // inserted locally when found
+        out.value = from_redis(key, shape);  // inserted locally when found
       } catch (const std::exception&) {
         out.value = nullptr;  // e.g. out of memory parsing it: compute instead
       }
@@ -241,11 +360,11 @@ ResultCache::Outcome ResultCache::get_or_compute(const std::string& key, const C
           const std::lock_guard<std::mutex> lock(mutex_);
           ++stats_.misses;
         }
-        compute_into(key, compute, out);
+        compute_into(key, compute, out, shape, similar);
       }
       {
         const std::lock_guard<std::mutex> lock(mutex_);
-        if (out.value && out.source == Source::kMiss) insert_locked(key, out.value);
+        if (out.value && out.source == Source::kMiss) insert_locked(key, out.value, similar);
         flights_.erase(key);
       }
       {

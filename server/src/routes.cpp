@@ -3,8 +3,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <string_view>
+
+#include "grasp/api/similar.h"
+#include "grasp/core/shape_match.h"
 
 #include "grasp/api/image.h"
 #include "grasp/api/render.h"
@@ -444,6 +448,15 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
   if (not_modified(req, res, etag)) return;
   const auto deadline = ctx.start + std::chrono::milliseconds(prepared->deadline_ms);
   const std::string client = req.remote_addr;  // never a client-sent header
+  // Not held here: a similar part's grasps, re-verified on this outline, may answer instead.
+  std::optional<api::ShapeKey> shape;
+  if (!cache.find_local(plan->contour_hash)) {
+    shape = api::shape_key(*plan);
+    if (config.similar_cache && plan->similar &&
+        answer_similar(res, *plan, *shape, image_info, client)) {
+      return;
+    }
+  }
   const auto waiting = waiters.join(plan->contour_hash);
   auto outcome = cache.get_or_compute(
       plan->contour_hash,
@@ -451,7 +464,7 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
         // Only a leader looks for its socket: one scan of the descriptors per sweep.
         return sweep_plan(*plan, client, deadline, peer_of(req));
       },
-      deadline);
+      deadline, shape ? &*shape : nullptr);
   ctx.cache = outcome.source == ResultCache::Source::kHit ? "hit" : "miss";
   if (outcome.source == ResultCache::Source::kMiss) {
     memory_return.after_sweep(cache.stats().evicted_bytes);
@@ -484,17 +497,7 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
   out["timing_ms"] = {{"total", ms_since(ctx.start)}, {"sweep", sweep_ms}};
   out["cache"] = ctx.cache;
   out["request_id"] = ctx.id;
-  if (!image_info.is_null()) {
-    // The answer is in the image's frame (mm): palm positions in pixels too, warnings on top.
-    if (const auto ppm = image_info.find("pixels_per_mm");
-        ppm != image_info.end() && ppm->is_number()) {
-      api::add_palm_px(out, ppm->get<double>());
-    }
-    if (const auto w = image_info.find("warnings"); w != image_info.end() && w->is_array()) {
-      out["warnings"] = *w;
-    }
-    out["image"] = image_info;
-  }
+  add_image_info(out, image_info);
   res.set_header("ETag", etag);
   json_answer(res, 200, out);
 }
@@ -582,6 +585,61 @@ void Server::Impl::handle_scene(const Request& req, Response& res, const PlanInp
               {"timing_ms", {{"total", ms_since(ctx.start)}}},
               {"request_id", ctx.id}};
   json_answer(res, 200, out);
+}
+
+void Server::Impl::add_image_info(json& out, const json& image_info) {
+  if (image_info.is_null()) return;
+  // The answer is in the image's frame (mm): palm positions in pixels too, warnings on top.
+  if (const auto ppm = image_info.find("pixels_per_mm");
+      ppm != image_info.end() && ppm->is_number()) {
+    api::add_palm_px(out, ppm->get<double>());
+  }
+  if (const auto w = image_info.find("warnings"); w != image_info.end() && w->is_array()) {
+    out["warnings"] = *w;
+  }
+  out["image"] = image_info;
+}
+
+bool Server::Impl::answer_similar(Response& res, const api::PreparedPlan& plan,
+                                  const api::ShapeKey& shape, const json& image_info,
+                                  const std::string& client) {
+  detail::RequestContext& ctx = detail::context();
+  // The nearest signatures held here; when none of them aligns, those of the shared index.
+  for (const bool local : {true, false}) {
+    for (const SimilarPtr& candidate : cache.similar_candidates(shape, kSimilarCandidates, local)) {
+      // The same outline stored elsewhere (Redis): the exact path answers it.
+      if (candidate->seed.contour_hash == plan.contour_hash) return false;
+      const auto alignment = align_outlines(candidate->seed.contour, plan.canonical.contour);
+      if (!alignment || !api::same_part(*alignment)) continue;
+      Admission::Ticket ticket;  // re-verification is a sweep's work, however short
+      if (admit(client, ticket)) return false;  // the full plan answers the refusal
+      const auto t0 = Clock::now();
+      auto verdict = api::verify_similar(plan, candidate->seed, *alignment, pool.executor());
+      metrics.observe_sweep("similar", verdict && verdict->accepted ? "ok" : "rejected",
+                            std::chrono::duration<double>(Clock::now() - t0).count());
+      if (!verdict) return false;  // the outline cannot be planned: the full plan says why
+      if (!verdict->accepted) {
+        // The part's nearest match does not carry over: plan it fully.
+        cache.count_similar(ResultCache::SimilarOutcome::kRejected);
+        log.info("similar_rejected", {{"request_id", ctx.id},
+                                      {"contour_hash", plan.contour_hash},
+                                      {"source_hash", candidate->seed.contour_hash},
+                                      {"reason", verdict->reason}});
+        return false;
+      }
+      cache.count_similar(ResultCache::SimilarOutcome::kHit);
+      ctx.cache = "similar";
+      json out = api::translate_result(verdict->result, plan.canonical.offset);
+      out["timing_ms"]["total"] = ms_since(ctx.start);
+      out["cache"] = "similar";
+      out["request_id"] = ctx.id;
+      add_image_info(out, image_info);
+      json_answer(res, 200, out);
+      return true;
+    }
+  }
+  cache.count_similar(ResultCache::SimilarOutcome::kUnmatched);
+  return false;
 }
 
 void Server::Impl::handle_evaluate(const Request& req, Response& res) {

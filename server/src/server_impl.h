@@ -66,7 +66,7 @@ struct RequestContext {
   Clock::time_point start;
   std::string id;
   RouteInfo route;
-  std::string cache;  ///< "hit" / "miss" for plan answers, else ""
+  std::string cache;  ///< "hit" / "miss" / "similar" for plan answers, else ""
   bool gzip = false;  ///< the client accepts gzip (its Accept-Encoding, taken off in pre_route)
 };
 
@@ -128,6 +128,16 @@ struct Server::Impl {
   /// GET /v1/grasps/{contour_hash}/{render.svg, render.png, curve.svg, sheet.svg}
   void handle_render(const httplib::Request& req, httplib::Response& res);
   void warm_up();
+  /// Similar outlines tried per plan request, at most, held here and then in the shared index.
+  static constexpr std::size_t kSimilarCandidates = 2;
+  /// A similar hit (api/similar.h): answers res and returns true when a stored result of the
+  /// same part, aligned onto plan's outline and re-verified there, is good enough; false
+  /// (counted) when the request must be planned fully.
+  bool answer_similar(httplib::Response& res, const api::PreparedPlan& plan,
+                      const api::ShapeKey& shape, const nlohmann::json& image_info,
+                      const std::string& client);
+  /// An image plan's extras: palm_px, the image's warnings and its "image" member.
+  static void add_image_info(nlohmann::json& out, const nlohmann::json& image_info);
 
   struct PlanInput {
     nlohmann::json request;  ///< a REQUEST of the api: object.polygon, no deadline_ms

@@ -26,3 +26,14 @@ target_include_directories(grasp_server_test PRIVATE ${PROJECT_SOURCE_DIR}/serve
 # plan_answer_test starts graspd with tests/client/graspd_process.h (which uses grasp::Client).
 target_include_directories(grasp_server_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/client)
 target_link_libraries(grasp_server_test PRIVATE grasp::client)
+
+# The similar-part cache over real HTTP with camera-like captures of MPEG-7 silhouettes (skipped
+# without ../shared/data/mpeg7) and a real Redis (skipped without redis-server).
+grasp_add_test(grasp_similar_cache_test
+  SOURCES similar_cache_test.cpp
+  DEPS grasp::client grasp_camera_capture opencv::imgcodecs PkgConfig::HTTPLIB PkgConfig::HIREDIS
+    Threads::Threads)
+target_compile_definitions(grasp_similar_cache_test PRIVATE GRASPD_PATH="$<TARGET_FILE:graspd>"
+                                                            GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(grasp_similar_cache_test graspd)
+target_include_directories(grasp_similar_cache_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/client)

@@ -24,6 +24,7 @@ struct Config {
   unsigned client_connections = 0;  ///< open connections per client address; 0: no limit
   std::size_t cache_entries = 1024;
   std::size_t cache_bytes = 64u << 20;
+  bool similar_cache = true;  ///< answer a part seen again from its similar cached grasps
   std::size_t max_body_bytes = 8u << 20;
   long deadline_ms = 10000;      ///< per request, unless it asks for another
   long max_deadline_ms = 60000;  ///< the most a request may ask for ("deadline_ms")
