@@ -68,38 +68,40 @@ std::optional<HandPose> pose_of(const json& g) {
   return p;
 }
 
-double angular_distance(double a, double b) {
-  const double d = std::fmod(std::abs(a - b), 360.0);
-  return std::min(d, 360.0 - d);
-}
-
-/// The search's choice among the re-verified grasps: the best by ranks_above, then the
-/// alternatives as Planner::search takes them (feasible, Q > 0, enveloping when the best is,
-/// apart by the separation).
+/// The search's choice among the re-verified grasps (choose_grasps); the curve holds the
+/// re-verified approaches only, in angle order (no sweep was run).
 SearchResult choose(std::vector<Grasp> grasps, const SearchParams& sp) {
-  std::stable_sort(grasps.begin(), grasps.end(),
-                   [&](const Grasp& a, const Grasp& b) { return ranks_above(a, b, sp.rank); });
   SearchResult out;
-  out.best = grasps.front();
-  std::vector<double> taken = {out.best.approach_deg};
-  for (std::size_t k = 1; k < grasps.size(); ++k) {
-    const Grasp& g = grasps[k];
-    if (static_cast<int>(out.alternatives.size()) >= sp.alternatives) break;
-    if (!g.feasible || g.quality.q <= 0 || (out.best.enveloping && !g.enveloping)) continue;
-    const bool far = std::all_of(taken.begin(), taken.end(), [&](double a) {
-      return angular_distance(a, g.approach_deg) >= sp.alternative_separation_deg;
-    });
-    if (!far) continue;
-    taken.push_back(g.approach_deg);
-    out.alternatives.push_back(g);
-  }
-  // The curve: the re-verified approaches only, in angle order (no sweep was run).
+  const std::vector<std::size_t> chosen = choose_grasps(grasps, sp);
+  out.best = grasps[chosen.front()];
+  for (std::size_t k = 1; k < chosen.size(); ++k) out.alternatives.push_back(grasps[chosen[k]]);
   std::sort(grasps.begin(), grasps.end(),
             [](const Grasp& a, const Grasp& b) { return a.approach_deg < b.approach_deg; });
   for (const Grasp& g : grasps) {
     out.curve.push_back(
         {g.approach_deg, g.quality.q, g.q_robust, g.feasible, g.enveloping, g.iterations});
   }
+  return out;
+}
+
+/// A cached grasp on the new outline: its pose moved with the part and scored there, and the same
+/// pose run again through Algorithm 1 (the search's warm start: links that now reach into an
+/// outer strip are let out, links that lost contact close again), the better of the two by the
+/// search's ranking refined (Planner::refine, at most kSimilarRefineEvaluations poses), and the
+/// pose found scored by Planner::evaluate, the code of POST /v1/grasps/evaluate.
+Grasp carry_over(const Planner& planner, const HandPose& moved) {
+  const Grasp placed = planner.evaluate(moved);
+  const Vec2 centroid = planner.object().centroid;
+  HandPose start = moved;
+  start.palm = start.palm - centroid;  // the generator's frame
+  HandPose rerun = planner.generator().run_from(start).pose;
+  rerun.palm = rerun.palm + centroid;
+  const std::vector<Grasp> both = {placed, planner.evaluate(rerun)};
+  const Grasp& better = both[choose_grasps(both, planner.params().search).front()];
+  int budget = kSimilarRefineEvaluations;
+  const Grasp refined = planner.refine(better, [&budget] { return --budget < 0; });
+  Grasp out = planner.evaluate(refined.pose);
+  out.refinement = refined.refinement;
   return out;
 }
 
@@ -197,8 +199,10 @@ ApiResult<SimilarVerdict> verify_similar(const PreparedPlan& plan, const Similar
   const auto verify_start = Clock::now();
   std::vector<Grasp> grasps(seed.poses.size());
   exec(grasps.size(), [&](std::size_t k) {
-    grasps[k] = planner->evaluate(move_pose(seed.poses[k], alignment.motion));
+    grasps[k] = carry_over(*planner, move_pose(seed.poses[k], alignment.motion));
   });
+  const auto refined = std::count_if(grasps.begin(), grasps.end(),
+                                     [](const Grasp& g) { return g.refinement.refined; });
   const double verify_ms = ms_since(verify_start);
   const SearchResult chosen = choose(grasps, plan.params.search);
   const Grasp& best = chosen.best;
@@ -217,10 +221,11 @@ ApiResult<SimilarVerdict> verify_similar(const PreparedPlan& plan, const Similar
       {"translation_mm", {alignment.motion.translation.x, alignment.motion.translation.y}},
       {"outline_rms_mm", alignment.rms_mm},
       {"outline_max_mm", alignment.max_mm},
-      {"reverified", grasps.size()},
+      {"grasps", grasps.size()},
+      {"reverified", json::array({"feasible", "enveloping", "q", "q_robust", "closure"})},
+      {"refined", refined},
       {"source_best_q", seed.best_q},
-      {"min_q_ratio", kSimilarMinQRatio},
-      {"refined", false}};
+      {"min_q_ratio", kSimilarMinQRatio}};
   verdict.result["timing_ms"] = timing_json({ms_since(t0), verify_ms});
   verdict.accepted = true;
   return verdict;

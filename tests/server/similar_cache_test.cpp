@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -176,6 +177,7 @@ TEST_F(SimilarCache, RepeatCapturesOfAPartAreSimilarHitsWithTheirOwnScores) {
     ASSERT_TRUE(first["best"]["feasible"].get<bool>());
     const double ppmm = first["image"]["pixels_per_mm"].get<double>();
     const double q0 = first["best"]["q"].get<double>();
+    std::set<std::string> planned = {first["contour_hash"].get<std::string>()};
     // Turned by 90 and 37 degrees, then anyhow; each shifted by a fraction of a pixel.
     for (const double turn : {90.0, 37.0, any_turn(rng), any_turn(rng), any_turn(rng)}) {
       const std::string png = capture_png(picture, {turn, sub_px(rng), sub_px(rng)});
@@ -183,11 +185,15 @@ TEST_F(SimilarCache, RepeatCapturesOfAPartAreSimilarHitsWithTheirOwnScores) {
       ++repeats;
       const std::string cache = again.value("cache", "");
       EXPECT_TRUE(cache == "similar" || cache == "miss") << cache;
-      if (cache != "similar") continue;
+      if (cache != "similar") {
+        planned.insert(again.value("contour_hash", ""));  // held now: later captures may match it
+        continue;
+      }
       ++similar;
-      EXPECT_EQ(again["similar"]["source_hash"], first["contour_hash"]);
+      EXPECT_TRUE(planned.count(again["similar"].value("source_hash", "")))
+          << "came from an earlier capture of this part";
       EXPECT_NE(again["contour_hash"], first["contour_hash"]) << "its own outline's hash";
-      EXPECT_GE(again["similar"]["reverified"].get<int>(), 1);
+      EXPECT_GE(again["similar"]["grasps"].get<int>(), 1);
       EXPECT_TRUE(again["best"]["feasible"].get<bool>());
       EXPECT_GE(again["best"]["q"].get<double>(), 0.97 * q0) << "turn " << turn;
       expect_scores_are_its_own(s, again, png, ppmm);
@@ -237,11 +243,10 @@ TEST_F(SimilarCache, TheRequestFieldAndTheServerFlagTurnItOff) {
   const json planned = on.plan(image_request(first, {{"fit_mm", 60}}));
   const double ppmm = planned["image"]["pixels_per_mm"].get<double>();
   EXPECT_EQ(on.plan(image_request(turned, {{"pixels_per_mm", ppmm}}, false)).value("cache", ""),
-            "hit")
-      << "the fresh plan just made with similar off is held exactly";
-  const std::string turned2 = capture_png(picture, {180, -0.25, 0.25});
-  EXPECT_EQ(on.plan(image_request(turned2, {{"pixels_per_mm", ppmm}}, false)).value("cache", ""),
             "miss");
+  EXPECT_EQ(on.plan(image_request(turned, {{"pixels_per_mm", ppmm}}, false)).value("cache", ""),
+            "hit")
+      << "exact hits stay on";
   EXPECT_EQ(metric(on.metrics(), "graspd_cache_similar_hits_total"), 0);
   for (const json& bad : {json{{"similar", "no"}}, json(5), json{{"similiar", false}}}) {
     json request = image_request(turned, {{"pixels_per_mm", ppmm}});

@@ -6,7 +6,8 @@
 ///
 /// A similar hit: a cached RESULT of another outline whose signature is near, aligned onto this
 /// outline (core/shape_match.h) within kSimilarRmsMm / kSimilarMaxMm; its grasps moved into this
-/// pose and re-verified on this outline through Planner::evaluate, the code of POST
+/// pose, re-verified on this outline, run again through Algorithm 1 from there and refined
+/// (Planner::refine), the pose found scored through Planner::evaluate, the code of POST
 /// /v1/grasps/evaluate (feasible, enveloping, Q, q_robust over the palm offsets, closure all
 /// recomputed); accepted only when the best is feasible, envelops when the cached best did, and
 /// keeps Q >= kSimilarMinQRatio x the cached best's Q. What is answered is this outline's own
@@ -28,11 +29,13 @@ namespace grasp::api {
 /// Candidates: signature_distance at most this (relative).
 inline constexpr double kSimilarSignatureBound = 0.06;
 /// The same part: the aligned outlines' RMS distance at most this (mm)...
-inline constexpr double kSimilarRmsMm = 0.2;
+inline constexpr double kSimilarRmsMm = 0.12;
 /// ...and their largest distance at most this (mm).
 inline constexpr double kSimilarMaxMm = 1.5;
 /// A similar hit keeps at least this share of the cached best grasp's Q.
 inline constexpr double kSimilarMinQRatio = 0.97;
+/// Poses the refinement of one carried-over grasp scores at most (Planner::refine).
+inline constexpr int kSimilarRefineEvaluations = 200;
 /// Relative width of an area bucket of the shared index (log scale).
 inline constexpr double kSimilarBucketWidth = 0.05;
 
@@ -78,8 +81,9 @@ struct SimilarVerdict {
   std::string reason;  ///< why not, when not accepted
   double best_q = 0;   ///< the re-verified best grasp's Q
 };
-/// Moves seed's grasps by alignment into plan's canonical frame and re-verifies them on plan's
-/// outline (exec spreads the poses); the best by the search's ranking (ranks_above) is the best.
+/// Moves seed's grasps by alignment into plan's canonical frame and re-verifies and refines them
+/// on plan's outline (exec spreads the poses); the search's choice among them (choose_grasps) is
+/// the answer.
 /// A problem only when plan's outline cannot be planned at all (then a full plan says so too).
 ApiResult<SimilarVerdict> verify_similar(const PreparedPlan& plan, const SimilarSeed& seed,
                                          const ShapeAlignment& alignment,
