@@ -63,3 +63,13 @@ add_executable(similar_match similar_match.cpp)
 target_link_libraries(similar_match PRIVATE grasp::api grasp_camera_capture opencv::core
   opencv::imgcodecs)
 grasp_warnings(similar_match)
+
+# similar_hits: latency and graspd CPU of a similar hit against an exact hit and a cold plan, over
+# loopback against a fresh graspd (bench/README.md); not a test.
+add_executable(similar_hits similar_hits.cpp)
+target_include_directories(similar_hits PRIVATE ${PROJECT_SOURCE_DIR}/tests/client)
+target_link_libraries(similar_hits PRIVATE grasp::api grasp::client grasp_camera_capture opencv::core
+  opencv::imgcodecs PkgConfig::HTTPLIB Threads::Threads)
+target_compile_definitions(similar_hits PRIVATE GRASPD_PATH="$<TARGET_FILE:graspd>")
+add_dependencies(similar_hits graspd)
+grasp_warnings(similar_hits)

@@ -98,8 +98,7 @@ Grasp carry_over(const Planner& planner, const HandPose& moved) {
   rerun.palm = rerun.palm + centroid;
   const std::vector<Grasp> both = {placed, planner.evaluate(rerun)};
   const Grasp& better = both[choose_grasps(both, planner.params().search).front()];
-  int budget = kSimilarRefineEvaluations;
-  const Grasp refined = planner.refine(better, [&budget] { return --budget < 0; });
+  const Grasp refined = planner.refine(better);
   Grasp out = planner.evaluate(refined.pose);
   out.refinement = refined.refinement;
   return out;
@@ -187,14 +186,19 @@ bool same_part(const ShapeAlignment& a) {
 }
 
 ApiResult<SimilarVerdict> verify_similar(const PreparedPlan& plan, const SimilarSeed& seed,
-                                         const ShapeAlignment& alignment, const Executor& exec) {
+                                         const ShapeAlignment& alignment, const Executor& exec,
+                                         int refine_evaluations) {
   const auto t0 = Clock::now();
   SimilarVerdict verdict;
   if (seed.poses.empty() || !seed.best_feasible) {
     verdict.reason = "the cached result has no feasible grasp to carry over";
     return verdict;
   }
-  auto planner = Planner::create(plan.canonical.contour, plan.params);
+  // The refinement's budget is the similar hit's own (not part of params_json, so not of the
+  // answer's "params" either).
+  PlanParams params = plan.params;
+  params.search.refine.max_evaluations = refine_evaluations;
+  auto planner = Planner::create(plan.canonical.contour, params);
   if (!planner) return problem_from_error(planner.error(), "/object/polygon");
   const auto verify_start = Clock::now();
   std::vector<Grasp> grasps(seed.poses.size());

@@ -66,6 +66,7 @@ class GraspdProcess {
   }
 
   int port() const { return port_; }
+  pid_t pid() const { return pid_; }
   std::string url() const { return "http://127.0.0.1:" + std::to_string(port_); }
 
   /// Polls /readyz for up to 30 s.

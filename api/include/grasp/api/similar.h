@@ -35,7 +35,7 @@ inline constexpr double kSimilarMaxMm = 1.5;
 /// A similar hit keeps at least this share of the cached best grasp's Q.
 inline constexpr double kSimilarMinQRatio = 0.97;
 /// Poses the refinement of one carried-over grasp scores at most (Planner::refine).
-inline constexpr int kSimilarRefineEvaluations = 200;
+inline constexpr int kSimilarRefineEvaluations = 60;
 /// Relative width of an area bucket of the shared index (log scale).
 inline constexpr double kSimilarBucketWidth = 0.05;
 
@@ -83,10 +83,11 @@ struct SimilarVerdict {
 };
 /// Moves seed's grasps by alignment into plan's canonical frame and re-verifies and refines them
 /// on plan's outline (exec spreads the poses); the search's choice among them (choose_grasps) is
-/// the answer.
+/// the answer. refine_evaluations: the refinement's budget per grasp (0: none, the benches).
 /// A problem only when plan's outline cannot be planned at all (then a full plan says so too).
 ApiResult<SimilarVerdict> verify_similar(const PreparedPlan& plan, const SimilarSeed& seed,
                                          const ShapeAlignment& alignment,
-                                         const Executor& exec = serial_executor());
+                                         const Executor& exec = serial_executor(),
+                                         int refine_evaluations = kSimilarRefineEvaluations);
 
 }  // namespace grasp::api
