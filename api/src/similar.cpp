@@ -84,20 +84,24 @@ SearchResult choose(std::vector<Grasp> grasps, const SearchParams& sp) {
   return out;
 }
 
-/// A cached grasp on the new outline: its pose moved with the part and scored there, and the same
+/// A cached grasp on the new outline: its pose moved with the part and scored there; the same
 /// pose run again through Algorithm 1 (the search's warm start: links that now reach into an
-/// outer strip are let out, links that lost contact close again), the better of the two by the
-/// search's ranking refined (Planner::refine, at most kSimilarRefineEvaluations poses), and the
-/// pose found scored by Planner::evaluate, the code of POST /v1/grasps/evaluate.
-Grasp carry_over(const Planner& planner, const HandPose& moved) {
-  const Grasp placed = planner.evaluate(moved);
+/// outer strip are let out, links that lost contact close again); and Algorithm 1 from the open
+/// hand at the moved approach and (around) ±1 degree of it, as the sweep would run it. The best
+/// of these by the search's ranking is refined (Planner::refine, params().search.refine's budget)
+/// and the pose found scored by Planner::evaluate, the code of POST /v1/grasps/evaluate.
+Grasp carry_over(const Planner& planner, const HandPose& moved, int neighbours) {
   const Vec2 centroid = planner.object().centroid;
   HandPose start = moved;
   start.palm = start.palm - centroid;  // the generator's frame
   HandPose rerun = planner.generator().run_from(start).pose;
   rerun.palm = rerun.palm + centroid;
-  const std::vector<Grasp> both = {placed, planner.evaluate(rerun)};
-  const Grasp& better = both[choose_grasps(both, planner.params().search).front()];
+  std::vector<Grasp> tried = {planner.evaluate(moved), planner.evaluate(rerun)};
+  for (int d = -neighbours; d <= neighbours; ++d) {
+    const Grasp g = planner.generate(moved.palm_angle_deg + d);
+    tried.push_back(planner.evaluate(g.pose));
+  }
+  const Grasp& better = tried[choose_grasps(tried, planner.params().search).front()];
   const Grasp refined = planner.refine(better);
   Grasp out = planner.evaluate(refined.pose);
   out.refinement = refined.refinement;
@@ -203,7 +207,8 @@ ApiResult<SimilarVerdict> verify_similar(const PreparedPlan& plan, const Similar
   const auto verify_start = Clock::now();
   std::vector<Grasp> grasps(seed.poses.size());
   exec(grasps.size(), [&](std::size_t k) {
-    grasps[k] = carry_over(*planner, move_pose(seed.poses[k], alignment.motion));
+    // The best's neighbourhood is swept (±1 degree), the alternatives' approach only.
+    grasps[k] = carry_over(*planner, move_pose(seed.poses[k], alignment.motion), k == 0 ? 1 : 0);
   });
   const auto refined = std::count_if(grasps.begin(), grasps.end(),
                                      [](const Grasp& g) { return g.refinement.refined; });

@@ -35,7 +35,7 @@ inline constexpr double kSimilarMaxMm = 1.5;
 /// A similar hit keeps at least this share of the cached best grasp's Q.
 inline constexpr double kSimilarMinQRatio = 0.97;
 /// Poses the refinement of one carried-over grasp scores at most (Planner::refine).
-inline constexpr int kSimilarRefineEvaluations = 60;
+inline constexpr int kSimilarRefineEvaluations = 30;
 /// Relative width of an area bucket of the shared index (log scale).
 inline constexpr double kSimilarBucketWidth = 0.05;
 
