@@ -19,13 +19,20 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-std::string similar_group(const PlanParams& params, double closure_mu) {
+std::string similar_group(const PreparedPlan& plan) {
   Sha256 h;
   h.update("graspd similar group\nalgorithm ");
   h.update(kAlgorithmVersion);
   h.update("\nparams ");
-  h.update(params_json(params).dump());
-  h.update("\nclosure mu " + json(closure_mu).dump() + "\n");
+  h.update(params_json(plan.params).dump());
+  h.update("\nclosure mu " + json(plan.closure_mu).dump() + "\n");
+  // Obstacles sit in the part's canonical frame: they do not turn with another placement of it,
+  // so only the same layout could share results (graspd does not look for similar parts of
+  // requests with obstacles at all, see similar_allowed).
+  for (const Polygon& o : plan.obstacles) {
+    h.update("obstacle " + std::to_string(o.size()) + "\n");
+    for (const Vec2& v : o) h.update(json(v.x).dump() + " " + json(v.y).dump() + "\n");
+  }
   return "sha256:" + to_hex(h.digest());
 }
 
@@ -120,7 +127,7 @@ std::string why_not(const Grasp& best, const SimilarSeed& seed) {
 
 ShapeKey shape_key(const PreparedPlan& plan) {
   ShapeKey key;
-  key.group = similar_group(plan.params, plan.closure_mu);
+  key.group = similar_group(plan);
   key.signature = shape_signature(plan.canonical.contour);
   const double area = key.signature.area_mm2;
   key.bucket = area > 0 ? static_cast<int>(std::floor(bucket_position(area))) : 0;
@@ -185,6 +192,10 @@ std::optional<SimilarSeed> similar_seed(const json& result) {
   return seed;
 }
 
+bool similar_allowed(const PreparedPlan& plan) {
+  return plan.similar && plan.obstacles.empty();
+}
+
 bool same_part(const ShapeAlignment& a) {
   return a.rms_mm <= kSimilarRmsMm && a.max_mm <= kSimilarMaxMm;
 }
@@ -202,7 +213,7 @@ ApiResult<SimilarVerdict> verify_similar(const PreparedPlan& plan, const Similar
   // answer's "params" either).
   PlanParams params = plan.params;
   params.search.refine.max_evaluations = refine_evaluations;
-  auto planner = Planner::create(plan.canonical.contour, params);
+  auto planner = Planner::create(plan.canonical.contour, params, plan.obstacles);
   if (!planner) return problem_from_error(planner.error(), "/object/polygon");
   const auto verify_start = Clock::now();
   std::vector<Grasp> grasps(seed.poses.size());

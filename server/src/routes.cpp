@@ -452,7 +452,7 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
   std::optional<api::ShapeKey> shape;
   if (!cache.find_local(plan->contour_hash)) {
     shape = api::shape_key(*plan);
-    if (config.similar_cache && plan->similar &&
+    if (config.similar_cache && api::similar_allowed(*plan) &&
         answer_similar(res, *plan, *shape, image_info, client)) {
       return;
     }

@@ -41,7 +41,8 @@ inline constexpr double kSimilarBucketWidth = 0.05;
 
 struct ShapeKey {
   /// "sha256:<64 hex>" of everything beside the outline that shapes the result: the effective
-  /// parameters, the closure mu and kAlgorithmVersion. Only keys of one group are compared.
+  /// parameters, the closure mu, the obstacles (canonical frame) and kAlgorithmVersion. Only
+  /// keys of one group are compared.
   std::string group;
   ShapeSignature signature;
   /// The area bucket of the shared index (Redis): floor(ln(area) / ln(1 + kSimilarBucketWidth)).
@@ -70,6 +71,10 @@ struct SimilarSeed {
 };
 /// nullopt when the result lacks what a seed needs (an old or foreign value).
 std::optional<SimilarSeed> similar_seed(const nlohmann::json& result_in_canonical_frame);
+
+/// Whether plan may be answered from a similar part: "cache": {"similar"} and no obstacles (they
+/// stay where they are in the part's frame while the part turns: another grasp problem).
+bool similar_allowed(const PreparedPlan& plan);
 
 /// The same part: an alignment within kSimilarRmsMm and kSimilarMaxMm.
 bool same_part(const ShapeAlignment& alignment);
