@@ -12,8 +12,9 @@
 // full plans when rejected. Prints, per kind, the count, the latency over loopback (p50, p95,
 // max) and graspd's CPU time per request. With --polygons the repeats are sent as the outline
 // the client traces from each capture (api::extract_object at the same scale), as a cell whose
-// vision finds the outline itself would send them, instead of the picture (utime + stime of the process over the phase, from
-// /proc, divided by the requests of the phase), and the similar hits' share of the repeats.
+// vision finds the outline itself would send them, instead of the picture (utime + stime of the
+// process over the phase, from /proc, divided by the requests of the phase), and the similar hits'
+// share of the repeats.
 
 #include <httplib.h>
 #include <unistd.h>
@@ -32,8 +33,8 @@
 #include <vector>
 
 #include "camera_capture.h"  // tests/support
-#include "graspd_process.h"  // tests/client
 #include "grasp/api/image.h"
+#include "graspd_process.h"  // tests/client
 
 namespace {
 

@@ -174,8 +174,9 @@ int main(int argc, char** argv) {
               tried > 0 ? 100.0 * same / tried : 0.0);
   const char* kind[2] = {"other class", "same class, other part"};
   for (int k = 1; k >= 0; --k) {
-    std::printf("| %s | %ld | %ld | %ld | %.4f %% |\n", kind[k], pairs[k], cand[k], wrong[k],
-                pairs[k] > 0 ? 100.0 * static_cast<double>(wrong[k]) / static_cast<double>(pairs[k]) : 0.0);
+    std::printf(
+        "| %s | %ld | %ld | %ld | %.4f %% |\n", kind[k], pairs[k], cand[k], wrong[k],
+        pairs[k] > 0 ? 100.0 * static_cast<double>(wrong[k]) / static_cast<double>(pairs[k]) : 0.0);
   }
   std::printf(
       "\nseen again: signature distance p50 %.4f p95 %.4f max %.4f; alignment rms p50 %.3f p95 "

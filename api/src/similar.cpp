@@ -117,8 +117,7 @@ Grasp carry_over(const Planner& planner, const HandPose& moved, int neighbours) 
 
 std::string why_not(const Grasp& best, const SimilarSeed& seed) {
   if (!best.feasible) return "no re-verified grasp is feasible on this outline";
-  if (seed.best_enveloping && !best.enveloping)
-    return "no re-verified grasp envelops this outline";
+  if (seed.best_enveloping && !best.enveloping) return "no re-verified grasp envelops this outline";
   return "the re-verified best Q " + json(best.quality.q).dump() + " is below " +
          json(kSimilarMinQRatio).dump() + " x the cached best Q " + json(seed.best_q).dump();
 }

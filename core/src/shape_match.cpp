@@ -99,8 +99,8 @@ std::vector<Vec2> closest_points(const std::vector<Vec2>& b, const std::vector<V
     int best_j = match[k];
     for (int d = -kWindow; d <= kWindow; ++d) {
       const int j = ((match[k] + d) % n + n) % n;
-      const Vec2 c = closest_on(b[static_cast<std::size_t>(j)],
-                                b[static_cast<std::size_t>((j + 1) % n)], x);
+      const Vec2 c =
+          closest_on(b[static_cast<std::size_t>(j)], b[static_cast<std::size_t>((j + 1) % n)], x);
       const double e = norm(c - x);
       if (e < best) {
         best = e;
@@ -127,7 +127,8 @@ std::vector<int> correlation_peaks(const std::vector<double>& ra, const std::vec
   for (int s = 0; s < n; ++s) {
     double sum = 0;
     for (int k = 0; k < n; ++k) {
-      sum += (ra[static_cast<std::size_t>(k)] - ma) * (rb[static_cast<std::size_t>((k + s) % n)] - mb);
+      sum +=
+          (ra[static_cast<std::size_t>(k)] - ma) * (rb[static_cast<std::size_t>((k + s) % n)] - mb);
     }
     c[static_cast<std::size_t>(s)] = sum;
   }
@@ -201,7 +202,8 @@ double signature_distance(const ShapeSignature& a, const ShapeSignature& b) {
   const double da = std::abs(a.area_mm2 - b.area_mm2) / std::max(a.area_mm2, b.area_mm2);
   double sum = 0;
   for (int k = 0; k < kSignatureHarmonics; ++k) {
-    const double d = a.spectrum[static_cast<std::size_t>(k)] - b.spectrum[static_cast<std::size_t>(k)];
+    const double d =
+        a.spectrum[static_cast<std::size_t>(k)] - b.spectrum[static_cast<std::size_t>(k)];
     sum += d * d;
   }
   const double out = std::max(da, std::sqrt(sum) / a.spectrum[0]);

@@ -7,13 +7,12 @@
 #include <string>
 #include <string_view>
 
-#include "grasp/api/similar.h"
-#include "grasp/core/shape_match.h"
-
 #include "grasp/api/image.h"
 #include "grasp/api/render.h"
 #include "grasp/api/response.h"
 #include "grasp/api/service.h"
+#include "grasp/api/similar.h"
+#include "grasp/core/shape_match.h"
 #include "http_util.h"
 #include "server_impl.h"
 #include "ui_assets.h"
@@ -611,7 +610,7 @@ bool Server::Impl::answer_similar(Response& res, const api::PreparedPlan& plan,
       if (candidate->seed.contour_hash == plan.contour_hash) return false;
       const auto alignment = align_outlines(candidate->seed.contour, plan.canonical.contour);
       if (!alignment || !api::same_part(*alignment)) continue;
-      Admission::Ticket ticket;  // re-verification is a sweep's work, however short
+      Admission::Ticket ticket;                 // re-verification is a sweep's work, however short
       if (admit(client, ticket)) return false;  // the full plan answers the refusal
       const auto t0 = Clock::now();
       auto verdict = api::verify_similar(plan, candidate->seed, *alignment, pool.executor());

@@ -46,7 +46,8 @@ std::string base64(const std::string& bytes) {
   }
   if (k < bytes.size()) {
     auto v = static_cast<unsigned>(static_cast<unsigned char>(bytes[k])) << 16;
-    if (k + 1 < bytes.size()) v |= static_cast<unsigned>(static_cast<unsigned char>(bytes[k + 1])) << 8;
+    if (k + 1 < bytes.size())
+      v |= static_cast<unsigned>(static_cast<unsigned char>(bytes[k + 1])) << 8;
     out += kAlphabet[(v >> 18) & 63];
     out += kAlphabet[(v >> 12) & 63];
     out += k + 1 < bytes.size() ? kAlphabet[(v >> 6) & 63] : '=';
@@ -171,8 +172,8 @@ TEST_F(SimilarCache, RepeatCapturesOfAPartAreSimilarHitsWithTheirOwnScores) {
     SCOPED_TRACE(name);
     const cv::Mat picture = silhouette(name);
     ASSERT_FALSE(picture.empty());
-    const json first = s.plan(image_request(capture_png(picture, {any_turn(rng), 0.2, -0.3}),
-                                            {{"fit_mm", 60}}));
+    const json first =
+        s.plan(image_request(capture_png(picture, {any_turn(rng), 0.2, -0.3}), {{"fit_mm", 60}}));
     ASSERT_EQ(first.value("cache", ""), "miss");
     ASSERT_TRUE(first["best"]["feasible"].get<bool>());
     const double ppmm = first["image"]["pixels_per_mm"].get<double>();

@@ -28,7 +28,8 @@ struct CaptureOptions {
 cv::Mat capture_affine(cv::Size size, const CaptureMotion& motion);
 
 /// The capture of a grey picture (edges replicated beyond its border).
-cv::Mat capture(const cv::Mat& grey, const CaptureMotion& motion, const CaptureOptions& options = {});
+cv::Mat capture(const cv::Mat& grey, const CaptureMotion& motion,
+                const CaptureOptions& options = {});
 
 /// The picture padded with its corner's grey level so that any turn about its centre keeps the
 /// part inside (square, the side its diagonal).

@@ -119,7 +119,7 @@ struct CacheStats {
   std::uint64_t shared = 0;         ///< waited for another request's computation of the same key
   std::uint64_t evictions = 0;      ///< entries dropped to stay within the bounds
   std::uint64_t evicted_bytes = 0;  ///< their bytes, in all
-  std::uint64_t similar_hits = 0;        ///< answered from a similar part, re-verified
+  std::uint64_t similar_hits = 0;   ///< answered from a similar part, re-verified
   std::uint64_t similar_rejections = 0;  ///< a similar part's grasps re-verified, not good enough
   std::uint64_t similar_unmatched = 0;   ///< looked for a similar part, found none that aligns
   std::size_t entries = 0;
@@ -149,8 +149,8 @@ class ResultCache {
   /// leads), stored if it fits. Followers wait at most until deadline (then 503 cancelled).
   /// shape: the request's similar-part key; a result computed or fetched from Redis is indexed
   /// under it (and, computed, in the shared index).
-  Outcome get_or_compute(const std::string& key, const Compute& compute,
-                         Clock::time_point deadline, const api::ShapeKey* shape = nullptr);
+  Outcome get_or_compute(const std::string& key, const Compute& compute, Clock::time_point deadline,
+                         const api::ShapeKey* shape = nullptr);
   /// The stored result (locally, else in Redis), or null; touches it as most recently used.
   /// Counts nothing locally.
   CachedPtr find(const std::string& key);
