@@ -192,8 +192,8 @@ void BM_Sweep(benchmark::State& state, const std::string& name, const grasp::Pol
               const grasp::PlanParams& params, int threads) {
   const grasp::Planner planner = make_planner(shape, params);
   const grasp::Executor exec = grasp::testing::thread_executor(threads);
-  double best_q = 0;
-  int64_t iterations = 0;
+  double best_q = 0, generator_q = 0;
+  int64_t iterations = 0, refine_evaluations = 0;
   bool ok = true;
   timed_loop(state, name, [&] {
     auto r = planner.search(exec);
@@ -201,8 +201,11 @@ void BM_Sweep(benchmark::State& state, const std::string& name, const grasp::Pol
     ok = r.ok();
     if (ok) {
       best_q = r->best.quality.q;
+      generator_q = r->best.refinement.refined ? r->best.refinement.q_before : best_q;
       iterations = 0;
       for (const auto& c : r->curve) iterations += c.iterations;
+      refine_evaluations = r->best.refinement.evaluations;
+      for (const auto& a : r->alternatives) refine_evaluations += a.refinement.evaluations;
     }
   });
   if (!ok) state.SkipWithError("search failed");
@@ -210,7 +213,10 @@ void BM_Sweep(benchmark::State& state, const std::string& name, const grasp::Pol
   state.counters["angles"] = angles;
   state.counters["angles/s"] = benchmark::Counter(angles, benchmark::Counter::kIsRate);
   state.counters["best_q"] = best_q;
+  state.counters["best_q_before"] = generator_q;  // the refined best's start (the curve's Q)
   state.counters["iterations"] = static_cast<double>(iterations);
+  // Poses the refinement scored for the answer's grasps (the others it refined are not counted).
+  state.counters["refine_evals"] = static_cast<double>(refine_evaluations);
   state.counters["pixels"] = static_cast<double>(planner.image().window.width) *
                              static_cast<double>(planner.image().window.height);
 }
@@ -231,6 +237,7 @@ struct SweepNames {
   std::string literal;  ///< literal, 2 threads
   int literal_angles = 0;
   std::string median_fast, median_literal;  ///< the MPEG-7 median object's, when present
+  std::string fast_plain, median_plain;     ///< the same sweeps without refinement
 };
 
 SweepNames register_all() {
@@ -277,6 +284,15 @@ SweepNames register_all() {
       ->Iterations(1)
       ->Repetitions(1);  // ~30-60 s: one run even under --benchmark_repetitions
 
+  // The generator alone: search.refine false (every other sweep here refines, the default).
+  grasp::PlanParams plain = fast;
+  plain.search.refine.enabled = false;
+  names.fast_plain = "BM_Sweep/fast_norefine/threads:2";
+  add(names.fast_plain,
+      [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, disc, plain, 2); })
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
+
   grasp::PlanParams warm = fast;
   warm.search.warm_start = true;
   add("BM_Sweep/fast_warm/threads:2",
@@ -289,11 +305,20 @@ SweepNames register_all() {
       [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, half, fast, 2); })
       ->Unit(benchmark::kMillisecond)
       ->UseRealTime();
+  add("BM_Sweep/half_disc70/fast_norefine/threads:2",
+      [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, half, plain, 2); })
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
 
   if (const auto median = mpeg7_median()) {
     const grasp::Polygon shape = *median;
     add("BM_Sweep/mpeg7_median/fast/threads:2",
         [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, shape, fast, 2); })
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    names.median_plain = "BM_Sweep/mpeg7_median/fast_norefine/threads:2";
+    add(names.median_plain,
+        [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, shape, plain, 2); })
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     add("BM_Sweep/mpeg7_median/fast_warm/threads:2",
@@ -363,7 +388,12 @@ int main(int argc, char** argv) {
             per_angle(median_seconds(sweeps.fast), fast_angles))
           .c_str(),
       g_smoke ? " (smoke: literal sweep of 12 angles, per angle)" : "");
+  std::printf("refinement: full sweep with / without %s (disc)\n",
+              ratio(median_seconds(sweeps.fast), median_seconds(sweeps.fast_plain)).c_str());
   if (!sweeps.median_fast.empty()) {
+    std::printf("refinement on %s: full sweep with / without %s\n", kMpeg7Median,
+                ratio(median_seconds(sweeps.median_fast), median_seconds(sweeps.median_plain))
+                    .c_str());
     std::printf("fast/literal speed-up on %s: full sweep %s\n", kMpeg7Median,
                 ratio(per_angle(median_seconds(sweeps.median_literal), sweeps.literal_angles),
                       per_angle(median_seconds(sweeps.median_fast), fast_angles))

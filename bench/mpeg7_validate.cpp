@@ -7,7 +7,8 @@
 // and the default search (0-359 deg, 1 deg), one object at a time on N threads (default 2).
 // Prints, per class (the file name before the last '-') and in total, the share of objects whose
 // best grasp is feasible with contact on both fingers and Q > 0, the best Q's min/median/max and
-// the time per object, as a Markdown table; writes a contact sheet PNG of 24 results. Exits 1 when
+// the time per object, as a Markdown table, and the mean best Q of the generator (the curve's
+// first-ranked point, what search.refine false chooses) and after refinement; writes a contact sheet PNG of 24 results. Exits 1 when
 // the floor (>= 95 % ok, every object within 2 s, no error) is missed.
 
 #include <algorithm>
@@ -52,6 +53,10 @@ struct Outcome {
   bool ok = false;     ///< feasible, contact on both fingers, Q > 0
   std::string reason;  ///< why not ok: "infeasible", "no thumb contact", a problem slug, ...
   double q = 0;
+  /// The generator's best Q: the curve point the answer would choose unrefined (the curve keeps
+  /// the generator's values, ranked as the search ranks them).
+  double q_generator = 0;
+  bool refined = false;  ///< the best grasp was refined
   double seconds = 0;
   int warnings = 0;
   bool error = false;  ///< a problem instead of a RESULT
@@ -103,6 +108,25 @@ bool touches(const json& grasp, int first, int last) {
   return false;
 }
 
+/// Q of the curve point ranked first as the search ranks (feasible, enveloping, then q_robust
+/// and q, or q alone; ties keep the lower angle): the best grasp search.refine false gives.
+double generator_best_q(const json& result) {
+  const bool by_robust = result.at("params").at("search").at("rank") == "q_robust";
+  const json* best = nullptr;
+  auto above = [&](const json& a, const json& b) {
+    for (const char* k : {"feasible", "enveloping"}) {
+      if (a.at(k).get<bool>() != b.at(k).get<bool>()) return a.at(k).get<bool>();
+    }
+    if (by_robust && a.at("q_robust") != b.at("q_robust"))
+      return a.at("q_robust").get<double>() > b.at("q_robust").get<double>();
+    return a.at("q").get<double>() > b.at("q").get<double>();
+  };
+  for (const json& c : result.at("curve")) {
+    if (best == nullptr || above(c, *best)) best = &c;
+  }
+  return best == nullptr ? 0.0 : best->at("q").get<double>();
+}
+
 Outcome plan_one(const fs::path& file, const Args& args, const grasp::Executor& exec, bool keep) {
   Outcome o;
   o.file = file.filename().string();
@@ -122,6 +146,8 @@ Outcome plan_one(const fs::path& file, const Args& args, const grasp::Executor& 
   }
   const json& best = r->at("best");
   o.q = best.at("q").get<double>();
+  o.q_generator = generator_best_q(*r);
+  o.refined = best.at("refinement").at("refined").get<bool>();
   o.warnings = static_cast<int>(r->at("warnings").size());
   const bool feasible = best.at("feasible").get<bool>();
   const bool index = touches(best, 0, 2), thumb = touches(best, 4, 5);
@@ -282,6 +308,19 @@ int main(int argc, char** argv) {
                            : 100.0 * static_cast<double>(high) / static_cast<double>(q.size()),
                        1)
               << " %)\n";
+    double before = 0, after = 0;
+    std::size_t counted = 0, refined = 0;
+    for (const Outcome& o : outcomes) {
+      if (o.error) continue;
+      before += o.q_generator;
+      after += o.q;
+      ++counted;
+      refined += o.refined ? 1 : 0;
+    }
+    const double n = static_cast<double>(std::max<std::size_t>(1, counted));
+    std::cout << "mean best Q: generator " << fixed(before / n, 3) << ", refined "
+              << fixed(after / n, 3) << " (" << fixed(100.0 * (after / std::max(before, 1e-12) - 1), 1)
+              << " %); best grasp refined in " << refined << " of " << counted << "\n";
   }
   for (const Outcome& o : outcomes) {
     if (!o.ok)

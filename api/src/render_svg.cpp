@@ -607,6 +607,12 @@ ApiResult<std::string> render_curve_svg(const json& result, const RenderOptions&
       feasible.push_back(c.at("feasible").get<bool>());
       qmax = std::max(qmax, pts.back().y);
     }
+    // The best grasp refined (docs/method.md) lies above the curve, which keeps the generator's
+    // values: the axis holds it too, and a hollow dot marks where it started.
+    const json& best = result.at("best");
+    const double best_q = best.at("q").get<double>();
+    qmax = std::max(qmax, best_q);
+    const json refined = best.value("refinement", json::object());
     Axis x, y;
     x.lo = std::floor(pts.front().x);
     x.hi = std::max(std::ceil(pts.back().x), x.lo + 1);
@@ -646,13 +652,16 @@ ApiResult<std::string> render_curve_svg(const json& result, const RenderOptions&
              "\" stroke-width=\"1.2\"/>\n";
     }
     if (!bad.empty()) out += "<g id=\"infeasible\">\n" + bad + "</g>\n";
-    const json& best = result.at("best");
-    const double best_deg = best.at("approach_deg").get<double>(),
-                 best_q = best.at("q").get<double>();
+    const double best_deg = best.at("approach_deg").get<double>();
     const auto worst =
         std::min_element(pts.begin(), pts.end(), [](Vec2 a, Vec2 b) { return a.y < b.y; });
     out += mark(x, y, worst->x, worst->y, "worst", detail::kBad, font, worst->y > 0.5 * y.hi);
     out += mark(x, y, best_deg, best_q, "best", detail::kGood, font, false);
+    if (refined.value("refined", false)) {
+      out += "<circle id=\"best-before-refinement\" cx=\"" + n2(x(best_deg)) + "\" cy=\"" +
+             n2(y(refined.at("q_before").get<double>())) + "\" r=\"3.2\" fill=\"white\" stroke=\"" +
+             detail::kGood.hex() + "\" stroke-width=\"1.4\"/>\n";
+    }
     // Legend, top right.
     const double lx = x.px1 - (has_robust ? 22.0 : 15.0) * font, ly = top - 0.2 * font;
     out += "<g id=\"curve-legend\">\n<line x1=\"" + n2(lx) + "\" y1=\"" + n2(ly - 0.35 * font) +

@@ -76,7 +76,8 @@ std::vector<std::string_view> generator_names() {
 }
 
 std::vector<std::string_view> search_names() {
-  std::vector<std::string_view> out = {"alternatives", "warm_start", "rank"};
+  std::vector<std::string_view> out = {"alternatives", "warm_start", "rank", "refine",
+                                       "refine_evaluations"};
   for (const auto& f : detail::kSearchDoubles) out.push_back(f.name);
   for (const auto& f : detail::kSearchInts) out.push_back(f.name);
   return out;
@@ -250,6 +251,8 @@ void read_search(const ObjectReader& root, SearchParams& search) {
   for (const auto& f : detail::kSearchDoubles) s.number(f.name, search.*f.member);
   for (const auto& f : detail::kSearchInts) s.integer(f.name, search.*f.member);
   s.boolean("warm_start", search.warm_start);
+  s.boolean("refine", search.refine.enabled);
+  s.integer("refine_evaluations", search.refine.max_evaluations);
   std::string rank;
   if (s.choice("rank", {"q_robust", "q"}, rank)) {
     search.rank = rank == "q" ? Rank::kQ : Rank::kQRobust;
@@ -414,6 +417,7 @@ std::string search_pointer(const SearchParams& s) {
   if (p != "/search") return p;
   p = probe_fields(s, detail::kSearchInts, "/search");
   if (p != "/search") return p;
+  if (s.refine.validate()) return "/search/refine_evaluations";
   SearchParams t;
   t.alternatives = s.alternatives;
   if (t.validate()) return "/alternatives";

@@ -217,6 +217,8 @@ json params_json(const PlanParams& params) {
     search[std::string(f.name)] = params.search.*f.member;
   for (const auto& f : detail::kSearchInts) search[std::string(f.name)] = params.search.*f.member;
   search["warm_start"] = params.search.warm_start;
+  search["refine"] = params.search.refine.enabled;
+  search["refine_evaluations"] = params.search.refine.max_evaluations;
   search["rank"] = rank_name(params.search.rank);
   const RasterParams& r = params.raster;
   return {{"hand", hand_json(params.hand)},
@@ -281,6 +283,16 @@ ClosureMetrics grasp_closure(const std::array<LinkFrame, kLinkCount>& frames, co
   return out;
 }
 
+/// What the refinement did: {"refined": false} when it did not run on the grasp.
+json refinement_json(const Refinement& r) {
+  if (!r.refined) return {{"refined", false}};
+  return {{"refined", true},
+          {"q_before", r.q_before},
+          {"q_robust_before", r.q_robust_before},
+          {"evaluations", r.evaluations},
+          {"accepted", r.accepted}};
+}
+
 }  // namespace
 
 json grasp_json(const Grasp& g, const Planner& planner, const ClosureFrame* closure) {
@@ -312,6 +324,7 @@ json grasp_json(const Grasp& g, const Planner& planner, const ClosureFrame* clos
       {"enveloping", g.enveloping},
       {"converged", g.converged},
       {"iterations", g.iterations},
+      {"refinement", refinement_json(g.refinement)},
       {"links", links}};
   if (closure != nullptr && closure->outline != nullptr)
     out["closure"] = closure_json(grasp_closure(frames, *closure, planner.params()));

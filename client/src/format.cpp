@@ -51,12 +51,35 @@ std::string robust_text(const json& g, const char* before, const char* after) {
   return before + fixed(g.at("q_robust").get<double>(), 6) + after;
 }
 
+/// "  refined    Q 0.60 -> 0.78, q_robust ... (1000 poses, 18 kept)\n" for a refined grasp;
+/// nothing for one the refinement did not run on (or an older server's answer).
+std::string refinement_text(const json& g) {
+  const auto r = g.find("refinement");
+  if (r == g.end() || !r->value("refined", false)) return "";
+  return "  refined    Q " + fixed(r->at("q_before").get<double>(), 6) + " -> " +
+         fixed(g.at("q").get<double>(), 6) + ", q_robust " +
+         fixed(r->at("q_robust_before").get<double>(), 6) + " -> " +
+         fixed(g.at("q_robust").get<double>(), 6) + "   (" +
+         std::to_string(r->at("evaluations").get<int>()) + " poses scored, " +
+         std::to_string(r->at("accepted").get<int>()) + " moves kept)\n";
+}
+
+/// "  refined Q +12.3 %" (Q against the start's) for an alternative's one-line summary.
+std::string refined_short(const json& g) {
+  const auto r = g.find("refinement");
+  if (r == g.end() || !r->value("refined", false)) return "";
+  const double before = r->at("q_before").get<double>();
+  const double gain = before > 0 ? 100.0 * (g.at("q").get<double>() / before - 1.0) : 0.0;
+  return "  refined Q " + std::string(gain >= 0 ? "+" : "") + fixed(gain, 1) + " %";
+}
+
 void print_grasp(const json& g, std::ostream& out) {
   out << "  approach   " << fixed(g.at("approach_deg").get<double>(), 2) << " deg\n"
       << "  Q          " << fixed(g.at("q").get<double>(), 6) << "   (xi_ind "
       << fixed(g.at("xi_index").get<double>(), 6) << ", xi_th "
       << fixed(g.at("xi_thumb").get<double>(), 6) << ")\n"
-      << robust_text(g, "  q_robust   ", "\n") << "  feasible   " << yes_no(g.at("feasible"))
+      << robust_text(g, "  q_robust   ", "\n") << refinement_text(g) << "  feasible   "
+      << yes_no(g.at("feasible"))
       << "   enveloping " << yes_no(g.at("enveloping")) << "   converged "
       << yes_no(g.at("converged")) << "   iterations " << g.at("iterations").get<int>() << "\n"
       << "  palm       " << palm_text(g.at("palm")) << "\n"
@@ -115,7 +138,8 @@ void print_plan_text(const json& result, std::ostream& out) {
     out << "  #" << rank++ << "  approach " << lpad(fixed(g.at("approach_deg").get<double>(), 2), 7)
         << " deg  Q " << fixed(g.at("q").get<double>(), 6) << robust_text(g, "  q_robust ", "")
         << "  feasible " << yes_no(g.at("feasible")) << "  enveloping "
-        << yes_no(g.at("enveloping")) << "  palm " << palm_text(g.at("palm")) << "\n";
+        << yes_no(g.at("enveloping")) << refined_short(g) << "  palm " << palm_text(g.at("palm"))
+        << "\n";
   }
   if (!result.contains("image")) {  // an image plan's warnings are printed with the image
     for (const json& w : result.value("warnings", json::array()))

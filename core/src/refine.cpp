@@ -78,9 +78,9 @@ struct Score {
   double robust = 0, q = 0;
 };
 
-class Search {
+class PatternSearch {
  public:
-  Search(const RefineContext& ctx, const Grasp& start, double cap, const StopPredicate& stop)
+  PatternSearch(const RefineContext& ctx, const Grasp& start, double cap, const StopPredicate& stop)
       : ctx_(ctx),
         rp_(ctx.params.search.refine),
         robust_(ctx.params.search.rank == Rank::kQRobust),
@@ -114,6 +114,9 @@ class Search {
     }
     return finish();
   }
+
+  int evaluations() const { return evaluations_; }
+  int accepted() const { return accepted_; }
 
  private:
   bool out_of_budget() {
@@ -215,10 +218,6 @@ class Search {
   int evaluations_ = 0;
   int accepted_ = 0;
   bool stopped_ = false;
-
- public:
-  int evaluations() const { return evaluations_; }
-  int accepted() const { return accepted_; }
 };
 
 }  // namespace
@@ -228,7 +227,7 @@ Grasp refine_grasp(const RefineContext& ctx, const Grasp& start, double cap,
   Grasp out = start;
   out.refinement = {};
   if (!start.feasible || !start.enveloping) return out;
-  Search search(ctx, start, cap, stop);
+  PatternSearch search(ctx, start, cap, stop);
   out = search.run();
   out.approach_deg = start.approach_deg;
   out.converged = start.converged;

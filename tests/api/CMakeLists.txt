@@ -2,10 +2,15 @@ grasp_add_test(grasp_api_test
   SOURCES
     media_type_test.cpp
     problem_test.cpp
+    refine_mpeg7_test.cpp
     request_test.cpp
     response_test.cpp
     sha256_test.cpp
   DEPS grasp::api Threads::Threads)
+# refine_mpeg7_test.cpp: the random local search of tests/core, MPEG-7 from beside the checkout.
+target_include_directories(grasp_api_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+target_compile_definitions(grasp_api_test
+  PRIVATE GRASP_MPEG7_DIR="${PROJECT_SOURCE_DIR}/../shared/data/mpeg7")
 
 # Images and pictures: the tests draw their images with OpenCV.
 grasp_add_test(grasp_image_test

@@ -122,12 +122,20 @@ TEST_F(PlanResult, EveryGraspHasEveryField) {
   for (const json& g : grasps) {
     expect_keys(g,
                 {"approach_deg", "palm", "joints_deg", "q", "q_robust", "xi_index", "xi_thumb",
-                 "feasible", "iterations", "links", "converged", "w"},
+                 "feasible", "iterations", "links", "converged", "w", "refinement"},
                 "GRASP");
     EXPECT_LE(g["q_robust"].get<double>(), g["q"].get<double>());
     EXPECT_GE(g["q_robust"].get<double>(), 0.0);
     expect_keys(g["palm"], {"x", "y", "angle_deg"}, "palm");
-    EXPECT_EQ(g["palm"]["angle_deg"], g["approach_deg"]);
+    // approach_deg is the curve's approach the grasp comes from; refinement may turn the palm.
+    const json& r = g["refinement"];
+    if (r["refined"].get<bool>()) {
+      expect_keys(r, {"q_before", "q_robust_before", "evaluations", "accepted"}, "refinement");
+      EXPECT_NEAR(g["palm"]["angle_deg"].get<double>(), g["approach_deg"].get<double>(), 10.0);
+      EXPECT_GE(g["q_robust"].get<double>(), r["q_robust_before"].get<double>());
+    } else {
+      EXPECT_EQ(g["palm"]["angle_deg"], g["approach_deg"]);
+    }
     EXPECT_EQ(g["joints_deg"]["index"].size(), 3u);
     EXPECT_EQ(g["joints_deg"]["thumb"].size(), 2u);
     EXPECT_EQ(g["w"].size(), 6u);
@@ -145,18 +153,20 @@ TEST_F(PlanResult, CurveHasOnePointPerApproachAngle) {
     expect_keys(curve[k], {"q", "q_robust", "feasible", "enveloping"}, "curve point");
     EXPECT_LE(curve[k]["q_robust"].get<double>(), curve[k]["q"].get<double>());
   }
-  // The best grasp is the feasible, enveloping point of the curve with the highest q_robust (the
-  // default rank), and the curve point at its angle carries its scores.
+  // The curve keeps the generator's values; the best grasp, refined, starts from the curve point
+  // at its angle and scores at least the highest q_robust (the default rank) of the feasible,
+  // enveloping points.
   double best = -1;
   for (const json& c : curve) {
     if (c["feasible"].get<bool>() && c["enveloping"].get<bool>())
       best = std::max(best, c["q_robust"].get<double>());
   }
   const json& b = result()["best"];
-  EXPECT_EQ(b["q_robust"].get<double>(), best);
+  ASSERT_TRUE(b["refinement"]["refined"].get<bool>());
+  EXPECT_GE(b["q_robust"].get<double>(), best);
   const auto at = static_cast<std::size_t>(std::lround(b["approach_deg"].get<double>() / 10.0));
-  EXPECT_EQ(curve[at]["q_robust"], b["q_robust"]);
-  EXPECT_EQ(curve[at]["q"], b["q"]);
+  EXPECT_EQ(curve[at]["q_robust"], b["refinement"]["q_robust_before"]);
+  EXPECT_EQ(curve[at]["q"], b["refinement"]["q_before"]);
   EXPECT_EQ(result()["params"]["search"]["rank"], "q_robust");
 }
 

@@ -378,6 +378,7 @@ TEST(SearchRobust, PalmOffsetsLowerItFurtherAndTheBestIsRebuiltFromItsParts) {
   PlanParams pp;
   pp.search.step_deg = 5;
   pp.search.robust_window_deg = 5;  // one neighbour on each side
+  pp.search.refine.enabled = false;  // the generator's best (refinement: refine_test.cpp)
   for (const Polygon& p : {testing::ellipse(70, 60), testing::half_disc(65)}) {
     auto planner = Planner::create(p, pp);
     ASSERT_TRUE(planner.ok());
@@ -422,6 +423,7 @@ TEST(SearchRobust, RankQKeepsThePapersBestAndRankQRobustTakesTheMostRobust) {
   PlanParams by_q;
   by_q.search.step_deg = 3;
   by_q.search.rank = Rank::kQ;
+  by_q.search.refine.enabled = false;  // the choice among the generator's grasps
   PlanParams by_robust = by_q;
   by_robust.search.rank = Rank::kQRobust;
   int differ = 0;

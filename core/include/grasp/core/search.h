@@ -24,8 +24,8 @@ const char* rank_name(Rank rank);
 /// poses that are feasible, enveloping, no deeper in the object than the start, within the joint
 /// limits and not worse in closure (form closure kept when the start has it).
 struct RefineParams {
-  bool enabled = false;       ///< search.refine: a search refines the grasps that can still be chosen
-  int max_evaluations = 1000;  ///< poses scored per grasp refined, at most
+  bool enabled = true;  ///< search.refine: a search refines the grasps that can still be chosen
+  int max_evaluations = 1000;  ///< search.refine_evaluations: poses scored per grasp, at most
   double step_mm = 1.5;       ///< first step: travel of the farthest hand point a move causes, mm
   double min_step_mm = 0.02;  ///< stop once the step has shrunk below this, mm
   int random_directions = 32; ///< seeded random directions polled beside the 16 coordinate ones
