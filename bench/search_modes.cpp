@@ -3,7 +3,12 @@
 // 60 mm). Per mode: generator iterations per approach angle (a machine-independent cost) and the
 // best Q; per object, the warm best Q minus the cold best Q.
 //
-//   search_modes [MPEG7_DIR] [--chunk N] [--threads N] [--set NAME=VALUE ...]
+//   search_modes [MPEG7_DIR] [--chunk N] [--threads N] [--set NAME=VALUE ...] [--refine]
+//
+// Both searches run without the refinement stage (search.refine false), so they compare the
+// generator alone. With --refine the variant is the default search with refinement against the
+// same search without it: its best Q and rank score against the generator's, and the wall time
+// of both (the cost of refinement per sweep).
 //
 // With --set, the variant is the cold search with those generator constants changed (NAME is a
 // GeneratorParams field: alpha, beta, lambda, mu, gamma, max_step_fraction,
@@ -14,6 +19,7 @@
 // MPEG7_DIR defaults to ../shared/data/mpeg7; absent, only the fixtures are compared.
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -78,9 +84,12 @@ int main(int argc, char** argv) {
   std::string dir = "../shared/data/mpeg7";
   int chunk = 15, threads = 2;
   std::vector<std::pair<std::string, double>> sets;
+  bool refine = false;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
-    if (a == "--set" && k + 1 < argc) {
+    if (a == "--refine") {
+      refine = true;
+    } else if (a == "--set" && k + 1 < argc) {
       const std::string kv = argv[++k];
       const auto eq = kv.find('=');
       if (eq == std::string::npos) {
@@ -121,14 +130,18 @@ int main(int argc, char** argv) {
   }
   const grasp::Executor exec = t::thread_executor(threads);
   const char* base_name = "cold";
-  const char* variant_name = sets.empty() ? "warm" : "variant";
-  double it_cold = 0, it_warm = 0;
+  const char* variant_name = refine ? "refined" : sets.empty() ? "warm" : "variant";
+  if (refine) base_name = "generator";
+  double it_cold = 0, it_warm = 0, s_cold = 0, s_warm = 0, r_cold = 0, r_warm = 0;
   double q_cold = 0, q_warm = 0, sum_abs = 0, worst = 0;
   int worse = 0, better = 0, n = 0;
   for (const auto& [name, poly] : shapes) {
     grasp::PlanParams cold;
+    cold.search.refine.enabled = false;
     grasp::PlanParams warm = cold;
-    if (sets.empty()) {
+    if (refine) {
+      warm.search.refine.enabled = true;
+    } else if (sets.empty()) {
       warm.search.warm_start = true;
       warm.search.warm_chunk = chunk;
     } else if (!apply_sets(sets, warm.generator)) {
@@ -140,9 +153,17 @@ int main(int argc, char** argv) {
       std::printf("%s: %s\n", name.c_str(), (pc ? pw : pc).error().message.c_str());
       continue;
     }
+    using Clock = std::chrono::steady_clock;
+    const auto t0 = Clock::now();
     auto rc = pc->search(exec);
+    const auto t1 = Clock::now();
     auto rw = pw->search(exec);
+    const auto t2 = Clock::now();
     if (!rc || !rw) return 1;
+    s_cold += std::chrono::duration<double>(t1 - t0).count();
+    s_warm += std::chrono::duration<double>(t2 - t1).count();
+    r_cold += rc->best.q_robust;
+    r_warm += rw->best.q_robust;
     for (const auto& c : rc->curve) it_cold += c.iterations;
     for (const auto& c : rw->curve) it_warm += c.iterations;
     const double d = rw->best.quality.q - rc->best.quality.q;
@@ -153,11 +174,15 @@ int main(int argc, char** argv) {
     worse += d < -0.02;
     better += d > 0.02;
     ++n;
-    std::printf("%-22s %s Q %.3f  %s Q %.3f  (%+.3f)\n", name.c_str(), base_name,
-                rc->best.quality.q, variant_name, rw->best.quality.q, d);
+    std::printf("%-22s %s Q %.3f  %s Q %.3f  (%+.3f)  q_robust %.3f %.3f  s %.2f %.2f\n",
+                name.c_str(), base_name, rc->best.quality.q, variant_name, rw->best.quality.q, d,
+                rc->best.q_robust, rw->best.q_robust, std::chrono::duration<double>(t1 - t0).count(),
+                std::chrono::duration<double>(t2 - t1).count());
   }
   const double angles = static_cast<double>(n) * grasp::SearchParams{}.angle_count();
-  std::string label = sets.empty() ? "warm_chunk " + std::to_string(chunk) : "variant";
+  std::string label = refine         ? "refine"
+                      : sets.empty() ? "warm_chunk " + std::to_string(chunk)
+                                     : "variant";
   for (const auto& [name, value] : sets) label += " " + name + "=" + std::to_string(value);
   std::printf(
       "\n%d objects, %s: iterations per angle %s %.1f, %s %.1f (%.2fx fewer); mean "
@@ -166,5 +191,9 @@ int main(int argc, char** argv) {
       n, label.c_str(), base_name, it_cold / angles, variant_name, it_warm / angles,
       it_cold / it_warm, base_name, q_cold / n, variant_name, q_warm / n, variant_name, base_name,
       sum_abs / n, worst, variant_name, worse, better);
+  std::printf("mean best q_robust %s %.4f, %s %.4f; wall time per search %s %.3f s, %s %.3f s "
+              "(%.2fx)\n",
+              base_name, r_cold / n, variant_name, r_warm / n, base_name, s_cold / n, variant_name,
+              s_warm / n, s_warm / std::max(s_cold, 1e-12));
   return 0;
 }

@@ -465,7 +465,8 @@ class Endpoints(ServerCase):
             self.assertEqual(z.header("content-encoding"), "gzip", ae)
             self.assertEqual(z.header("content-type"), "application/json", ae)
             self.assertEqual(z.header("vary"), "Accept-Encoding", ae)
-            self.assertLess(len(z.body), len(plain.body) / 3, ae)
+            # JSON compresses well (about 3x; refined poses carry fewer repeated digits)
+            self.assertLess(len(z.body), len(plain.body) / 2.5, ae)
             decoded = json.loads(gzip.decompress(z.body))  # one valid member: CRC and length checked
             self.assertEqual(decoded["cache"], "hit", ae)
             self.assertEqual(decoded["request_id"], z.header("x-request-id"), ae)

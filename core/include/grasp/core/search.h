@@ -31,7 +31,7 @@ struct RefineParams {
   int random_directions = 32; ///< seeded random directions polled beside the 16 coordinate ones
   /// In a search: grasps refined at most (the top ones by rank score at distinct approaches,
   /// then any whose score could still overtake, see max_gain).
-  int max_grasps = 12;
+  int max_grasps = 8;
   /// In a search: a grasp is refined too when its score times (1 + max_gain) reaches the lowest
   /// refined score among the chosen ones: the largest relative gain refinement is expected to
   /// find (measured gains: docs/method.md).
