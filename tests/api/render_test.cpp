@@ -328,6 +328,12 @@ TEST(RenderCurve, SvgHasLabelledAxesAndBestAndWorstMarked) {
   EXPECT_EQ(count(svg.substr(robust + 26, robust_end - robust - 26), ","),
             result()["curve"].size());
   EXPECT_NE(svg.find(">q_robust<"), std::string::npos);
+  // The refined best lies above the curve; a hollow dot marks its start, and only when refined.
+  ASSERT_TRUE(result()["best"]["refinement"]["refined"].get<bool>());
+  EXPECT_EQ(count(svg, "id=\"best-before-refinement\""), 1u);
+  json unrefined = result();
+  unrefined["best"]["refinement"] = {{"refined", false}};
+  EXPECT_EQ(count(ok(render_curve_svg(unrefined)), "best-before-refinement"), 0u);
 }
 
 TEST(RenderSheet, BestAndTwoAlternativesWithTheirQ) {

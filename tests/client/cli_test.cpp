@@ -114,6 +114,13 @@ TEST(GraspctlPlan, TableShowsTheBestGraspAndAlternatives) {
   EXPECT_TRUE(has(r.out, "alternatives (" + std::to_string(result["alternatives"].size()) + ")"))
       << r.out;
   EXPECT_TRUE(has(r.out, "  #1  approach")) << r.out;
+  // The refinement of the best grasp: its start's Q and the poses scored.
+  ASSERT_TRUE(result["best"]["refinement"]["refined"].get<bool>());
+  std::snprintf(q, sizeof q, "%.6f", result["best"]["refinement"]["q_before"].get<double>());
+  EXPECT_TRUE(has(r.out, std::string("refined    Q ") + q + " -> ")) << r.out;
+  EXPECT_TRUE(has(r.out, std::to_string(result["best"]["refinement"]["evaluations"].get<int>()) +
+                             " poses scored"))
+      << r.out;
 }
 
 TEST(GraspctlPlan, DashReadsStdin) {
