@@ -391,9 +391,9 @@ int main(int argc, char** argv) {
   std::printf("refinement: full sweep with / without %s (disc)\n",
               ratio(median_seconds(sweeps.fast), median_seconds(sweeps.fast_plain)).c_str());
   if (!sweeps.median_fast.empty()) {
-    std::printf("refinement on %s: full sweep with / without %s\n", kMpeg7Median,
-                ratio(median_seconds(sweeps.median_fast), median_seconds(sweeps.median_plain))
-                    .c_str());
+    std::printf(
+        "refinement on %s: full sweep with / without %s\n", kMpeg7Median,
+        ratio(median_seconds(sweeps.median_fast), median_seconds(sweeps.median_plain)).c_str());
     std::printf("fast/literal speed-up on %s: full sweep %s\n", kMpeg7Median,
                 ratio(per_angle(median_seconds(sweeps.median_literal), sweeps.literal_angles),
                       per_angle(median_seconds(sweeps.median_fast), fast_angles))

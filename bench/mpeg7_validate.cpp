@@ -8,8 +8,9 @@
 // Prints, per class (the file name before the last '-') and in total, the share of objects whose
 // best grasp is feasible with contact on both fingers and Q > 0, the best Q's min/median/max and
 // the time per object, as a Markdown table, and the mean best Q of the generator (the curve's
-// first-ranked point, what search.refine false chooses) and after refinement; writes a contact sheet PNG of 24 results. Exits 1 when
-// the floor (>= 95 % ok, every object within 2 s, no error) is missed.
+// first-ranked point, what search.refine false chooses) and after refinement; writes a contact
+// sheet PNG of 24 results. Exits 1 when the floor (>= 95 % ok, every object within 2 s, no error)
+// is missed.
 
 #include <algorithm>
 #include <chrono>
@@ -319,7 +320,8 @@ int main(int argc, char** argv) {
     }
     const double n = static_cast<double>(std::max<std::size_t>(1, counted));
     std::cout << "mean best Q: generator " << fixed(before / n, 3) << ", refined "
-              << fixed(after / n, 3) << " (" << fixed(100.0 * (after / std::max(before, 1e-12) - 1), 1)
+              << fixed(after / n, 3) << " ("
+              << fixed(100.0 * (after / std::max(before, 1e-12) - 1), 1)
               << " %); best grasp refined in " << refined << " of " << counted << "\n";
   }
   for (const Outcome& o : outcomes) {

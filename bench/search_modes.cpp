@@ -176,7 +176,8 @@ int main(int argc, char** argv) {
     ++n;
     std::printf("%-22s %s Q %.3f  %s Q %.3f  (%+.3f)  q_robust %.3f %.3f  s %.2f %.2f\n",
                 name.c_str(), base_name, rc->best.quality.q, variant_name, rw->best.quality.q, d,
-                rc->best.q_robust, rw->best.q_robust, std::chrono::duration<double>(t1 - t0).count(),
+                rc->best.q_robust, rw->best.q_robust,
+                std::chrono::duration<double>(t1 - t0).count(),
                 std::chrono::duration<double>(t2 - t1).count());
   }
   const double angles = static_cast<double>(n) * grasp::SearchParams{}.angle_count();
@@ -191,9 +192,10 @@ int main(int argc, char** argv) {
       n, label.c_str(), base_name, it_cold / angles, variant_name, it_warm / angles,
       it_cold / it_warm, base_name, q_cold / n, variant_name, q_warm / n, variant_name, base_name,
       sum_abs / n, worst, variant_name, worse, better);
-  std::printf("mean best q_robust %s %.4f, %s %.4f; wall time per search %s %.3f s, %s %.3f s "
-              "(%.2fx)\n",
-              base_name, r_cold / n, variant_name, r_warm / n, base_name, s_cold / n, variant_name,
-              s_warm / n, s_warm / std::max(s_cold, 1e-12));
+  std::printf(
+      "mean best q_robust %s %.4f, %s %.4f; wall time per search %s %.3f s, %s %.3f s "
+      "(%.2fx)\n",
+      base_name, r_cold / n, variant_name, r_warm / n, base_name, s_cold / n, variant_name,
+      s_warm / n, s_warm / std::max(s_cold, 1e-12));
   return 0;
 }

@@ -79,9 +79,9 @@ void print_grasp(const json& g, std::ostream& out) {
       << fixed(g.at("xi_index").get<double>(), 6) << ", xi_th "
       << fixed(g.at("xi_thumb").get<double>(), 6) << ")\n"
       << robust_text(g, "  q_robust   ", "\n") << refinement_text(g) << "  feasible   "
-      << yes_no(g.at("feasible"))
-      << "   enveloping " << yes_no(g.at("enveloping")) << "   converged "
-      << yes_no(g.at("converged")) << "   iterations " << g.at("iterations").get<int>() << "\n"
+      << yes_no(g.at("feasible")) << "   enveloping " << yes_no(g.at("enveloping"))
+      << "   converged " << yes_no(g.at("converged")) << "   iterations "
+      << g.at("iterations").get<int>() << "\n"
       << "  palm       " << palm_text(g.at("palm")) << "\n"
       << "  joints     index " << angles(g.at("joints_deg").at("index")) << " deg   thumb "
       << angles(g.at("joints_deg").at("thumb")) << " deg\n"

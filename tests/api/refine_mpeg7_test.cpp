@@ -58,8 +58,7 @@ TEST(RefineMpeg7, ARandomLocalSearchFindsLittleAboveTheRefinedAnswers) {
     // The neighbouring approaches cap q_robust and no move of this pose changes them.
     const double own = planner->evaluate(b.pose).q_robust;
     const double cap = own > b.q_robust + 1e-12 ? b.q_robust : 1e9;
-    const auto ls =
-        testing::random_local_search(*planner, object->polygon_mm, b, cap, 400, 3);
+    const auto ls = testing::random_local_search(*planner, object->polygon_mm, b, cap, 400, 3);
     gains.push_back(ls.found / std::max(ls.start, 1e-9) - 1.0);
   }
   ASSERT_GE(gains.size(), 6u);
