@@ -328,7 +328,7 @@ test('plans an example and shows the grasp and Q the API answers', { timeout: 60
     assert.match(await page.textContent('#grasp-caption'), new RegExp(`^alternative 1: Q ${expected.alternatives[0].q.toFixed(4)}`));
   }
 
-  // Clicking an angle that is neither best nor an alternative plans it alone: its Q is the curve's.
+  // Clicking an angle that is neither best nor an alternative plans it alone.
   const known = new Set([expected.best, ...expected.alternatives].map((g) => g.approach_deg));
   const a0 = Math.min(...expected.curve.map((c) => c.approach_deg));
   const a1 = Math.max(...expected.curve.map((c) => c.approach_deg));
@@ -337,7 +337,11 @@ test('plans an example and shows the grasp and Q the API answers', { timeout: 60
   const hit = await page.locator('#curve-svg rect.hit').boundingBox();
   await page.mouse.click(hit.x + ((other.approach_deg - a0) / (a1 - a0)) * hit.width, hit.y + hit.height / 2);
   await page.waitForFunction((a) => document.querySelector('#grasp-caption').textContent.includes(`at ${a}°`), other.approach_deg);
-  assert.match(await page.textContent('#grasp-caption'), new RegExp(`Q ${other.q.toFixed(4)} at ${other.approach_deg}°`));
+  // The grasp planned there is refined (search.refine): at least the curve's Q, the generator's.
+  const caption = await page.textContent('#grasp-caption');
+  const shownQ = caption.match(new RegExp(`Q (\\d\\.\\d{4}) at ${other.approach_deg}°`));
+  assert.ok(shownQ, caption);
+  assert.ok(Number(shownQ[1]) >= Number(other.q.toFixed(4)), `${shownQ[1]} >= curve Q ${other.q}`);
   assert.equal(sent.length, decoding ? 2 : 3, 'one more plan, at that angle alone');
   await page.screenshot({ path: path.join(ARTIFACTS, 'ui-angle.png'), fullPage: true });
 
