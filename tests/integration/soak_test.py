@@ -171,7 +171,14 @@ class Soak(unittest.TestCase):
             self.assertGreater(gt.metric(m, "graspd_cache_misses_total"), 8 + 10)
             self.assertLess(last - warm, max(0.10 * warm, 16 * 1024), f"RSS grew after warm-up: {samples}")
             self.assertIsNone(g.proc.poll(), "graspd still runs")
-            self.assertEqual(g.request("POST", "/v1/grasps", plan_request(rectangle(70, 50), step=30)).status, 200)
+            # Still serving once the sweeps the soak queued are done: a 503 says when to retry.
+            after = g.request("POST", "/v1/grasps", plan_request(rectangle(70, 50), step=30), check=False)
+            for _ in range(30):
+                if after.status != 503:
+                    break
+                time.sleep(float(after.header("retry-after") or 1))
+                after = g.request("POST", "/v1/grasps", plan_request(rectangle(70, 50), step=30), check=False)
+            self.assertEqual(after.status, 200, after)
         finally:
             code = g.stop()
             shutil.rmtree(work, ignore_errors=True)
