@@ -211,7 +211,7 @@ ApiResult<SimilarVerdict> verify_similar(const PreparedPlan& plan, const Similar
   // The refinement's budget is the similar hit's own (not part of params_json, so not of the
   // answer's "params" either).
   PlanParams params = plan.params;
-  params.search.refine.max_evaluations = refine_evaluations;
+  if (refine_evaluations >= 0) params.search.refine.max_evaluations = refine_evaluations;
   auto planner = Planner::create(plan.canonical.contour, params, plan.obstacles);
   if (!planner) return problem_from_error(planner.error(), "/object/polygon");
   const auto verify_start = Clock::now();

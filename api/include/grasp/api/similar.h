@@ -34,8 +34,9 @@ inline constexpr double kSimilarRmsMm = 0.12;
 inline constexpr double kSimilarMaxMm = 1.5;
 /// A similar hit keeps at least this share of the cached best grasp's Q.
 inline constexpr double kSimilarMinQRatio = 0.97;
-/// Poses the refinement of one carried-over grasp scores at most (Planner::refine).
-inline constexpr int kSimilarRefineEvaluations = 30;
+/// The refinement budget of a carried-over grasp: the request's own search.refine_evaluations, as
+/// a full plan refines its grasps (the cached best Q it must keep is a refined one).
+inline constexpr int kSimilarRefineEvaluations = -1;
 /// Relative width of an area bucket of the shared index (log scale).
 inline constexpr double kSimilarBucketWidth = 0.05;
 
@@ -88,7 +89,8 @@ struct SimilarVerdict {
 };
 /// Moves seed's grasps by alignment into plan's canonical frame and re-verifies and refines them
 /// on plan's outline (exec spreads the poses); the search's choice among them (choose_grasps) is
-/// the answer. refine_evaluations: the refinement's budget per grasp (0: none, the benches).
+/// the answer. refine_evaluations: the refinement's budget per grasp (-1: the request's own, 0:
+/// none, the benches).
 /// A problem only when plan's outline cannot be planned at all (then a full plan says so too).
 ApiResult<SimilarVerdict> verify_similar(const PreparedPlan& plan, const SimilarSeed& seed,
                                          const ShapeAlignment& alignment,
