@@ -27,7 +27,7 @@ inline constexpr std::array<DoubleField<QualityParams>, 4> kQualityFields = {{
     {"contact_depth_mm", &QualityParams::contact_depth_mm},
 }};
 
-inline constexpr std::array<DoubleField<GeneratorParams>, 13> kGeneratorDoubles = {{
+inline constexpr std::array<DoubleField<GeneratorParams>, 14> kGeneratorDoubles = {{
     {"alpha", &GeneratorParams::alpha},
     {"beta", &GeneratorParams::beta},
     {"lambda", &GeneratorParams::lambda},
@@ -41,13 +41,15 @@ inline constexpr std::array<DoubleField<GeneratorParams>, 13> kGeneratorDoubles 
     {"decay_rate", &GeneratorParams::decay_rate},
     {"gain_recovery", &GeneratorParams::gain_recovery},
     {"start_clearance_mm", &GeneratorParams::start_clearance_mm},
+    {"advance_max_steps", &GeneratorParams::advance_max_steps},
 }};
 
-inline constexpr std::array<IntField<GeneratorParams>, 4> kGeneratorInts = {{
+inline constexpr std::array<IntField<GeneratorParams>, 5> kGeneratorInts = {{
     {"min_iterations", &GeneratorParams::min_iterations},
     {"max_iterations", &GeneratorParams::max_iterations},
     {"decay_after", &GeneratorParams::decay_after},
     {"feasibility_iterations", &GeneratorParams::feasibility_iterations},
+    {"advance_rounds", &GeneratorParams::advance_rounds},
 }};
 
 /// "alternatives" (an int that may also be given top-level) is handled on its own.

@@ -31,6 +31,7 @@ Problem GeneratorParams::validate() const {
       {"decay_rate", decay_rate, 0.5, 1},
       {"gain_recovery", gain_recovery, 1, 2},
       {"start_clearance_mm", start_clearance_mm, 0, 1e3},
+      {"advance_max_steps", advance_max_steps, 1, 1e4},
   };
   for (const Field& f : fields) {
     if (!std::isfinite(f.value) || f.value < f.lo || f.value > f.hi) {
@@ -46,10 +47,12 @@ Problem GeneratorParams::validate() const {
   }
   if (max_iterations < 1 || max_iterations > 100000 || min_iterations < 0 ||
       min_iterations > max_iterations || decay_after < 0 || feasibility_iterations < 0 ||
+      advance_rounds < 0 || advance_rounds > 64 ||
       feasibility_iterations > 100000) {
     return Error{ErrorCode::kInvalidArgument,
                  "generator iteration counts must satisfy 0 <= min_iterations <= max_iterations "
-                 "<= 100000, decay_after >= 0 and 0 <= feasibility_iterations <= 100000"};
+                 "<= 100000, decay_after >= 0, 0 <= feasibility_iterations <= 100000 and "
+                 "0 <= advance_rounds <= 64"};
   }
   return std::nullopt;
 }
@@ -160,6 +163,35 @@ double chain_clearance(const ClearanceMap& map, const std::array<LinkFrame, kLin
   return std::max(0.0, c);
 }
 
+/// Conservative advancement of a part that touches nothing (GeneratorParams::advance_rounds): the
+/// largest multiple t of its step that keeps the chain's links at least margin from the object.
+/// A finger's step is its joint steps s with the palm moved by palm_step; with palm_moves, the
+/// step is the palm's translation palm_step (s then holds no joint steps). Each round moves the
+/// part by its clearance less the margin at speed_bound, a bound of any of its points' travel per
+/// unit t (Σ|Δθ| x reach, or |palm_step|), so no round can pass through the object; joints stop
+/// at their limits. Returns t (0 when already within the margin).
+double advance(const HandModel& hand, const GeneratorParams& p, const ClearanceMap& map,
+               const HandPose& pose, Vec2 palm_step, const Step& s,
+               std::initializer_list<int> chain, double speed_bound, double margin,
+               bool palm_moves) {
+  const double h = hand.strip_mm;
+  double t = 0;
+  for (int round = 0; round < p.advance_rounds; ++round) {
+    HandPose at = pose;
+    at.palm = at.palm + (palm_moves ? t : 1.0) * palm_step;
+    for (int n : chain) {
+      const auto k = static_cast<size_t>(n);
+      at.joint_deg[k] = std::clamp(pose.joint_deg[k] + t * s.joint[k], hand.joint_min_deg[k],
+                                   hand.joint_max_deg[k]);
+    }
+    const double c = chain_clearance(map, place_links(hand, at), chain, h, margin);
+    if (c <= margin) break;
+    t = std::min(p.advance_max_steps, t + (c - margin) / speed_bound);
+    if (t >= p.advance_max_steps) break;
+  }
+  return t;
+}
+
 /// Caps how far hand points travel in one iteration (first order, mm). Each part (palm, index
 /// finger, thumb) may move a share of its clearance from the object, between the contact cap
 /// and the free cap, and only the contact cap once it touches: links approach the object in
@@ -167,7 +199,7 @@ double chain_clearance(const ClearanceMap& map, const std::array<LinkFrame, kLin
 /// The palm's move counts against each finger's allowance, since it carries the fingers.
 void limit_travel(const HandModel& hand, const GeneratorParams& p, const Forces& f,
                   const ClearanceMap& map, const std::array<LinkFrame, kLinkCount>& links,
-                  Step& s) {
+                  const HandPose& pose, Step& s) {
   const double h = hand.strip_mm;
   const double free_cap = p.max_step_fraction * h, touch_cap = p.contact_step_fraction * h;
   auto cap = [&](bool touching, std::initializer_list<int> chain) {
@@ -186,14 +218,24 @@ void limit_travel(const HandModel& hand, const GeneratorParams& p, const Forces&
     return touching ? 1.0 : std::min(p.free_speedup, room / travel);
   };
   const double palm = norm(s.palm);
-  const double kp = scale(palm, cap(f.palm_touching, {kPalm}), f.palm_touching);
+  double kp = scale(palm, cap(f.palm_touching, {kPalm}), f.palm_touching);
+  if (p.advance_rounds > 0 && palm > 0 && !f.palm_touching && !f.index_touching &&
+      !f.thumb_touching) {
+    // Nothing touches: the whole hand translates with the palm, by conservative advancement.
+    kp = std::max(kp, advance(hand, p, map, pose, s.palm, Step{}, {0, 1, 2, kPalm, 4, 5}, palm,
+                              touch_cap, true));
+  }
   s.palm = kp * s.palm;
   auto limit_finger = [&](std::initializer_list<int> chain, bool touching) {
+    // Σ|Δθ| x reach bounds the travel of every point of the finger.
     double travel = 0;
     for (int n : chain)
       travel += std::abs(s.joint[static_cast<size_t>(n)]) * kDegToRad * joint_reach_mm(hand, n);
     const double room = std::max(0.0, cap(touching, chain) - kp * palm);
-    const double k = scale(travel, room, touching);
+    double k = scale(travel, room, touching);
+    if (!touching && p.advance_rounds > 0 && travel > 0) {
+      k = std::max(k, advance(hand, p, map, pose, s.palm, s, chain, travel, touch_cap, false));
+    }
     if (k != 1.0) {
       for (int n : chain) s.joint[static_cast<size_t>(n)] *= k;
     }
@@ -337,7 +379,7 @@ struct Loop {
       if (f.outer[kPalm] > 0 && own > -min_push_mm) own = -min_push_mm;
       s.palm = g.palm * (p.gamma * r2 * links[2].normal + p.gamma * r5 * links[5].normal +
                          own * links[kPalm].normal);
-      limit_travel(hand, p, f, clearance, links, s);
+      limit_travel(hand, p, f, clearance, links, pose, s);
       apply(pose, s);
       // Step control: halve a gain whose step reversed; decay all after decay_after.
       for (int n : kJoints) {

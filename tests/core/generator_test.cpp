@@ -200,6 +200,7 @@ GeneratorParams one_raw_step() {
   gp.feasibility_iterations = 0;
   gp.max_step_fraction = gp.contact_step_fraction = gp.approach_fraction = 10;
   gp.free_speedup = 1;
+  gp.advance_rounds = 0;  // the equations' own step, not the advancement of free parts
   return gp;
 }
 
@@ -246,7 +247,8 @@ TEST(GeneratorEquations, ResidualAtThePalmJointMovesThePalm) {
   EXPECT_NEAR(g.pose.palm.y - start.palm.y, 3.0, 1e-12);
 }
 
-// The step cap: with the defaults no point of the hand moves more than 0.5 h in one iteration.
+// The step cap: without the advancement of free parts, no point of the hand moves more than
+// 0.5 h in one iteration.
 TEST(GeneratorEquations, TheFirstStepIsCappedAtHalfAStrip) {
   auto img = rasterize(testing::disc(40), {});
   const Outline outline(testing::disc(40));
@@ -269,6 +271,59 @@ TEST(GeneratorEquations, TheFirstStepIsCappedAtHalfAStrip) {
   }
   EXPECT_GT(moved, 0.1);
   EXPECT_LE(moved, 0.5 * hand.strip_mm + 1e-9);
+}
+
+}  // namespace
+}  // namespace grasp
+
+namespace grasp {
+namespace {
+
+// The advancement of free parts (GeneratorParams::advance_rounds): from the open hand, one
+// iteration moves the hand many step caps closer, yet leaves every strip, inner and outer, clear
+// of the object (it stops a contact cap short of it), at every approach of three shapes.
+TEST(GeneratorEquations, FreePartsAdvanceToNearContactWithoutOverlap) {
+  const std::pair<const char*, Polygon> shapes[] = {{"disc_60", testing::disc(60)},
+                                                     {"rectangle_70x50", testing::rectangle(70, 50)},
+                                                     {"triangle_70", testing::triangle(70)}};
+  HandModel hand;
+  for (const auto& [name, poly] : shapes) {
+    auto img = rasterize(poly, {});
+    ASSERT_TRUE(img.ok());
+    const Outline outline(poly);
+    double radius = 0;
+    for (const Vec2& v : poly) radius = std::max(radius, norm(v));
+    GeneratorParams gp;
+    gp.max_iterations = 1;
+    gp.min_iterations = 0;
+    gp.feasibility_iterations = 0;
+    GraspGenerator advancing(*img, outline, radius, hand, gp, {});
+    gp.advance_rounds = 0;
+    GraspGenerator capped(*img, outline, radius, hand, gp, {});
+    for (double angle = 0; angle < 360; angle += 30) {
+      SCOPED_TRACE(std::string(name) + " at " + std::to_string(angle));
+      const HandPose start = advancing.start_pose(angle);
+      auto travel = [&](const HandPose& p) {
+        const auto a = place_links(hand, start), b = place_links(hand, p);
+        double moved = 0;
+        for (int n = 0; n < kLinkCount; ++n) {
+          for (int k = 0; k < 4; ++k) {
+            moved = std::max(moved, norm(b[static_cast<size_t>(n)].inner[static_cast<size_t>(k)] -
+                                         a[static_cast<size_t>(n)].inner[static_cast<size_t>(k)]));
+          }
+        }
+        return moved;
+      };
+      const Grasp g = advancing.run(angle);
+      Histogram h{};
+      advancing.histogram(g.pose, h);
+      for (int n = 0; n < kLinkCount; ++n) {
+        EXPECT_EQ(h[static_cast<size_t>(label_inner(n) + 1)], 0) << "link " << n;
+        EXPECT_EQ(h[static_cast<size_t>(label_outer(n) + 1)], 0) << "link " << n;
+      }
+      EXPECT_GT(travel(g.pose), 3 * travel(capped.run(angle).pose));
+    }
+  }
 }
 
 }  // namespace

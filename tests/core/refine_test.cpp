@@ -65,8 +65,8 @@ TEST(Refine, KeepsTheRulesAndNeverLowersTheScore) {
       EXPECT_EQ(r.approach_deg, approach);
       // What the answer says is what evaluate says of its pose.
       const Grasp again = planner->evaluate(r.pose);
-      EXPECT_EQ(again.quality.q, r.quality.q);
-      EXPECT_EQ(again.q_robust, r.q_robust);
+      EXPECT_DOUBLE_EQ(again.quality.q, r.quality.q);  // to the rounding of the frame change
+      EXPECT_DOUBLE_EQ(again.q_robust, r.q_robust);
       EXPECT_TRUE(again.feasible);
       EXPECT_TRUE(again.enveloping);
       EXPECT_LE(testing::deepest_penetration_mm(again),
