@@ -297,6 +297,7 @@ TEST(GeneratorEquations, FreePartsAdvanceToNearContactWithoutOverlap) {
     gp.max_iterations = 1;
     gp.min_iterations = 0;
     gp.feasibility_iterations = 0;
+    gp.advance_rounds = 4;
     GraspGenerator advancing(*img, outline, radius, hand, gp, {});
     gp.advance_rounds = 0;
     GraspGenerator capped(*img, outline, radius, hand, gp, {});

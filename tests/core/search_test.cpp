@@ -33,11 +33,8 @@ TEST_P(DiscCurve, IsFlatFeasibleAndScoresLikeThePaper) {
   ASSERT_EQ(r.curve.size(), 360u);
   const double mean = mean_q(r);
   EXPECT_GE(mean, 0.55);  // 0.58 with the calibrated constants (docs/method.md)
-  // ±0.025: the raster's four-fold symmetry puts a few approaches 90° apart ~0.02 above the
-  // mean, by an amount that depends on the polygon's vertex count (docs/method.md, evidence for
-  // the step cap); a binary raster or a larger contact cap spreads the curve by 0.05-0.25.
   for (const auto& c : r.curve) {
-    EXPECT_NEAR(c.q, mean, 0.025) << "approach " << c.approach_deg;
+    EXPECT_NEAR(c.q, mean, 0.02) << "approach " << c.approach_deg;
     EXPECT_TRUE(c.feasible) << "approach " << c.approach_deg;
   }
 }

@@ -67,11 +67,12 @@ struct GeneratorParams {
   /// A part that touches nothing may move up to this many times its eq. (10)-(12) step, within
   /// its clearance cap: free links close faster along the same direction (1 = off).
   double free_speedup = 4.0;
-  /// A finger that touches nothing advances along its eq. (10)-(11) step by conservative
+  /// A part that touches nothing advances along its eq. (10)-(12) step by conservative
   /// advancement on the clearance map: up to this many rounds, each moving it by its clearance
   /// less the contact cap, so it arrives near its first contact in one iteration instead of
-  /// creeping there; never slower than the caps above (0 = off).
-  int advance_rounds = 4;
+  /// creeping there; never slower than the caps above. 0 (the default): off. 4 takes 1.47x fewer
+  /// iterations per angle (docs/method.md).
+  int advance_rounds = 0;
   double advance_max_steps = 50;  ///< at most this many times its step in one iteration
   double stop_threshold = 0.02;  ///< stop when Σ|Δθ| (deg) + |Δx| + |Δy| (mm) falls below
   int min_iterations = 10;
