@@ -147,7 +147,10 @@ FIXTURES = {
 
 
 class HonestScores(gt.ServerCase):
-    FLAGS = ("--workers", "2")
+    # Full plans only: a picture of a part planned as a polygon before would otherwise be a
+    # similar hit (carried over and refined from the polygon's grasps, docs/method.md), and the
+    # comparisons below are between the planner's answers on the two outlines.
+    FLAGS = ("--workers", "2", "--similar-cache", "off")
 
     def plan_polygon(self, polygon, step=2):
         r = self.g.request("POST", "/v1/grasps", {"object": {"polygon": polygon}, "search": {"step_deg": step}})
