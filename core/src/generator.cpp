@@ -47,8 +47,7 @@ Problem GeneratorParams::validate() const {
   }
   if (max_iterations < 1 || max_iterations > 100000 || min_iterations < 0 ||
       min_iterations > max_iterations || decay_after < 0 || feasibility_iterations < 0 ||
-      advance_rounds < 0 || advance_rounds > 64 ||
-      feasibility_iterations > 100000) {
+      advance_rounds < 0 || advance_rounds > 64 || feasibility_iterations > 100000) {
     return Error{ErrorCode::kInvalidArgument,
                  "generator iteration counts must satisfy 0 <= min_iterations <= max_iterations "
                  "<= 100000, decay_after >= 0, 0 <= feasibility_iterations <= 100000 and "

@@ -57,8 +57,8 @@ HandPose to_pose(const Vec8& v, const HandModel& hand) {
 /// position, degrees for its angle and the joints.
 Vec8 travel_scale(const HandModel& hand) {
   constexpr double kDeg = 180.0 / std::numbers::pi;
-  const double hand_reach = 0.5 * hand.length(kPalm) +
-                            std::max(hand.index_length_mm(), hand.thumb_length_mm());
+  const double hand_reach =
+      0.5 * hand.length(kPalm) + std::max(hand.index_length_mm(), hand.thumb_length_mm());
   Vec8 s{1.0, 1.0, kDeg / hand_reach};
   for (int k = 0; k < 5; ++k) s[3 + k] = kDeg / joint_reach_mm(hand, kJointOf[k]);
   return s;

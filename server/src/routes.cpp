@@ -142,9 +142,9 @@ std::optional<api::Problem> apply_shorthand(std::string_view name, json value, j
   }
   const std::string key(name);
   if (target->contains(key)) {
-    return api::make_problem(400, "invalid-request",
-                             std::string(where) + key +
-                                 " is given twice (flat and nested): give it once");
+    return api::make_problem(
+        400, "invalid-request",
+        std::string(where) + key + " is given twice (flat and nested): give it once");
   }
   (*target)[key] = std::move(value);
   return std::nullopt;
@@ -208,7 +208,8 @@ std::optional<api::Problem> Server::Impl::read_multipart(const Request& req, jso
     if (p == request.end() || name == "alternatives" || name == "deadline_ms") continue;
     json value = *p;
     request.erase(p);
-    if (auto problem = apply_shorthand(name, std::move(value), request, image_options, "options ")) {
+    if (auto problem =
+            apply_shorthand(name, std::move(value), request, image_options, "options ")) {
       return problem;
     }
   }

@@ -142,7 +142,7 @@ struct Server::Impl {
   struct PlanInput {
     nlohmann::json request;  ///< a REQUEST of the api: object.polygon, no deadline_ms
     long deadline_ms = 0;
-    nlohmann::json image;  ///< the image decoder's info, null for a polygon
+    nlohmann::json image;             ///< the image decoder's info, null for a polygon
     std::vector<DecodedImage> scene;  ///< a scene's parts (image "objects": "all"), else empty
   };
   api::ApiResult<PlanInput> read_plan_input(const httplib::Request& req) const;

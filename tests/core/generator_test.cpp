@@ -284,8 +284,8 @@ namespace {
 // of the object (it stops a contact cap short of it), at every approach of three shapes.
 TEST(GeneratorEquations, FreePartsAdvanceToNearContactWithoutOverlap) {
   const std::pair<const char*, Polygon> shapes[] = {{"disc_60", testing::disc(60)},
-                                                     {"rectangle_70x50", testing::rectangle(70, 50)},
-                                                     {"triangle_70", testing::triangle(70)}};
+                                                    {"rectangle_70x50", testing::rectangle(70, 50)},
+                                                    {"triangle_70", testing::triangle(70)}};
   HandModel hand;
   for (const auto& [name, poly] : shapes) {
     auto img = rasterize(poly, {});

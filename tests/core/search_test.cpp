@@ -377,7 +377,7 @@ TEST(SearchRobust, WithoutPalmOffsetsQRobustIsTheWindowMinimumOfTheCurve) {
 TEST(SearchRobust, PalmOffsetsLowerItFurtherAndTheBestIsRebuiltFromItsParts) {
   PlanParams pp;
   pp.search.step_deg = 5;
-  pp.search.robust_window_deg = 5;  // one neighbour on each side
+  pp.search.robust_window_deg = 5;   // one neighbour on each side
   pp.search.refine.enabled = false;  // the generator's best (refinement: refine_test.cpp)
   for (const Polygon& p : {testing::ellipse(70, 60), testing::half_disc(65)}) {
     auto planner = Planner::create(p, pp);

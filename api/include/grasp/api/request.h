@@ -36,23 +36,23 @@ struct RequestLimits {
   std::size_t max_poses = 10000;      ///< poses of one evaluate request
   std::size_t max_obstacles = 64;     ///< obstacle polygons of one request (a scene's parts too)
   std::size_t max_obstacle_vertices = 100000;  ///< vertices of all obstacles together
-  int max_depth = 64;                 ///< JSON nesting depth
+  int max_depth = 64;                          ///< JSON nesting depth
 };
 
 struct PlanRequest {
-  Polygon polygon;          ///< mm, caller frame, as sent (not yet cleaned)
+  Polygon polygon;                 ///< mm, caller frame, as sent (not yet cleaned)
   std::vector<Polygon> obstacles;  ///< mm, caller frame, simple polygons as sent
-  PlanParams params;        ///< validated
+  PlanParams params;               ///< validated
   double closure_mu = 0.5;  ///< "closure": {"mu"}: friction of the wrench-space metrics (>= 0)
   bool similar = true;      ///< "cache": {"similar"}: may be answered from a similar part
 };
 
 struct EvaluateRequest {
-  Polygon polygon;              ///< mm, caller frame, as sent
+  Polygon polygon;                 ///< mm, caller frame, as sent
   std::vector<Polygon> obstacles;  ///< mm, caller frame, simple polygons as sent
-  PlanParams params;            ///< validated (search part unused)
-  double closure_mu = 0.5;      ///< "closure": {"mu"}
-  std::vector<HandPose> poses;  ///< caller frame, mm and degrees, within the joint limits
+  PlanParams params;               ///< validated (search part unused)
+  double closure_mu = 0.5;         ///< "closure": {"mu"}
+  std::vector<HandPose> poses;     ///< caller frame, mm and degrees, within the joint limits
 };
 
 /// Parses JSON text. 400 malformed-json with the parser's byte position for bad syntax, nesting

@@ -7,11 +7,11 @@
 /// A similar hit: a cached RESULT of another outline whose signature is near, aligned onto this
 /// outline (core/shape_match.h) within kSimilarRmsMm / kSimilarMaxMm; its grasps moved into this
 /// pose, re-verified on this outline, run again through Algorithm 1 from there and from the open
-/// hand at the moved approach, the best of those refined (Planner::refine), the pose found scored through Planner::evaluate, the code of POST
-/// /v1/grasps/evaluate (feasible, enveloping, Q, q_robust over the palm offsets, closure all
-/// recomputed); accepted only when the best is feasible, envelops when the cached best did, and
-/// keeps Q >= kSimilarMinQRatio x the cached best's Q. What is answered is this outline's own
-/// scores, never the cached numbers.
+/// hand at the moved approach, the best of those refined (Planner::refine), the pose found scored
+/// through Planner::evaluate, the code of POST /v1/grasps/evaluate (feasible, enveloping, Q,
+/// q_robust over the palm offsets, closure all recomputed); accepted only when the best is
+/// feasible, envelops when the cached best did, and keeps Q >= kSimilarMinQRatio x the cached
+/// best's Q. What is answered is this outline's own scores, never the cached numbers.
 
 #include <array>
 #include <nlohmann/json.hpp>

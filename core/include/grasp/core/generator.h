@@ -74,7 +74,7 @@ struct GeneratorParams {
   /// iterations per angle (docs/method.md).
   int advance_rounds = 0;
   double advance_max_steps = 50;  ///< at most this many times its step in one iteration
-  double stop_threshold = 0.02;  ///< stop when Σ|Δθ| (deg) + |Δx| + |Δy| (mm) falls below
+  double stop_threshold = 0.02;   ///< stop when Σ|Δθ| (deg) + |Δx| + |Δy| (mm) falls below
   int min_iterations = 10;
   int max_iterations = 1000;         ///< cap of the main loop
   int decay_after = 300;             ///< iteration after which all gains decay

@@ -26,9 +26,9 @@ const char* rank_name(Rank rank);
 struct RefineParams {
   bool enabled = true;  ///< search.refine: a search refines the grasps that can still be chosen
   int max_evaluations = 1000;  ///< search.refine_evaluations: poses scored per grasp, at most
-  double step_mm = 1.5;       ///< first step: travel of the farthest hand point a move causes, mm
-  double min_step_mm = 0.02;  ///< stop once the step has shrunk below this, mm
-  int random_directions = 32; ///< seeded random directions polled beside the 16 coordinate ones
+  double step_mm = 1.5;        ///< first step: travel of the farthest hand point a move causes, mm
+  double min_step_mm = 0.02;   ///< stop once the step has shrunk below this, mm
+  int random_directions = 32;  ///< seeded random directions polled beside the 16 coordinate ones
   /// In a search: grasps refined at most (the top ones by rank score at distinct approaches,
   /// then any whose score could still overtake, see max_gain).
   int max_grasps = 8;
@@ -156,8 +156,8 @@ class Planner {
   Grasp to_caller(Grasp g) const;
   detail::RefineContext refine_context() const;
   /// Refines, in place (object frame), the grasps that can still be chosen; false if stopped.
-  bool refine_chosen(std::vector<Grasp>& all, const std::vector<double>& cap,
-                     const Executor& exec, const StopPredicate& stop) const;
+  bool refine_chosen(std::vector<Grasp>& all, const std::vector<double>& cap, const Executor& exec,
+                     const StopPredicate& stop) const;
   PlanParams params_;
   ObjectInfo info_;
   std::shared_ptr<ObjectImage> image_;
