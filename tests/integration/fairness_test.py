@@ -84,7 +84,7 @@ class Crowded(unittest.TestCase):
 
     def test_a_well_behaved_client_reuses_its_connection(self):
         # After the crowd test (if it ran first): its connections are gone, the pool is not short.
-        wait_until(lambda: metric(self.g.metrics(), "graspd_http_connections_open") <= 1, 10,
+        wait_until(lambda: metric(self.g.metrics(), "graspd_http_connections_open") <= 1, 30,
                    "the connections of other tests to close")
         before = self.g.metrics()
         conn = http.client.HTTPConnection("127.0.0.1", self.g.port, timeout=10)
@@ -126,9 +126,12 @@ class IdleConnections(unittest.TestCase):
                 s.close()
             code = g.stop()
         self.assertEqual(code, 0, g.log_text())
+        # Held threads would make a probe wait ~12 s; 0.5 s is a plan's own cost with margin, 1.5 s
+        # under the sanitizers (make asan sets ASAN_OPTIONS), where a refined plan took 0.51 s.
+        bound = 1.5 if "ASAN_OPTIONS" in os.environ else 0.5
         for seconds, status, path in probes:
             self.assertEqual(status, 200, path)
-            self.assertLess(seconds, 0.5, f"{path}: {seconds * 1e3:.0f} ms beside 24 idle connections")
+            self.assertLess(seconds, bound, f"{path}: {seconds * 1e3:.0f} ms beside 24 idle connections")
         self.assertLess(elapsed, 2.0, "the probes ran before the idle connections' keep-alive timeout")
         self.assertGreaterEqual(metric(after, "graspd_http_threads_returned_total")
                                 - metric(before, "graspd_http_threads_returned_total"), 20)

@@ -1061,7 +1061,9 @@ class Load(ServerCase):
             else:
                 self.assertEqual(r.status, 200, (kind, r))
         print(f"\n  64 clients x 4 requests in {elapsed:.2f} s: {statuses}", file=sys.stderr)
-        self.assertGreater(statuses.get(200, 0), 150)
+        # The misses shed with 503 grow with a sweep's cost: several times more under the
+        # sanitizers (make asan sets ASAN_OPTIONS), where 141 of 256 were answered 200.
+        self.assertGreater(statuses.get(200, 0), 100 if "ASAN_OPTIONS" in os.environ else 150)
 
 
 # ============================================================================= group: overload
