@@ -97,8 +97,8 @@ TEST(Refine, ARandomLocalSearchFindsLittleAboveTheRefinedAnswers) {
       auto r = planner->search(thread_executor(2));
       ASSERT_TRUE(r.ok());
       ASSERT_TRUE(r->best.refinement.refined) << f.name;
-      const double before = rank == Rank::kQ ? r->best.refinement.q_before
-                                             : r->best.refinement.q_robust_before;
+      const double before =
+          rank == Rank::kQ ? r->best.refinement.q_before : r->best.refinement.q_robust_before;
       raised.push_back(rank == Rank::kQ ? r->best.quality.q : r->best.q_robust);
       raised.back() /= std::max(before, 1e-9);
       // q_robust of the answer may be capped by the neighbouring approaches, which no move of
@@ -106,8 +106,8 @@ TEST(Refine, ARandomLocalSearchFindsLittleAboveTheRefinedAnswers) {
       const double cap = rank == Rank::kQ ? 1e9 : r->best.q_robust;
       const Grasp& b = r->best;
       const double own = planner->evaluate(b.pose).q_robust;
-      const auto ls = testing::random_local_search(*planner, f.poly, b,
-                                                   own > cap + 1e-12 ? cap : 1e9, 600, 5);
+      const auto ls =
+          testing::random_local_search(*planner, f.poly, b, own > cap + 1e-12 ? cap : 1e9, 600, 5);
       gains.push_back(ls.found / std::max(ls.start, 1e-9) - 1.0);
       RecordProperty(std::string(rank_name(rank)) + "_" + f.name, std::to_string(gains.back()));
     }
