@@ -4,6 +4,7 @@
 #include <cmath>
 #include <initializer_list>
 #include <limits>
+#include <mutex>
 #include <numbers>
 #include <string>
 
@@ -245,6 +246,13 @@ void limit_travel(const HandModel& hand, const GeneratorParams& p, const Forces&
 
 }  // namespace
 
+struct GraspGenerator::LazyClearance {
+  std::once_flag once;
+  double margin_mm = 0;
+  const ObjectImage* obstacles = nullptr;
+  std::unique_ptr<const ClearanceMap> map;
+};
+
 GraspGenerator::GraspGenerator(const ObjectImage& object, const Outline& outline,
                                double object_radius_mm, const HandModel& hand,
                                const GeneratorParams& params, const QualityParams& quality,
@@ -267,8 +275,17 @@ GraspGenerator::GraspGenerator(const ObjectImage& object, const Outline& outline
   const double margin = params_.approach_fraction > 0
                             ? params_.max_step_fraction * hand_.strip_mm / params_.approach_fraction
                             : 0.0;
-  clearance_ =
-      std::make_shared<const ClearanceMap>(object_, std::max(4.0 * hand_.strip_mm, margin), near);
+  clearance_ = std::make_shared<LazyClearance>();
+  clearance_->margin_mm = std::max(4.0 * hand_.strip_mm, margin);
+  clearance_->obstacles = near;
+}
+
+const ClearanceMap& GraspGenerator::clearance() const {
+  LazyClearance& c = *clearance_;
+  std::call_once(c.once, [&] {
+    c.map = std::make_unique<const ClearanceMap>(object_, c.margin_mm, c.obstacles);
+  });
+  return *c.map;
 }
 
 double hand_reach_mm(const HandModel& hand, const GeneratorParams& params, double object_radius_mm,
@@ -473,7 +490,7 @@ Grasp GraspGenerator::run_from(const HandPose& start,
   const Loop loop{hand_,
                   params_,
                   *counter_,
-                  *clearance_,
+                  clearance(),
                   object_.resolution_mm,
                   start_distance_mm(),
                   obstacle_counter_.get(),

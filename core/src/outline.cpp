@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace grasp {
@@ -24,6 +25,117 @@ Outline::Outline(Polygon poly) : poly_(std::move(poly)) {
     const int hi =
         std::clamp(static_cast<int>((std::max(a.y, c.y) - y_min_) / band_h_), 0, bands - 1);
     for (int j = lo; j <= hi; ++j) bands_[static_cast<size_t>(j)].push_back(static_cast<int>(k));
+  }
+  // The grid: about two cells per edge (traced outlines' edges are short, so most lie in one or
+  // two cells), at most 512 a side. A cell lists every edge that may cross it.
+  const double w = b.max.x - b.min.x, hgt = b.max.y - b.min.y;
+  grid_min_ = b.min;
+  cell_ = std::max({std::sqrt(w * hgt / std::max(2.0 * static_cast<double>(n), 1.0)),
+                    std::max(w, hgt) / 512.0, 1e-6});
+  columns_ = static_cast<int>(w / cell_) + 1;
+  rows_ = static_cast<int>(hgt / cell_) + 1;
+  std::vector<int> count(static_cast<size_t>(columns_) * static_cast<size_t>(rows_) + 1, 0);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (size_t k = 0; k < n; ++k) {
+      const std::array<Vec2, 2> e = {poly_[k], poly_[(k + 1) % n]};
+      const double slack = 1e-9 * cell_ + 1e-12;  // a point on a cell's border is in both
+      const int lo = row_of(std::min(e[0].y, e[1].y) - slack);
+      const int hi = row_of(std::max(e[0].y, e[1].y) + slack);
+      for (int j = lo; j <= hi; ++j) {
+        const auto [c0, c1] =
+            cell_columns(e.data(), 2, grid_min_.y + j * cell_, grid_min_.y + (j + 1) * cell_);
+        for (int c = c0; c <= c1; ++c) {
+          const auto cell =
+              static_cast<size_t>(j) * static_cast<size_t>(columns_) + static_cast<size_t>(c);
+          if (pass == 0) {
+            ++count[cell + 1];
+          } else {
+            cell_edges_[static_cast<size_t>(count[cell]++)] = static_cast<int>(k);
+          }
+        }
+      }
+    }
+    if (pass == 0) {
+      for (size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
+      cell_begin_ = count;
+      cell_edges_.assign(static_cast<size_t>(count.back()), 0);
+    }
+  }
+}
+
+int Outline::row_of(double y) const {
+  return std::clamp(static_cast<int>(std::floor((y - grid_min_.y) / cell_)), 0, rows_ - 1);
+}
+
+std::array<int, 2> Outline::cell_columns(const Vec2* q, std::size_t n, double y0, double y1) const {
+  const double slack = 1e-9 * cell_ + 1e-12;  // a point on a cell's border is in both cells
+  y0 -= slack;
+  y1 += slack;
+  double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo;
+  for (size_t k = 0; k < n; ++k) {
+    const Vec2 a = q[k], b = q[(k + 1) % n];
+    if (std::max(a.y, b.y) < y0 || std::min(a.y, b.y) > y1) continue;
+    double t0 = 0, t1 = 1;
+    const double dy = b.y - a.y;
+    if (dy != 0) {
+      double u0 = (y0 - a.y) / dy, u1 = (y1 - a.y) / dy;
+      if (u0 > u1) std::swap(u0, u1);
+      t0 = std::max(t0, u0);
+      t1 = std::min(t1, u1);
+      if (t0 > t1) continue;
+    }
+    const double xa = a.x + t0 * (b.x - a.x), xb = a.x + t1 * (b.x - a.x);
+    x_lo = std::min({x_lo, xa, xb});
+    x_hi = std::max({x_hi, xa, xb});
+  }
+  if (!(x_lo <= x_hi)) return {1, 0};
+  const int last = columns_ - 1;
+  const double from = std::floor((x_lo - slack - grid_min_.x) / cell_);
+  const double to = std::floor((x_hi + slack - grid_min_.x) / cell_);
+  if (to < 0 || from > last) return {1, 0};
+  return {static_cast<int>(std::max(from, 0.0)), static_cast<int>(std::min(to, double(last)))};
+}
+
+namespace {
+
+/// Which edges a thread's query has reported: edge e when mark[e] == generation.
+struct EdgeMarks {
+  std::vector<std::uint32_t> mark;
+  std::uint32_t generation = 0;
+};
+
+}  // namespace
+
+template <typename F>
+void Outline::for_edges_near(const std::array<Vec2, 4>& q, F&& f) const {
+  thread_local EdgeMarks marks;
+  const size_t n = poly_.size();
+  if (marks.mark.size() < n) marks.mark.resize(n, 0);
+  if (++marks.generation == 0) {
+    std::fill(marks.mark.begin(), marks.mark.end(), 0);
+    marks.generation = 1;
+  }
+  double y_lo = q[0].y, y_hi = q[0].y;
+  for (const Vec2& p : q) {
+    y_lo = std::min(y_lo, p.y);
+    y_hi = std::max(y_hi, p.y);
+  }
+  const double slack = 1e-9 * cell_ + 1e-12;
+  if (y_hi < grid_min_.y - slack || y_lo > grid_min_.y + rows_ * cell_ + slack) return;
+  const int lo = row_of(y_lo - slack), hi = row_of(y_hi + slack);
+  for (int j = lo; j <= hi; ++j) {
+    const auto [c0, c1] =
+        cell_columns(q.data(), q.size(), grid_min_.y + j * cell_, grid_min_.y + (j + 1) * cell_);
+    for (int c = c0; c <= c1; ++c) {
+      const auto cell =
+          static_cast<size_t>(j) * static_cast<size_t>(columns_) + static_cast<size_t>(c);
+      for (int i = cell_begin_[cell]; i < cell_begin_[cell + 1]; ++i) {
+        const auto e = static_cast<size_t>(cell_edges_[static_cast<size_t>(i)]);
+        if (marks.mark[e] == marks.generation) continue;
+        marks.mark[e] = marks.generation;
+        f(e);
+      }
+    }
   }
 }
 
@@ -99,41 +211,35 @@ Box strip_box(Vec2 base, Vec2 dir, Vec2 normal, double length, double t0, double
 
 }  // namespace
 
-std::vector<StripSegment> Outline::clip_to_strip(Vec2 base, Vec2 dir, Vec2 normal, double length,
-                                                 double t0, double t1) const {
-  std::vector<StripSegment> out;
-  const Box box = strip_box(base, dir, normal, length, t0, t1);
+void Outline::strip_edge(size_t k, Vec2 base, Vec2 dir, Vec2 normal, double length, double t0,
+                         double t1, const Box& box, std::vector<StripSegment>& out) const {
   const size_t n = poly_.size();
-  for_edges_in_rows(box.min.y, box.max.y, [&](size_t k) {
-    const Vec2 pa = poly_[k], pb = poly_[(k + 1) % n];
-    if (std::max(pa.x, pb.x) < box.min.x || std::min(pa.x, pb.x) > box.max.x) return;
-    if (std::max(pa.y, pb.y) < box.min.y || std::min(pa.y, pb.y) > box.max.y) return;
-    Vec2 a{dot(pa - base, dir), dot(pa - base, normal)};
-    Vec2 b{dot(pb - base, dir), dot(pb - base, normal)};
-    if (!clip_to_box(a, b, 0.0, length, t0, t1)) return;
-    const Vec2 edge = pb - pa;
-    const double len = norm(edge);
-    if (len == 0) return;
-    out.push_back({{a.x, t1 - a.y}, {b.x, t1 - b.y}, (sign_ / len) * rot90(edge)});
-  });
-  return out;
+  const Vec2 pa = poly_[k], pb = poly_[(k + 1) % n];
+  if (std::max(pa.x, pb.x) < box.min.x || std::min(pa.x, pb.x) > box.max.x) return;
+  if (std::max(pa.y, pb.y) < box.min.y || std::min(pa.y, pb.y) > box.max.y) return;
+  Vec2 a{dot(pa - base, dir), dot(pa - base, normal)};
+  Vec2 b{dot(pb - base, dir), dot(pb - base, normal)};
+  if (!clip_to_box(a, b, 0.0, length, t0, t1)) return;
+  const Vec2 edge = pb - pa;
+  const double len = norm(edge);
+  if (len == 0) return;
+  out.push_back({{a.x, t1 - a.y}, {b.x, t1 - b.y}, (sign_ / len) * rot90(edge)});
 }
 
-std::vector<std::array<double, 2>> Outline::inside_intervals(Vec2 base, Vec2 dir, Vec2 normal,
-                                                             double length, double t) const {
-  const Vec2 start = base + t * normal, end = start + length * dir;
-  std::vector<double> cuts;
+void Outline::axis_edge(size_t k, Vec2 start, Vec2 dir, Vec2 normal, double length,
+                        std::vector<double>& cuts) const {
   const size_t n = poly_.size();
-  for_edges_in_rows(std::min(start.y, end.y), std::max(start.y, end.y), [&](size_t k) {
-    const Vec2 pa = poly_[k], pb = poly_[(k + 1) % n];
-    const double ta = dot(pa - start, normal), tb = dot(pb - start, normal);
-    if ((ta > 0) == (tb > 0)) return;
-    const double f = ta / (ta - tb);
-    const double s = dot(pa + f * (pb - pa) - start, dir);
-    if (s > 0 && s < length) cuts.push_back(s);
-  });
+  const Vec2 pa = poly_[k], pb = poly_[(k + 1) % n];
+  const double ta = dot(pa - start, normal), tb = dot(pb - start, normal);
+  if ((ta > 0) == (tb > 0)) return;
+  const double f = ta / (ta - tb);
+  const double s = dot(pa + f * (pb - pa) - start, dir);
+  if (s > 0 && s < length) cuts.push_back(s);
+}
+
+void Outline::axis_intervals(Vec2 start, double length, std::vector<double>& cuts,
+                             std::vector<std::array<double, 2>>& out) const {
   std::sort(cuts.begin(), cuts.end());
-  std::vector<std::array<double, 2>> out;
   bool inside = contains(start);
   double from = 0;
   for (double s : cuts) {
@@ -142,7 +248,44 @@ std::vector<std::array<double, 2>> Outline::inside_intervals(Vec2 base, Vec2 dir
     from = s;
   }
   if (inside) out.push_back({from, length});
+}
+
+std::vector<StripSegment> Outline::clip_to_strip(Vec2 base, Vec2 dir, Vec2 normal, double length,
+                                                 double t0, double t1) const {
+  std::vector<StripSegment> out;
+  const Box box = strip_box(base, dir, normal, length, t0, t1);
+  const std::array<Vec2, 4> quad = {base + t0 * normal, base + length * dir + t0 * normal,
+                                    base + length * dir + t1 * normal, base + t1 * normal};
+  for_edges_near(quad,
+                 [&](size_t k) { strip_edge(k, base, dir, normal, length, t0, t1, box, out); });
   return out;
+}
+
+std::vector<std::array<double, 2>> Outline::inside_intervals(Vec2 base, Vec2 dir, Vec2 normal,
+                                                             double length, double t) const {
+  const Vec2 start = base + t * normal, end = start + length * dir;
+  std::vector<double> cuts;
+  for_edges_near({start, end, end, start},
+                 [&](size_t k) { axis_edge(k, start, dir, normal, length, cuts); });
+  std::vector<std::array<double, 2>> out;
+  axis_intervals(start, length, cuts, out);
+  return out;
+}
+
+void Outline::strip_and_axis(Vec2 base, Vec2 dir, Vec2 normal, double length, double h,
+                             StripScratch& scratch) const {
+  scratch.segments.clear();
+  scratch.axis.clear();
+  scratch.cuts.clear();
+  const Box box = strip_box(base, dir, normal, length, 0.0, h);
+  const std::array<Vec2, 4> quad = {base, base + length * dir, base + length * dir + h * normal,
+                                    base + h * normal};
+  // The axis (t = 0) is a side of the strip: every edge that crosses it is near the strip.
+  for_edges_near(quad, [&](size_t k) {
+    axis_edge(k, base, dir, normal, length, scratch.cuts);
+    strip_edge(k, base, dir, normal, length, 0.0, h, box, scratch.segments);
+  });
+  axis_intervals(base, length, scratch.cuts, scratch.axis);
 }
 
 namespace {
@@ -192,11 +335,17 @@ double u_at(const StripSegment& g, double s) {
 std::optional<Contact> link_contact(const Outline& object, const LinkFrame& f, double h,
                                     double delta) {
   const double len = f.length_mm;
-  std::vector<StripSegment> segs = object.clip_to_strip(f.base, f.dir, f.normal, len, 0.0, h);
-  // Where the object crosses the link's axis, it fills A_n to the full depth h.
-  const auto axis = object.inside_intervals(f.base, f.dir, f.normal, len, 0.0);
+  thread_local Outline::StripScratch scratch;
+  thread_local std::vector<double> breaks;
+  thread_local std::vector<const StripSegment*> active;
+  thread_local std::vector<std::pair<double, const StripSegment*>> order;
+  // The outline inside A_n and, where the object crosses the link's axis, where it fills A_n to
+  // the full depth h.
+  object.strip_and_axis(f.base, f.dir, f.normal, len, h, scratch);
+  std::vector<StripSegment>& segs = scratch.segments;
+  const std::vector<std::array<double, 2>>& axis = scratch.axis;
   if (segs.empty() && axis.empty()) return std::nullopt;
-  std::vector<double> breaks = {0.0, len};
+  breaks.assign({0.0, len});
   for (const StripSegment& g : segs) {
     breaks.push_back(g.a.x);
     breaks.push_back(g.b.x);
@@ -215,8 +364,7 @@ std::optional<Contact> link_contact(const Outline& object, const LinkFrame& f, d
   std::sort(segs.begin(), segs.end(),
             [](const StripSegment& x, const StripSegment& y) { return x.a.x < y.a.x; });
   Profile pr;
-  std::vector<const StripSegment*> active;
-  std::vector<std::pair<double, const StripSegment*>> order;
+  active.clear();
   size_t next = 0, iv = 0;
   for (size_t k = 0; k + 1 < breaks.size(); ++k) {
     const double s0 = breaks[k], s1 = breaks[k + 1], mid = 0.5 * (s0 + s1);

@@ -373,6 +373,21 @@ detail::RefineContext Planner::refine_context() const {
 }
 
 Grasp Planner::refine(const Grasp& start_caller_frame, const StopPredicate& stop) const {
+  return refine_with(refine_context(), start_caller_frame, stop);
+}
+
+Result<Grasp> Planner::refine(const Grasp& start_caller_frame, const RefineParams& rp,
+                              const StopPredicate& stop) const {
+  if (auto e = rp.validate()) return *e;
+  PlanParams params = params_;
+  params.search.refine = rp;
+  detail::RefineContext ctx = refine_context();
+  const detail::RefineContext with{ctx.generator, ctx.outline, params, ctx.torque_scale};
+  return refine_with(with, start_caller_frame, stop);
+}
+
+Grasp Planner::refine_with(const detail::RefineContext& ctx, const Grasp& start_caller_frame,
+                           const StopPredicate& stop) const {
   HandPose p = start_caller_frame.pose;
   p.palm = p.palm - info_.centroid;
   Grasp start = generator_->evaluate(p);
@@ -382,7 +397,7 @@ Grasp Planner::refine(const Grasp& start_caller_frame, const StopPredicate& stop
   start.iterations = start_caller_frame.iterations;
   start.gains = start_caller_frame.gains;
   start.from_replan = start_caller_frame.from_replan;
-  return to_caller(detail::refine_grasp(refine_context(), start, detail::kNoCap, stop));
+  return to_caller(detail::refine_grasp(ctx, start, detail::kNoCap, stop));
 }
 
 std::array<LinkFrame, kLinkCount> Planner::links(const Grasp& g) const {

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include "shapes.h"
 
@@ -109,6 +112,96 @@ TEST(Outline, StripSegmentsCarryTheInwardNormal) {
     }
   }
   EXPECT_TRUE(bottom);
+}
+
+/// clip_to_strip as a scan of every edge (the reference the edge indexes must agree with).
+std::vector<StripSegment> clip_every_edge(const Polygon& poly, Vec2 base, Vec2 dir, Vec2 normal,
+                                          double length, double t0, double t1) {
+  std::vector<StripSegment> out;
+  for (size_t k = 0; k < poly.size(); ++k) {
+    const Vec2 pa = poly[k], pb = poly[(k + 1) % poly.size()];
+    Vec2 a{dot(pa - base, dir), dot(pa - base, normal)};
+    const Vec2 d = Vec2{dot(pb - base, dir), dot(pb - base, normal)} - a;
+    double lo = 0, hi = 1;
+    const double p[4] = {-d.x, d.x, -d.y, d.y};
+    const double q[4] = {a.x, length - a.x, a.y - t0, t1 - a.y};
+    bool inside = true;
+    for (int i = 0; i < 4 && inside; ++i) {
+      if (p[i] == 0) {
+        inside = q[i] >= 0;
+      } else if (p[i] < 0) {
+        lo = std::max(lo, q[i] / p[i]);
+      } else {
+        hi = std::min(hi, q[i] / p[i]);
+      }
+      inside = inside && lo <= hi;
+    }
+    if (!inside || norm(pb - pa) == 0) continue;
+    const Vec2 b = a + hi * d;
+    a = a + lo * d;
+    out.push_back({{a.x, t1 - a.y}, {b.x, t1 - b.y}, {}});
+  }
+  return out;
+}
+
+void sort_segments(std::vector<StripSegment>& v) {
+  std::sort(v.begin(), v.end(), [](const StripSegment& x, const StripSegment& y) {
+    return std::tie(x.a.x, x.a.y, x.b.x, x.b.y) < std::tie(y.a.x, y.a.y, y.b.x, y.b.y);
+  });
+}
+
+/// A star-shaped polygon of n vertices around the origin, radius in [r / 2, r].
+Polygon wiggly(std::mt19937& rng, int n, double r) {
+  std::uniform_real_distribution<double> radius(0.5 * r, r);
+  Polygon p;
+  for (int k = 0; k < n; ++k) p.push_back(radius(rng) * unit_deg(360.0 * k / n));
+  return p;
+}
+
+TEST(Outline, TheEdgeIndexFindsWhatAScanOfEveryEdgeFinds) {
+  std::mt19937 rng(23);
+  std::vector<Polygon> shapes = {testing::rectangle(60, 3),
+                                 testing::disc(60, 720),
+                                 {{-30, -30}, {30, -29}, {-29, 30}},  // long diagonal edges
+                                 wiggly(rng, 7, 40),
+                                 wiggly(rng, 300, 30),
+                                 wiggly(rng, 3000, 25)};
+  std::uniform_real_distribution<double> at(-45, 45), angle(0, 360), len(0, 40), width(0, 4);
+  for (size_t s = 0; s < shapes.size(); ++s) {
+    SCOPED_TRACE(s);
+    const Outline o(shapes[s]);
+    for (int k = 0; k < 400; ++k) {
+      const Vec2 base{at(rng), at(rng)};
+      const Vec2 dir = unit_deg(k % 8 == 0 ? 90.0 * (k % 4) : angle(rng));  // some axis-aligned
+      const Vec2 normal = rot90(dir);
+      const double length = len(rng), t1 = k % 10 == 0 ? 0.0 : width(rng);
+      std::vector<StripSegment> got = o.clip_to_strip(base, dir, normal, length, 0.0, t1);
+      std::vector<StripSegment> want =
+          clip_every_edge(shapes[s], base, dir, normal, length, 0.0, t1);
+      sort_segments(got);
+      sort_segments(want);
+      ASSERT_EQ(got.size(), want.size()) << "strip " << k;
+      for (size_t i = 0; i < got.size(); ++i) {
+        EXPECT_NEAR(got[i].a.x, want[i].a.x, 1e-9);
+        EXPECT_NEAR(got[i].a.y, want[i].a.y, 1e-9);
+        EXPECT_NEAR(got[i].b.x, want[i].b.x, 1e-9);
+        EXPECT_NEAR(got[i].b.y, want[i].b.y, 1e-9);
+      }
+      // The axis: inside where the midpoints of its pieces are inside the polygon.
+      const auto inside = o.inside_intervals(base, dir, normal, length, 0.0);
+      for (int m = 0; m <= 50; ++m) {
+        const double sm = length * (m + 0.5) / 51.0;
+        const bool in_interval = std::any_of(
+            inside.begin(), inside.end(), [&](const auto& iv) { return iv[0] < sm && sm < iv[1]; });
+        const bool near_a_cut = std::any_of(inside.begin(), inside.end(), [&](const auto& iv) {
+          return std::abs(iv[0] - sm) < 1e-6 || std::abs(iv[1] - sm) < 1e-6;
+        });
+        if (!near_a_cut) {
+          EXPECT_EQ(in_interval, o.contains(base + sm * dir)) << "axis " << k;
+        }
+      }
+    }
+  }
 }
 
 }  // namespace

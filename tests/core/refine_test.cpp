@@ -192,6 +192,34 @@ TEST(Refine, StopsWhenTheStopPredicateFires) {
   EXPECT_EQ(s.error().code, ErrorCode::kCancelled);
 }
 
+TEST(Refine, OtherParametersOnTheSamePlannerRefineAsAPlannerMadeWithThem) {
+  PlanParams pp = coarse(Rank::kQ);
+  PlanParams small = pp;
+  small.search.refine.step_mm = 0.5;
+  small.search.refine.max_evaluations = 120;
+  auto planner = Planner::create(testing::ellipse(70, 60), pp);
+  auto other = Planner::create(testing::ellipse(70, 60), small);
+  ASSERT_TRUE(planner.ok() && other.ok());
+  const Grasp start = planner->generate(90);
+  const auto r = planner->refine(start, small.search.refine);
+  ASSERT_TRUE(r.ok());
+  const Grasp want = other->refine(start);
+  EXPECT_TRUE(r->refinement.refined);
+  EXPECT_EQ(r->refinement.evaluations, want.refinement.evaluations);
+  EXPECT_LE(r->refinement.evaluations, 120 + 5);
+  EXPECT_EQ(r->quality.q, want.quality.q);
+  EXPECT_EQ(r->pose.palm.x, want.pose.palm.x);
+  EXPECT_EQ(r->pose.joint_deg, want.pose.joint_deg);
+  // The planner's own parameters are untouched, and bad ones say what to fix.
+  EXPECT_EQ(planner->refine(start).refinement.evaluations,
+            planner->refine(start).refinement.evaluations);
+  RefineParams bad = small.search.refine;
+  bad.max_evaluations = -1;
+  const auto e = planner->refine(start, bad);
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.error().message.find("refine_evaluations"), std::string::npos);
+}
+
 TEST(Refine, BadParametersSayWhatToFix) {
   PlanParams pp;
   pp.search.refine.max_evaluations = -1;

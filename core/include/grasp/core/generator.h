@@ -168,7 +168,10 @@ class GraspGenerator {
   const Obstacles* obstacles_ = nullptr;
   std::unique_ptr<OverlapCounter> counter_;
   std::unique_ptr<OverlapCounter> obstacle_counter_;  ///< null when no obstacle is within reach
-  std::shared_ptr<const class ClearanceMap> clearance_;
+  /// The step control's clearance map, built by the first run (scoring poses never needs it).
+  const class ClearanceMap& clearance() const;
+  struct LazyClearance;
+  std::shared_ptr<LazyClearance> clearance_;
 };
 
 }  // namespace grasp

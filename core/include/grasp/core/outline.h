@@ -40,8 +40,9 @@ struct StripSegment {
   Vec2 inward;
 };
 
-/// A simple polygon with a horizontal band index of its edges: queries touch the edges near a
-/// box rather than all of them.
+/// A simple polygon with two indexes of its edges, so that queries touch the edges near a strip
+/// rather than all of them: horizontal bands (the point test's ray) and a grid of square cells
+/// (the strips, which lie at any angle).
 class Outline {
  public:
   /// poly: a cleaned simple polygon (either orientation), in the frame the links are given in.
@@ -57,14 +58,46 @@ class Outline {
   /// object, sorted.
   std::vector<std::array<double, 2>> inside_intervals(Vec2 base, Vec2 dir, Vec2 normal,
                                                       double length, double t) const;
+  /// What a link's contact reads (measure_contacts): clip_to_strip(base, dir, normal, length, 0,
+  /// h) into segments and inside_intervals(base, dir, normal, length, 0) into axis, in one pass
+  /// over the edges, into buffers a caller keeps.
+  struct StripScratch {
+    std::vector<StripSegment> segments;
+    std::vector<std::array<double, 2>> axis;
+    std::vector<double> cuts;
+  };
+  void strip_and_axis(Vec2 base, Vec2 dir, Vec2 normal, double length, double h,
+                      StripScratch& scratch) const;
 
  private:
   template <typename F>
   void for_edges_in_rows(double y0, double y1, F&& f) const;
+  /// Calls f(edge id) once for every edge that may meet the convex quadrilateral q.
+  template <typename F>
+  void for_edges_near(const std::array<Vec2, 4>& q, F&& f) const;
+  /// The columns [first, last] of grid cells that the part of the convex polygon q (or a segment,
+  /// q with repeated points) between heights y0 and y1 may reach; first > last when none.
+  std::array<int, 2> cell_columns(const Vec2* q, std::size_t n, double y0, double y1) const;
+  /// One edge's part of clip_to_strip (box: the strip's bounding box) and of inside_intervals
+  /// (start: the line's start), and the intervals from the sorted crossings.
+  void strip_edge(std::size_t k, Vec2 base, Vec2 dir, Vec2 normal, double length, double t0,
+                  double t1, const Box& box, std::vector<StripSegment>& out) const;
+  void axis_edge(std::size_t k, Vec2 start, Vec2 dir, Vec2 normal, double length,
+                 std::vector<double>& cuts) const;
+  void axis_intervals(Vec2 start, double length, std::vector<double>& cuts,
+                      std::vector<std::array<double, 2>>& out) const;
+  /// The grid row of height y, clamped to the grid.
+  int row_of(double y) const;
   Polygon poly_;
   double sign_ = 1;  ///< +1 when counter-clockwise: the interior lies left of each edge
   double y_min_ = 0, band_h_ = 1;
   std::vector<std::vector<int>> bands_;  ///< edge ids (edge k: vertex k to k + 1) per band
+  Vec2 grid_min_;                        ///< the grid's lower left corner
+  double cell_ = 1;                      ///< a cell's side, mm
+  int columns_ = 1, rows_ = 1;
+  std::vector<int>
+      cell_begin_;  ///< cell c's edges: cell_edges_[cell_begin_[c], [c + 1]), rows first
+  std::vector<int> cell_edges_;
 };
 
 /// Every link's contact with the object (eqs 2-8's inputs) for depth δ = contact_depth_mm.

@@ -149,6 +149,10 @@ class Planner {
   /// search refines). approach_deg, converged, iterations and gains are the start's. Ranks by
   /// params().search.rank. When stop fires it returns the best pose accepted so far.
   Grasp refine(const Grasp& start_caller_frame, const StopPredicate& stop = {}) const;
+  /// The same with these refinement parameters in place of params().search.refine's (a similar
+  /// hit's short and long ways on one planner). kInvalidArgument when rp does not validate.
+  Result<Grasp> refine(const Grasp& start_caller_frame, const RefineParams& rp,
+                       const StopPredicate& stop = {}) const;
   const ObjectInfo& object() const { return info_; }
   const PlanParams& params() const { return params_; }
   const ObjectImage& image() const { return *image_; }
@@ -164,6 +168,8 @@ class Planner {
   Planner() = default;
   Grasp to_caller(Grasp g) const;
   detail::RefineContext refine_context() const;
+  Grasp refine_with(const detail::RefineContext& ctx, const Grasp& start_caller_frame,
+                    const StopPredicate& stop) const;
   /// Refines, in place (object frame), the grasps that can still be chosen; false if stopped.
   bool refine_chosen(std::vector<Grasp>& all, const std::vector<double>& cap, const Executor& exec,
                      const StopPredicate& stop) const;
