@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace grasp {
@@ -14,43 +15,48 @@ ClearanceMap::ClearanceMap(const ObjectImage& object, double margin_mm,
   w_ = {o.i0 - m, o.j0 - m, o.width + 2 * m, o.height + 2 * m};
   const auto W = static_cast<size_t>(w_.width), H = static_cast<size_t>(w_.height);
   constexpr int kInf = std::numeric_limits<int>::max() / 2;
-  std::vector<int> d(W * H, kInf);
-  for (size_t j = 0; j < H; ++j) {
-    for (size_t i = 0; i < W; ++i) {
-      const int ii = w_.i0 + static_cast<int>(i), jj = w_.j0 + static_cast<int>(j);
-      if (object.at(ii, jj) != 0 || (obstacles != nullptr && obstacles->at(ii, jj) != 0))
-        d[j * W + i] = 0;
+  // The map with a border of one pixel at kInf on every side, so the passes need no bounds
+  // checks (a neighbour beyond the map never lowers a distance).
+  const size_t P = W + 2;
+  std::vector<int> d(P * (H + 2), kInf);
+  const auto mark = [&](const ObjectImage& image) {
+    const LatticeWindow& iw = image.window;
+    const int i_lo = std::max(iw.i0, w_.i0), i_hi = std::min(iw.i0 + iw.width, w_.i0 + w_.width);
+    const int j_lo = std::max(iw.j0, w_.j0), j_hi = std::min(iw.j0 + iw.height, w_.j0 + w_.height);
+    for (int j = j_lo; j < j_hi; ++j) {
+      const uint16_t* row =
+          &image.value[static_cast<size_t>(j - iw.j0) * static_cast<size_t>(iw.width)];
+      int* out = &d[static_cast<size_t>(j - w_.j0 + 1) * P + 1];
+      for (int i = i_lo; i < i_hi; ++i) {
+        if (row[i - iw.i0] != 0) out[i - w_.i0] = 0;
+      }
     }
-  }
-  auto relax = [&](size_t at, long di, long dj, int cost, size_t i, size_t j) {
-    const long ni = static_cast<long>(i) + di, nj = static_cast<long>(j) + dj;
-    if (ni < 0 || nj < 0 || ni >= static_cast<long>(W) || nj >= static_cast<long>(H)) return;
-    d[at] = std::min(d[at], d[static_cast<size_t>(nj) * W + static_cast<size_t>(ni)] + cost);
   };
-  for (size_t j = 0; j < H; ++j) {
-    for (size_t i = 0; i < W; ++i) {
-      const size_t at = j * W + i;
-      relax(at, -1, 0, 3, i, j);
-      relax(at, 0, -1, 3, i, j);
-      relax(at, -1, -1, 4, i, j);
-      relax(at, 1, -1, 4, i, j);
+  if (!object.value.empty()) mark(object);
+  if (obstacles != nullptr && !obstacles->value.empty()) mark(*obstacles);
+  for (size_t j = 1; j <= H; ++j) {
+    int* row = &d[j * P];
+    const int* up = row - P;
+    for (size_t i = 1; i <= W; ++i) {
+      row[i] = std::min({row[i], row[i - 1] + 3, up[i] + 3, up[i - 1] + 4, up[i + 1] + 4});
     }
   }
-  for (size_t jj = H; jj-- > 0;) {
-    for (size_t ii = W; ii-- > 0;) {
-      const size_t at = jj * W + ii;
-      relax(at, 1, 0, 3, ii, jj);
-      relax(at, 0, 1, 3, ii, jj);
-      relax(at, 1, 1, 4, ii, jj);
-      relax(at, -1, 1, 4, ii, jj);
+  for (size_t j = H; j >= 1; --j) {
+    int* row = &d[j * P];
+    const int* down = row + P;
+    for (size_t i = W; i >= 1; --i) {
+      row[i] = std::min({row[i], row[i + 1] + 3, down[i] + 3, down[i + 1] + 4, down[i - 1] + 4});
     }
   }
   // 3-4 chamfer overestimates the Euclidean distance by under 6 %; a point lies within
   // res / sqrt(2) of its pixel centre.
-  mm_.resize(d.size());
-  for (size_t k = 0; k < d.size(); ++k) {
-    const double chamfer_mm = d[k] >= kInf ? margin_mm : d[k] / 3.0 * res_;
-    mm_[k] = static_cast<float>(std::max(0.0, chamfer_mm / 1.06 - 0.75 * res_));
+  mm_.resize(W * H);
+  for (size_t j = 0; j < H; ++j) {
+    for (size_t i = 0; i < W; ++i) {
+      const int v = d[(j + 1) * P + i + 1];
+      const double chamfer_mm = v >= kInf ? margin_mm : v / 3.0 * res_;
+      mm_[j * W + i] = static_cast<float>(std::max(0.0, chamfer_mm / 1.06 - 0.75 * res_));
+    }
   }
 }
 

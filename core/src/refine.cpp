@@ -21,7 +21,7 @@ double offset_min(const GraspGenerator& gen, const Grasp& g, double offset_mm) {
   for (const Vec2 d : {along, -along, across, -across}) {
     HandPose moved = g.pose;
     moved.palm = moved.palm + offset_mm * d;
-    const Grasp m = gen.evaluate(moved);
+    const Grasp m = gen.score(moved);  // its feasibility is not read
     // Not the moved pose's feasibility: the feasibility pass leaves links at the edge of their
     // outer strips, so nearly any rigid move of the closed hand reaches into one.
     out = std::min(out, g.enveloping && !m.enveloping ? 0.0 : m.quality.q);
@@ -151,9 +151,10 @@ class PatternSearch {
     return out;
   }
 
+  /// A pose scored without its feasibility (try_move asks for it when the score is worth it).
   Grasp evaluate(const HandPose& p) {
     ++evaluations_;
-    return ctx_.generator.evaluate(p);
+    return ctx_.generator.score(p);
   }
 
   bool form_closure(const HandPose& pose) const {
@@ -176,11 +177,14 @@ class PatternSearch {
     Vec8 y = x_;
     for (size_t i = 0; i < y.size(); ++i) y[i] += step * scale_[i] * d[i];
     const HandPose pose = to_pose(y, ctx_.params.hand);
+    // Scored from the outline first: most poses fail on their Q, and need no raster counts.
     Grasp g = evaluate(pose);
-    if (!g.feasible || !g.enveloping || deepest_mm(g) > start_depth_ + 1e-9) return false;
+    if (!g.enveloping || deepest_mm(g) > start_depth_ + 1e-9) return false;
     // q_robust <= Q: a pose whose Q (capped) cannot beat the current score is not worth more.
     Score s{std::min(g.quality.q, cap_), g.quality.q};
     if (!better(s, score_, robust_)) return false;
+    g.feasible = ctx_.generator.feasible(pose);
+    if (!g.feasible) return false;
     if (start_closure_ && !form_closure(pose)) return false;
     if (robust_) {
       evaluations_ += 4;

@@ -48,6 +48,52 @@ TEST(Clearance, IsALowerBoundOfTheDistanceToTheObject) {
   EXPECT_GT(positive, 100);  // not vacuous: most points lie off the object
 }
 
+// Brute force: the 3-4 chamfer distance (in thirds of a pixel) from pixel (i, j) to the nearest
+// pixel holding object in any of the images.
+int nearest_chamfer(const std::vector<const ObjectImage*>& images, int i, int j) {
+  int best = std::numeric_limits<int>::max();
+  for (const ObjectImage* img : images) {
+    const LatticeWindow& w = img->window;
+    for (int b = w.j0; b < w.j0 + w.height; ++b) {
+      for (int a = w.i0; a < w.i0 + w.width; ++a) {
+        if (img->at(a, b) == 0) continue;
+        const int di = std::abs(a - i), dj = std::abs(b - j);
+        best = std::min(best, 4 * std::min(di, dj) + 3 * (std::max(di, dj) - std::min(di, dj)));
+      }
+    }
+  }
+  return best;
+}
+
+TEST(Clearance, EveryPixelHoldsTheChamferDistanceToTheNearestObjectOrObstaclePixel) {
+  auto img = rasterize(testing::triangle(16), {});
+  Polygon far = testing::rectangle(4, 6);
+  for (Vec2& v : far) v = v + Vec2{14, -3};
+  auto obstacle = rasterize(far, {});
+  ASSERT_TRUE(img.ok() && obstacle.ok());
+  const double res = img->resolution_mm, margin = 6;
+  for (const bool with_obstacle : {false, true}) {
+    const ClearanceMap map(*img, margin, with_obstacle ? &*obstacle : nullptr);
+    std::vector<const ObjectImage*> seeds = {&*img};
+    if (with_obstacle) seeds.push_back(&*obstacle);
+    const LatticeWindow& w = img->window;
+    const int m = static_cast<int>(std::ceil(margin / res));
+    int checked = 0, between = 0;
+    for (int j = w.j0 - m; j < w.j0 + w.height + m; ++j) {
+      for (int i = w.i0 - m; i < w.i0 + w.width + m; ++i) {
+        const double chamfer_mm = nearest_chamfer(seeds, i, j) / 3.0 * res;
+        const double want = std::min(margin, std::max(0.0, chamfer_mm / 1.06 - 0.75 * res));
+        const double got = map.at({lattice_center(i, res), lattice_center(j, res)});
+        ASSERT_NEAR(got, want, 1e-5) << i << ", " << j << (with_obstacle ? " obstacle" : "");
+        ++checked;
+        between += got > 0 && got < margin;
+      }
+    }
+    EXPECT_GT(checked, 1000);
+    EXPECT_GT(between, 300);  // not vacuous: most pixels lie between the object and the margin
+  }
+}
+
 TEST(Clearance, BorderPointsTakeTheSmallerSideAndInteriorPointsTheirPixel) {
   auto img = rasterize(testing::triangle(50), {});
   ASSERT_TRUE(img.ok());

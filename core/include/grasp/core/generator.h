@@ -150,6 +150,12 @@ class GraspGenerator {
                  const std::array<double, kLinkCount + 1>& gains = {1, 1, 1, 1, 1, 1, 1}) const;
   /// Scores a pose as given (no motion): contacts, Q, feasibility.
   Grasp evaluate(const HandPose& pose) const;
+  /// evaluate without the feasibility (left false): contacts, enveloping and Q from the outline
+  /// alone, for a caller that may not need the raster's counts (refinement rejects most poses on
+  /// their Q). evaluate(p) is score(p) with feasible = feasible(p).
+  Grasp score(const HandPose& pose) const;
+  /// The feasibility rule for a pose (the counts of its links on the raster).
+  bool feasible(const HandPose& pose) const;
   /// H for a pose (tests compare implementations with it).
   void histogram(const HandPose& pose, Histogram& h) const;
   /// Start pose of Algorithm 1 at θp: palm start_distance_mm() from the centroid, joints 0.
