@@ -97,11 +97,11 @@ std::vector<Vec2> closest_points(const std::vector<Vec2>& b, const std::vector<V
     const Vec2 x = rotate(a[k] - m.translation, back);
     double best = std::numeric_limits<double>::infinity();
     int best_j = match[k];
-    for (int d = -kWindow; d <= kWindow; ++d) {
-      const int j = ((match[k] + d) % n + n) % n;
-      const Vec2 c =
-          closest_on(b[static_cast<std::size_t>(j)], b[static_cast<std::size_t>((j + 1) % n)], x);
-      const double e = norm(c - x);
+    int j = ((match[k] - kWindow) % n + n) % n;
+    for (int d = -kWindow; d <= kWindow; ++d, j = j + 1 == n ? 0 : j + 1) {
+      const Vec2 c = closest_on(b[static_cast<std::size_t>(j)],
+                                b[static_cast<std::size_t>(j + 1 == n ? 0 : j + 1)], x);
+      const double e = dot(c - x, c - x);  // squared: the same nearest, without a root
       if (e < best) {
         best = e;
         best_j = j;
@@ -123,13 +123,17 @@ std::vector<int> correlation_peaks(const std::vector<double>& ra, const std::vec
   }
   ma /= n;
   mb /= n;
+  // The centred radii, rb's twice over so that a shift reads one run of it.
+  std::vector<double> ca(static_cast<std::size_t>(n)), cb(2 * static_cast<std::size_t>(n));
+  for (std::size_t k = 0; k < static_cast<std::size_t>(n); ++k) {
+    ca[k] = ra[k] - ma;
+    cb[k] = cb[k + static_cast<std::size_t>(n)] = rb[k] - mb;
+  }
   std::vector<double> c(static_cast<std::size_t>(n), 0.0);
   for (int s = 0; s < n; ++s) {
+    const double* shifted = &cb[static_cast<std::size_t>(s)];
     double sum = 0;
-    for (int k = 0; k < n; ++k) {
-      sum +=
-          (ra[static_cast<std::size_t>(k)] - ma) * (rb[static_cast<std::size_t>((k + s) % n)] - mb);
-    }
+    for (std::size_t k = 0; k < static_cast<std::size_t>(n); ++k) sum += ca[k] * shifted[k];
     c[static_cast<std::size_t>(s)] = sum;
   }
   std::vector<int> peaks;
