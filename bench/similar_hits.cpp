@@ -16,9 +16,9 @@
 // Prints the similar hits' share of the repeats; per kind, the count, the latency over loopback
 // (p50, p90, max) and graspd's CPU time per request (utime + stime of the process over the
 // phase, from /proc, divided by the requests of the phase); and the similar hits' time inside
-// graspd (the answers' timing_ms: in all, and the re-verification). Exits 1 when the similar
-// hits' p50 or p90 over loopback exceeds T ms (default 15: the similar-hit target of
-// docs/method.md, "Similar parts").
+// graspd (the answers' timing_ms: in all, and the re-verification). Exits 1 when a similar hit
+// over loopback took more than T ms (default 15: the similar-hit target of docs/method.md,
+// "Similar parts").
 
 #include <httplib.h>
 #include <unistd.h>
@@ -226,12 +226,14 @@ int main(int argc, char** argv) {
       "of which the re-verification p50 %.2f ms, p90 %.2f ms (timing_ms.sweep)\n",
       pct(similar.server_ms, 0.5), pct(similar.server_ms, 0.9), pct(similar.verify_ms, 0.5),
       pct(similar.verify_ms, 0.9));
-  // The target: a similar hit within max_similar_ms over loopback (median and p90;
-  // exit status 1 when missed, so a run says whether it holds on its machine).
-  const bool met = similar.requests > 0 && pct(similar.ms, 0.5) <= max_similar_ms &&
-                   pct(similar.ms, 0.9) <= max_similar_ms;
-  std::printf("target: similar hit p50 and p90 <= %.0f ms over loopback: %s\n", max_similar_ms,
-              met ? "met" : "NOT met");
+  // The target: every similar hit within max_similar_ms over loopback (exit status 1 when one is
+  // not, so a run says whether it holds on its machine).
+  const auto within = std::count_if(similar.ms.begin(), similar.ms.end(),
+                                    [&](double ms) { return ms <= max_similar_ms; });
+  const bool met = similar.requests > 0 && within == static_cast<long>(similar.ms.size());
+  std::printf(
+      "target: every similar hit <= %.0f ms over loopback: %s (%ld of %zu, slowest %.2f ms)\n",
+      max_similar_ms, met ? "met" : "NOT met", static_cast<long>(within), similar.ms.size(),
+      pct(similar.ms, 1.0));
   return met ? 0 : 1;
-  return 0;
 }

@@ -155,7 +155,11 @@ std::optional<Grasp> nudged(const Planner& planner, const HandPose& moved, bool 
     std::optional<HandPose> best;
     double best_q = 0;
     const auto consider = [&](const HandPose& pose) {
-      const Grasp g = planner.generator().evaluate(pose);  // no palm offsets yet
+      // No palm offsets yet, and the raster's counts only for a pose that would be kept.
+      Grasp g = planner.generator().score(pose);
+      if (must_envelop && !g.enveloping) return;
+      if (best && g.quality.q <= best_q) return;
+      g.feasible = planner.generator().feasible(pose);
       if (holds(g, must_envelop) && (!best || g.quality.q > best_q)) {
         best = pose;
         best_q = g.quality.q;
@@ -181,27 +185,62 @@ std::optional<Grasp> nudged(const Planner& planner, const HandPose& moved, bool 
   return std::nullopt;
 }
 
-/// A cached grasp on the new outline, the cheapest way that holds: its pose moved with the part
-/// and scored as placed (Planner::evaluate, the code of POST /v1/grasps/evaluate); only when that
-/// is infeasible or stops enveloping, the same pose nudged (kNudgeDeg), then Algorithm 1 again
-/// from it (rerun), and for the cached best (best) from the open hand at the moved approach too,
-/// as the sweep runs it; the best of those tried by the search's ranking.
-Grasp carry_over(const Planner& planner, const HandPose& moved, bool must_envelop, bool best) {
-  std::vector<Grasp> tried = {planner.evaluate(moved)};
-  if (holds(tried.back(), must_envelop)) return tried.back();
-  if (auto out = nudged(planner, moved, must_envelop)) return *out;
-  tried.push_back(rerun(planner, moved));
-  if (holds(tried.back(), must_envelop) || !best) return tried.back();
-  tried.push_back(planner.evaluate(planner.generate(moved.palm_angle_deg).pose));
+/// A cached grasp on the new outline as placed: its pose moved with the part and scored
+/// (Planner::evaluate, the code of POST /v1/grasps/evaluate) in placed; when that is infeasible or
+/// stops enveloping, the same pose nudged (kNudgeDeg). The grasp that holds, or nullopt.
+std::optional<Grasp> as_placed(const Planner& planner, const HandPose& moved, bool must_envelop,
+                               Grasp& placed) {
+  placed = planner.evaluate(moved);
+  if (holds(placed, must_envelop)) return placed;
+  return nudged(planner, moved, must_envelop);
+}
+
+/// A cached grasp other than the best on the new outline, the cheapest way that holds: as_placed,
+/// else Algorithm 1 again from the moved pose (rerun).
+Grasp carry_over(const Planner& planner, const HandPose& moved, bool must_envelop) {
+  Grasp placed;
+  if (auto out = as_placed(planner, moved, must_envelop, placed)) return *out;
+  return rerun(planner, moved);
+}
+
+/// Algorithm 1's runs for the cached best: again from its moved pose (rerun), and from the open
+/// hand at the moved approach and at 1 degree either side, as the sweep runs it. The best's
+/// carry-over falls back on the first two; the long way starts from all of them.
+struct Runs {
+  Grasp rerun;
+  std::array<Grasp, 3> generated;  ///< at the moved approach -1, 0 and +1 degree, scored
+};
+
+/// The runs side by side on exec.
+Runs run_all(const Planner& planner, const HandPose& moved, const Executor& exec) {
+  Runs out;
+  exec(4, [&](std::size_t k) {
+    if (k == 0) {
+      out.rerun = rerun(planner, moved);
+    } else {
+      const double d = static_cast<double>(k) - 2.0;  // -1, 0, +1 degree
+      out.generated[k - 1] = planner.evaluate(planner.generate(moved.palm_angle_deg + d).pose);
+    }
+  });
+  return out;
+}
+
+/// The cached best on the new outline when as_placed found nothing that holds: the rerun when it
+/// holds, else the best of the placed pose, the rerun and the open hand's grasp at the moved
+/// approach by the search's ranking.
+Grasp settle_best(const Planner& planner, const Grasp& placed, const Runs& runs,
+                  bool must_envelop) {
+  if (holds(runs.rerun, must_envelop)) return runs.rerun;
+  const std::vector<Grasp> tried = {placed, runs.rerun, runs.generated[1]};
   return tried[choose_grasps(tried, planner.params().search).front()];
 }
 
-/// g refined on the planner's outline (its params().search.refine: the similar hit's small step
-/// and budget) and the pose found scored by Planner::evaluate.
-Grasp refined(const Planner& planner, const Grasp& g) {
-  const Grasp r = planner.refine(g);
-  Grasp out = planner.evaluate(r.pose);
-  out.refinement = r.refinement;
+/// g refined on the planner's outline with rp and the pose found scored by Planner::evaluate.
+Grasp refined(const Planner& planner, const Grasp& g, const RefineParams& rp) {
+  auto r = planner.refine(g, rp);
+  if (!r) return g;  // rp comes from validated request parameters: not reached
+  Grasp out = planner.evaluate(r->pose);
+  out.refinement = r->refinement;
   return out;
 }
 
@@ -210,39 +249,41 @@ bool refines(const PlanParams& p) {
   return p.search.refine.enabled && p.search.refine.max_evaluations > 0;
 }
 
-/// The verification's parameters: the request's, with the similar hit's refinement (a small
-/// first step and budget, never more than the request's own budget).
+/// The verification's planner parameters: the request's, ranked by Q, without replans (only a
+/// search's ranking takes them).
 PlanParams similar_params(const PlanParams& request) {
   PlanParams p = request;
-  p.search.refine.step_mm = std::min(p.search.refine.step_mm, kSimilarRefineStepMm);
-  p.search.refine.max_evaluations =
-      std::min(p.search.refine.max_evaluations, kSimilarRefineEvaluations);
   p.search.rank = Rank::kQ;
-  p.search.robust_replans = 0;  // only a search's ranking takes them (and they are built lazily)
-  return p;
-}
-
-/// The long way's parameters: the request's first step and budget, at most
-/// kSimilarLongWayEvaluations poses, ranked as similar_params ranks.
-PlanParams long_way_params(const PlanParams& request) {
-  PlanParams p = request;
-  p.search.rank = Rank::kQ;
-  p.search.refine.max_evaluations =
-      std::min(p.search.refine.max_evaluations, kSimilarLongWayEvaluations);
   p.search.robust_replans = 0;
   return p;
 }
 
-/// The cached best the long way, when the short one fell short: on planner (long_way_params), the
-/// moved pose, Algorithm 1 again from it and from the open hand at the moved approach and ±1
-/// degree, all scored; the best of them refined and scored again.
-Grasp thorough(const Planner& planner, const HandPose& moved) {
-  std::vector<Grasp> tried = {planner.evaluate(moved), rerun(planner, moved)};
-  for (int d = -1; d <= 1; ++d) {
-    tried.push_back(planner.evaluate(planner.generate(moved.palm_angle_deg + d).pose));
-  }
+/// The short way's refinement: the request's, with a small first step and budget (never more
+/// than the request's own budget).
+RefineParams short_refine(const PlanParams& request) {
+  RefineParams r = request.search.refine;
+  r.step_mm = std::min(r.step_mm, kSimilarRefineStepMm);
+  r.min_step_mm = std::min(r.min_step_mm, r.step_mm);
+  r.max_evaluations = std::min(r.max_evaluations, kSimilarRefineEvaluations);
+  return r;
+}
+
+/// The long way's refinement: the request's first step and budget, at most
+/// kSimilarLongWayEvaluations poses.
+RefineParams long_refine(const PlanParams& request) {
+  RefineParams r = request.search.refine;
+  r.max_evaluations = std::min(r.max_evaluations, kSimilarLongWayEvaluations);
+  return r;
+}
+
+/// The cached best the long way, when the short one fell short: its placed pose and the runs,
+/// the best of them by the search's ranking refined (long_refine) and scored again.
+Grasp thorough(const Planner& planner, const Grasp& placed, const Runs& runs,
+               const RefineParams& rp, bool refine) {
+  const std::vector<Grasp> tried = {placed, runs.rerun, runs.generated[0], runs.generated[1],
+                                    runs.generated[2]};
   const Grasp& best = tried[choose_grasps(tried, planner.params().search).front()];
-  return refines(planner.params()) ? refined(planner, best) : best;
+  return refine ? refined(planner, best, rp) : best;
 }
 
 bool good_enough(const Grasp& best, const SimilarSeed& seed) {
@@ -346,24 +387,53 @@ ApiResult<SimilarVerdict> verify_similar(const PreparedPlan& plan, const Similar
       Planner::create(plan.canonical.contour, similar_params(plan.params), plan.obstacles);
   if (!planner) return problem_from_error(planner.error(), "/object/polygon");
   const auto verify_start = Clock::now();
+  // The grasps as placed, side by side; the others than the best carried over in full.
+  const HandPose moved_best = move_pose(seed.poses.front(), alignment.motion);
   std::vector<Grasp> grasps(seed.poses.size());
+  Grasp placed_best;
+  std::optional<Grasp> held_best;
   exec(grasps.size(), [&](std::size_t k) {
-    grasps[k] = carry_over(*planner, move_pose(seed.poses[k], alignment.motion),
-                           seed.best_enveloping, k == 0);
+    if (k == 0) {
+      held_best = as_placed(*planner, moved_best, seed.best_enveloping, placed_best);
+    } else {
+      grasps[k] =
+          carry_over(*planner, move_pose(seed.poses[k], alignment.motion), seed.best_enveloping);
+    }
   });
+  // Algorithm 1's runs for the best, when its carry-over falls back on them or it falls short as
+  // placed (then the long way is likely: docs/method.md).
+  std::optional<Runs> runs;
+  if (!held_best || !good_enough(*held_best, seed)) runs = run_all(*planner, moved_best, exec);
+  grasps.front() =
+      held_best ? *held_best : settle_best(*planner, placed_best, *runs, seed.best_enveloping);
   // The best is refined; the others are answered as they were scored.
   const SearchParams& sp = plan.params.search;
+  const bool refine = refines(plan.params);
   const std::size_t first = answer_order(grasps, seed.best_enveloping, sp).front();
-  if (refines(plan.params)) grasps[first] = refined(*planner, grasps[first]);
+  const RefineParams long_rp = long_refine(plan.params);
+  std::optional<Grasp> long_way;
+  if (refine && !good_enough(grasps[first], seed)) {
+    // Carried over, the best falls short before its refinement: then the short refinement rarely
+    // makes up the difference (docs/method.md), so the long way runs beside it rather than after
+    // it. What is answered is what the serial order would answer; only the time differs. (The
+    // runs are there: a grasp falls short here only when the best's did as placed.)
+    exec(2, [&](std::size_t k) {
+      if (k == 0) {
+        grasps[first] = refined(*planner, grasps[first], short_refine(plan.params));
+      } else {
+        long_way = thorough(*planner, placed_best, *runs, long_rp, refine);
+      }
+    });
+  } else if (refine) {
+    grasps[first] = refined(*planner, grasps[first], short_refine(plan.params));
+  }
   SearchResult chosen = choose(grasps, seed.best_enveloping, sp);
   if (!good_enough(chosen.best, seed)) {
-    // Short of the test: the cached best the long way (long_way_params).
-    auto full =
-        Planner::create(plan.canonical.contour, long_way_params(plan.params), plan.obstacles);
-    if (!full) return problem_from_error(full.error(), "/object/polygon");
-    const std::vector<Grasp> both = {
-        grasps.front(), thorough(*full, move_pose(seed.poses.front(), alignment.motion))};
-    grasps.front() = both[choose_grasps(both, full->params().search).front()];
+    // Short of the test: the cached best the long way.
+    if (!runs) runs = run_all(*planner, moved_best, exec);
+    if (!long_way) long_way = thorough(*planner, placed_best, *runs, long_rp, refine);
+    const std::vector<Grasp> both = {grasps.front(), *long_way};
+    grasps.front() = both[choose_grasps(both, planner->params().search).front()];
     chosen = choose(grasps, seed.best_enveloping, sp);
   }
   const auto refined_count = std::count_if(grasps.begin(), grasps.end(),
