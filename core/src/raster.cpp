@@ -201,6 +201,9 @@ void fill_between_crossings(Crossings& c, const SubRows& rows, const LatticeWind
   const int S = rows.S;
   const int64_t g_col0 = static_cast<int64_t>(w.i0) * S;
   const int64_t sub_cols = static_cast<int64_t>(w.width) * S;
+  // The pixels a span covers wholly gain S each: a difference array over the pixel row, summed
+  // into it once its last sub-row is done, instead of a step per pixel per sub-row.
+  std::vector<int32_t> whole(static_cast<size_t>(w.width) + 1, 0);
   for (int64_t r = 0; r < rows.count; ++r) {
     auto first = c.xs.begin() + c.offset[static_cast<size_t>(r)];
     auto last = c.xs.begin() + c.offset[static_cast<size_t>(r + 1)];
@@ -217,12 +220,27 @@ void fill_between_crossings(Crossings& c, const SubRows& rows, const LatticeWind
       while (sub_center(u1 + 1 + g_col0, S, res) <= *(it + 1)) ++u1;
       u0 = std::max<int64_t>(u0, 0);
       u1 = std::min<int64_t>(u1, sub_cols - 1);
-      for (int64_t u = u0; u <= u1;) {
-        const int64_t pix = u / S;
-        const int64_t end = std::min(u1, pix * S + S - 1);
-        row[pix] = static_cast<uint16_t>(row[pix] + (end - u + 1));
-        u = end + 1;
+      if (u0 > u1) continue;
+      const int64_t p0 = u0 / S, p1 = u1 / S;
+      if (p0 == p1) {
+        row[p0] = static_cast<uint16_t>(row[p0] + (u1 - u0 + 1));
+        continue;
       }
+      row[p0] = static_cast<uint16_t>(row[p0] + (p0 * S + S - u0));
+      row[p1] = static_cast<uint16_t>(row[p1] + (u1 - p1 * S + 1));
+      if (p1 > p0 + 1) {
+        whole[static_cast<size_t>(p0 + 1)] += S;
+        whole[static_cast<size_t>(p1)] -= S;
+      }
+    }
+    if ((r + 1) % S == 0 || r + 1 == rows.count) {
+      int32_t run = 0;
+      for (size_t i = 0; i < static_cast<size_t>(w.width); ++i) {
+        run += whole[i];
+        whole[i] = 0;
+        row[i] = static_cast<uint16_t>(row[i] + run);
+      }
+      whole[static_cast<size_t>(w.width)] = 0;
     }
   }
 }

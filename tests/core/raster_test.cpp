@@ -25,6 +25,53 @@ TEST(Raster, AreaCoverageMatchesPolygonArea) {
   EXPECT_NEAR(image_area_mm2(*img), std::abs(signed_area(p)), 0.5);
 }
 
+// Brute force: how many of pixel (i, j)'s S x S sub-sample centres lie inside poly (even-odd).
+int inside_samples(const Polygon& poly, int i, int j, int S, double res) {
+  int n = 0;
+  for (int b = 0; b < S; ++b) {
+    for (int a = 0; a < S; ++a) {
+      const double x = (i * S + a + 0.5) / S * res, y = (j * S + b + 0.5) / S * res;
+      bool in = false;
+      for (size_t k = 0; k < poly.size(); ++k) {
+        const Vec2 p = poly[k], q = poly[(k + 1) % poly.size()];
+        if ((p.y > y) == (q.y > y)) continue;
+        if (p.x + (y - p.y) * (q.x - p.x) / (q.y - p.y) < x) in = !in;
+      }
+      n += in;
+    }
+  }
+  return n;
+}
+
+TEST(Raster, EveryPixelCountsTheSubSamplesInsideThePolygon) {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> radius(2, 9);
+  for (const int S : {1, 4, 16}) {
+    for (int shape = 0; shape < 4; ++shape) {
+      Polygon poly;  // a random star of 5-24 vertices, 2-9 mm from the origin
+      const int n = 5 + shape * 6;
+      for (int k = 0; k < n; ++k) poly.push_back(radius(rng) * unit_deg(360.0 * k / n + shape));
+      RasterParams rp;
+      rp.supersample = S;
+      auto img = rasterize(poly, rp);
+      ASSERT_TRUE(img.ok());
+      const LatticeWindow& w = img->window;
+      int partial = 0;
+      for (int j = w.j0; j < w.j0 + w.height; ++j) {
+        for (int i = w.i0; i < w.i0 + w.width; ++i) {
+          const int want = inside_samples(poly, i, j, S, rp.resolution_mm) * (kFull / (S * S));
+          ASSERT_EQ(img->at(i, j), want)
+              << "S " << S << " shape " << shape << " at " << i << ", " << j;
+          partial += want > 0 && want < kFull;
+        }
+      }
+      if (S > 1) {
+        EXPECT_GT(partial, 20);  // the edge pixels are partly covered
+      }
+    }
+  }
+}
+
 TEST(Raster, BinaryImageHoldsOnlyEmptyOrFull) {
   RasterParams rp;
   rp.coverage = Coverage::kBinary;
