@@ -173,10 +173,10 @@ void BM_GeneratorRun(benchmark::State& state, const std::string& name, Implement
 }
 
 /// GraspGenerator::evaluate: contacts (eqs 1-3) and Q (eqs 4-8) of the grasp run(30) finds on the
-/// 60 mm disc, the hand unmoved.
-void BM_Quality(benchmark::State& state, const std::string& name) {
-  const grasp::Planner planner =
-      make_planner(grasp::testing::disc(kDiscMm), params_for(Implementation::kFast));
+/// 60 mm disc (or shape), the hand unmoved.
+void BM_Quality(benchmark::State& state, const std::string& name,
+                const grasp::Polygon& shape = grasp::testing::disc(kDiscMm)) {
+  const grasp::Planner planner = make_planner(shape, params_for(Implementation::kFast));
   const grasp::GraspGenerator& gen = planner.generator();
   const grasp::HandPose pose = gen.run(kCountAngleDeg).pose;
   grasp::Grasp g;
@@ -255,7 +255,9 @@ SweepNames register_all() {
     })->Unit(benchmark::kMillisecond);
   }
 
-  add("BM_Quality", BM_Quality)->Unit(benchmark::kMicrosecond);
+  add("BM_Quality", [](benchmark::State& st, const std::string& n) {
+    BM_Quality(st, n);
+  })->Unit(benchmark::kMicrosecond);
 
   const grasp::Polygon disc = grasp::testing::disc(kDiscMm);
   const grasp::PlanParams fast = params_for(Implementation::kFast);  // 0..359 step 1
@@ -312,6 +314,9 @@ SweepNames register_all() {
 
   if (const auto median = mpeg7_median()) {
     const grasp::Polygon shape = *median;
+    add("BM_Quality/mpeg7_median", [=](benchmark::State& st, const std::string& nm) {
+      BM_Quality(st, nm, shape);
+    })->Unit(benchmark::kMicrosecond);
     add("BM_Sweep/mpeg7_median/fast/threads:2",
         [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, shape, fast, 2); })
         ->Unit(benchmark::kMillisecond)

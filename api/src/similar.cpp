@@ -1,9 +1,15 @@
 #include "grasp/api/similar.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <functional>
 #include <limits>
+#include <memory>
+#include <mutex>
 
 #include "grasp/api/elapsed.h"
 #include "grasp/api/render.h"
@@ -286,6 +292,52 @@ Grasp thorough(const Planner& planner, const Grasp& placed, const Runs& runs,
   return refine ? refined(planner, best, rp) : best;
 }
 
+/// Jobs that the pool's workers share: whoever reaches a job first runs it, and one that needs a
+/// job another worker is running waits for it to end (that worker is busy with it, so the wait
+/// ends: jobs only need jobs before them in a graph without cycles). Each worker goes through
+/// every job in an order of its own, so one worker alone runs them all.
+class SharedJobs {
+ public:
+  explicit SharedJobs(std::vector<std::function<void()>> bodies)
+      : body_(std::move(bodies)), state_(std::make_unique<std::atomic<int>[]>(body_.size())) {
+    for (std::size_t j = 0; j < body_.size(); ++j) state_[j].store(kFree);
+  }
+
+  /// Runs job j, or waits until it has run.
+  void ensure(std::size_t j) {
+    int free = kFree;
+    if (state_[j].compare_exchange_strong(free, kRunning)) {
+      try {
+        body_[j]();
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        if (!error_) error_ = std::current_exception();
+      }
+      {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        state_[j].store(kDone);
+      }
+      done_.notify_all();
+      return;
+    }
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [&] { return state_[j].load() == kDone; });
+  }
+
+  /// The first exception a job threw, thrown again (after every worker is done).
+  void rethrow() const {
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  static constexpr int kFree = 0, kRunning = 1, kDone = 2;
+  std::vector<std::function<void()>> body_;
+  std::unique_ptr<std::atomic<int>[]> state_;
+  std::mutex mutex_;
+  std::condition_variable done_;
+  std::exception_ptr error_;
+};
+
 bool good_enough(const Grasp& best, const SimilarSeed& seed) {
   return best.feasible && (best.enveloping || !seed.best_enveloping) &&
          best.quality.q >= kSimilarMinQRatio * seed.best_q;
@@ -387,51 +439,111 @@ ApiResult<SimilarVerdict> verify_similar(const PreparedPlan& plan, const Similar
       Planner::create(plan.canonical.contour, similar_params(plan.params), plan.obstacles);
   if (!planner) return problem_from_error(planner.error(), "/object/polygon");
   const auto verify_start = Clock::now();
-  // The grasps as placed, side by side; the others than the best carried over in full.
+  // The work as jobs that the workers share (SharedJobs), the cached best's first: its carry-over,
+  // then Algorithm 1's runs for it when it holds neither as placed nor nudged (the carry-over
+  // falls back on two of them) or falls short of the test as placed (then the long way is
+  // likely: docs/method.md), then its short refinement and, when it still falls short before
+  // that, the long way beside it. The other grasps' carry-overs fill the gaps. What is answered
+  // is what the steps one after the other would answer; only the time differs.
   const HandPose moved_best = move_pose(seed.poses.front(), alignment.motion);
+  const SearchParams& sp = plan.params.search;
+  const bool refine = refines(plan.params);
+  const RefineParams long_rp = long_refine(plan.params);
   std::vector<Grasp> grasps(seed.poses.size());
   Grasp placed_best;
   std::optional<Grasp> held_best;
-  exec(grasps.size(), [&](std::size_t k) {
-    if (k == 0) {
-      held_best = as_placed(*planner, moved_best, seed.best_enveloping, placed_best);
+  bool need_runs = false, best_holds = false, doubt = false;
+  Runs runs;
+  std::optional<Grasp> long_way;
+  enum : std::size_t {
+    kPlaced,
+    kRerun,
+    kAtApproach,
+    kBelow,
+    kAbove,
+    kSettle,
+    kShort,
+    kLong,
+    kOthers
+  };
+  std::vector<std::function<void()>> bodies(kOthers + grasps.size() - 1);
+  SharedJobs* jobs_ptr = nullptr;
+  const auto ensure = [&](std::size_t j) { jobs_ptr->ensure(j); };
+  bodies[kPlaced] = [&] {
+    held_best = as_placed(*planner, moved_best, seed.best_enveloping, placed_best);
+    need_runs = !held_best || !good_enough(*held_best, seed);
+  };
+  bodies[kRerun] = [&] {
+    ensure(kPlaced);
+    if (need_runs) runs.rerun = rerun(*planner, moved_best);
+  };
+  const auto generated = [&](std::size_t at, double d) {
+    return [&, at, d] {
+      ensure(kPlaced);
+      if (need_runs) {
+        runs.generated[at] =
+            planner->evaluate(planner->generate(moved_best.palm_angle_deg + d).pose);
+      }
+    };
+  };
+  bodies[kAtApproach] = generated(1, 0.0);
+  bodies[kBelow] = generated(0, -1.0);
+  bodies[kAbove] = generated(2, 1.0);
+  bodies[kSettle] = [&] {
+    ensure(kPlaced);
+    if (held_best) {
+      grasps.front() = *held_best;
     } else {
+      ensure(kRerun);
+      ensure(kAtApproach);
+      grasps.front() = settle_best(*planner, placed_best, runs, seed.best_enveloping);
+    }
+    // Held, the best comes first in the answer's order (answer_order); otherwise the order waits
+    // for the others, after these jobs.
+    best_holds = holds(grasps.front(), seed.best_enveloping);
+    doubt = refine && best_holds && !good_enough(grasps.front(), seed);
+  };
+  bodies[kShort] = [&] {
+    ensure(kSettle);
+    if (refine && best_holds) {
+      grasps.front() = refined(*planner, grasps.front(), short_refine(plan.params));
+    }
+  };
+  bodies[kLong] = [&] {
+    ensure(kSettle);
+    if (!doubt) return;
+    for (const std::size_t j : {kRerun, kAtApproach, kBelow, kAbove}) ensure(j);
+    long_way = thorough(*planner, placed_best, runs, long_rp, refine);
+  };
+  for (std::size_t k = 1; k < grasps.size(); ++k) {
+    bodies[kOthers + k - 1] = [&, k] {
       grasps[k] =
           carry_over(*planner, move_pose(seed.poses[k], alignment.motion), seed.best_enveloping);
-    }
+    };
+  }
+  SharedJobs jobs(std::move(bodies));
+  jobs_ptr = &jobs;
+  // The first worker follows the best's chain; the second starts on the others.
+  std::vector<std::size_t> lanes[2];
+  lanes[0] = {kPlaced, kRerun, kAtApproach, kSettle, kLong, kBelow, kAbove, kShort};
+  for (std::size_t k = 1; k < grasps.size(); ++k) lanes[1].push_back(kOthers + k - 1);
+  for (const std::size_t j : {kBelow, kAbove, kShort, kLong, kPlaced, kRerun, kAtApproach, kSettle})
+    lanes[1].push_back(j);
+  for (std::size_t k = 1; k < grasps.size(); ++k) lanes[0].push_back(kOthers + k - 1);
+  exec(2, [&](std::size_t lane) {
+    for (const std::size_t j : lanes[lane]) jobs.ensure(j);
   });
-  // Algorithm 1's runs for the best, when its carry-over falls back on them or it falls short as
-  // placed (then the long way is likely: docs/method.md).
-  std::optional<Runs> runs;
-  if (!held_best || !good_enough(*held_best, seed)) runs = run_all(*planner, moved_best, exec);
-  grasps.front() =
-      held_best ? *held_best : settle_best(*planner, placed_best, *runs, seed.best_enveloping);
-  // The best is refined; the others are answered as they were scored.
-  const SearchParams& sp = plan.params.search;
-  const bool refine = refines(plan.params);
-  const std::size_t first = answer_order(grasps, seed.best_enveloping, sp).front();
-  const RefineParams long_rp = long_refine(plan.params);
-  std::optional<Grasp> long_way;
-  if (refine && !good_enough(grasps[first], seed)) {
-    // Carried over, the best falls short before its refinement: then the short refinement rarely
-    // makes up the difference (docs/method.md), so the long way runs beside it rather than after
-    // it. What is answered is what the serial order would answer; only the time differs. (The
-    // runs are there: a grasp falls short here only when the best's did as placed.)
-    exec(2, [&](std::size_t k) {
-      if (k == 0) {
-        grasps[first] = refined(*planner, grasps[first], short_refine(plan.params));
-      } else {
-        long_way = thorough(*planner, placed_best, *runs, long_rp, refine);
-      }
-    });
-  } else if (refine) {
+  jobs.rethrow();
+  if (refine && !best_holds) {
+    // The best holds no way: the answer's first is another grasp, refined now.
+    const std::size_t first = answer_order(grasps, seed.best_enveloping, sp).front();
     grasps[first] = refined(*planner, grasps[first], short_refine(plan.params));
   }
   SearchResult chosen = choose(grasps, seed.best_enveloping, sp);
   if (!good_enough(chosen.best, seed)) {
     // Short of the test: the cached best the long way.
-    if (!runs) runs = run_all(*planner, moved_best, exec);
-    if (!long_way) long_way = thorough(*planner, placed_best, *runs, long_rp, refine);
+    if (!need_runs) runs = run_all(*planner, moved_best, exec);
+    if (!long_way) long_way = thorough(*planner, placed_best, runs, long_rp, refine);
     const std::vector<Grasp> both = {grasps.front(), *long_way};
     grasps.front() = both[choose_grasps(both, planner->params().search).front()];
     chosen = choose(grasps, seed.best_enveloping, sp);
