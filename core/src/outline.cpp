@@ -64,7 +64,9 @@ Outline::Outline(Polygon poly) : poly_(std::move(poly)) {
 }
 
 int Outline::row_of(double y) const {
-  return std::clamp(static_cast<int>(std::floor((y - grid_min_.y) / cell_)), 0, rows_ - 1);
+  // Clamped before the cast: a point far beyond a small part is many cells away.
+  const double row = std::floor((y - grid_min_.y) / cell_);
+  return static_cast<int>(std::clamp(row, 0.0, static_cast<double>(rows_ - 1)));
 }
 
 std::array<int, 2> Outline::cell_columns(const Vec2* q, std::size_t n, double y0, double y1) const {
