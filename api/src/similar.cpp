@@ -165,11 +165,9 @@ std::optional<Grasp> nudged(const Planner& planner, const HandPose& moved, bool 
       Grasp g = planner.generator().score(pose);
       if (must_envelop && !g.enveloping) return;
       if (best && g.quality.q <= best_q) return;
-      g.feasible = planner.generator().feasible(pose);
-      if (holds(g, must_envelop) && (!best || g.quality.q > best_q)) {
-        best = pose;
-        best_q = g.quality.q;
-      }
+      if (!planner.generator().feasible(pose)) return;
+      best = pose;
+      best_q = g.quality.q;
     };
     for (const double sign : {-1.0, 1.0}) {
       for (const int n : kJoints) {
@@ -298,10 +296,12 @@ Grasp thorough(const Planner& planner, const Grasp& placed, const Runs& runs,
 /// every job in an order of its own, so one worker alone runs them all.
 class SharedJobs {
  public:
-  explicit SharedJobs(std::vector<std::function<void()>> bodies)
-      : body_(std::move(bodies)), state_(std::make_unique<std::atomic<int>[]>(body_.size())) {
-    for (std::size_t j = 0; j < body_.size(); ++j) state_[j].store(kFree);
+  explicit SharedJobs(std::size_t n) : body_(n), state_(std::make_unique<std::atomic<int>[]>(n)) {
+    for (std::size_t j = 0; j < n; ++j) state_[j].store(kFree);
   }
+
+  /// What job j does (set before any worker starts).
+  void set(std::size_t j, std::function<void()> body) { body_[j] = std::move(body); }
 
   /// Runs job j, or waits until it has run.
   void ensure(std::size_t j) {
@@ -466,17 +466,16 @@ ApiResult<SimilarVerdict> verify_similar(const PreparedPlan& plan, const Similar
     kLong,
     kOthers
   };
-  std::vector<std::function<void()>> bodies(kOthers + grasps.size() - 1);
-  SharedJobs* jobs_ptr = nullptr;
-  const auto ensure = [&](std::size_t j) { jobs_ptr->ensure(j); };
-  bodies[kPlaced] = [&] {
+  SharedJobs jobs(kOthers + grasps.size() - 1);
+  const auto ensure = [&](std::size_t j) { jobs.ensure(j); };
+  jobs.set(kPlaced, [&] {
     held_best = as_placed(*planner, moved_best, seed.best_enveloping, placed_best);
     need_runs = !held_best || !good_enough(*held_best, seed);
-  };
-  bodies[kRerun] = [&] {
+  });
+  jobs.set(kRerun, [&] {
     ensure(kPlaced);
     if (need_runs) runs.rerun = rerun(*planner, moved_best);
-  };
+  });
   const auto generated = [&](std::size_t at, double d) {
     return [&, at, d] {
       ensure(kPlaced);
@@ -486,10 +485,10 @@ ApiResult<SimilarVerdict> verify_similar(const PreparedPlan& plan, const Similar
       }
     };
   };
-  bodies[kAtApproach] = generated(1, 0.0);
-  bodies[kBelow] = generated(0, -1.0);
-  bodies[kAbove] = generated(2, 1.0);
-  bodies[kSettle] = [&] {
+  jobs.set(kAtApproach, generated(1, 0.0));
+  jobs.set(kBelow, generated(0, -1.0));
+  jobs.set(kAbove, generated(2, 1.0));
+  jobs.set(kSettle, [&] {
     ensure(kPlaced);
     if (held_best) {
       grasps.front() = *held_best;
@@ -502,27 +501,25 @@ ApiResult<SimilarVerdict> verify_similar(const PreparedPlan& plan, const Similar
     // for the others, after these jobs.
     best_holds = holds(grasps.front(), seed.best_enveloping);
     doubt = refine && best_holds && !good_enough(grasps.front(), seed);
-  };
-  bodies[kShort] = [&] {
+  });
+  jobs.set(kShort, [&] {
     ensure(kSettle);
     if (refine && best_holds) {
       grasps.front() = refined(*planner, grasps.front(), short_refine(plan.params));
     }
-  };
-  bodies[kLong] = [&] {
+  });
+  jobs.set(kLong, [&] {
     ensure(kSettle);
     if (!doubt) return;
     for (const std::size_t j : {kRerun, kAtApproach, kBelow, kAbove}) ensure(j);
     long_way = thorough(*planner, placed_best, runs, long_rp, refine);
-  };
+  });
   for (std::size_t k = 1; k < grasps.size(); ++k) {
-    bodies[kOthers + k - 1] = [&, k] {
+    jobs.set(kOthers + k - 1, [&, k] {
       grasps[k] =
           carry_over(*planner, move_pose(seed.poses[k], alignment.motion), seed.best_enveloping);
-    };
+    });
   }
-  SharedJobs jobs(std::move(bodies));
-  jobs_ptr = &jobs;
   // The first worker follows the best's chain; the second starts on the others.
   std::vector<std::size_t> lanes[2];
   lanes[0] = {kPlaced, kRerun, kAtApproach, kSettle, kLong, kBelow, kAbove, kShort};

@@ -508,24 +508,32 @@ Grasp GraspGenerator::run_from(const HandPose& start,
 }
 
 Grasp GraspGenerator::evaluate(const HandPose& pose) const {
-  Grasp g = score(pose);
-  g.feasible = feasible(pose);
+  const auto links = place_links(hand_, pose);
+  Grasp g = score(pose, links);
+  g.feasible = counted_feasible(links);
   return g;
 }
 
 Grasp GraspGenerator::score(const HandPose& pose) const {
+  return score(pose, place_links(hand_, pose));
+}
+
+bool GraspGenerator::feasible(const HandPose& pose) const {
+  return counted_feasible(place_links(hand_, pose));
+}
+
+Grasp GraspGenerator::score(const HandPose& pose,
+                            const std::array<LinkFrame, kLinkCount>& links) const {
   Grasp g;
   g.approach_deg = pose.palm_angle_deg;
   g.pose = pose;
-  const auto links = place_links(hand_, pose);
   g.contacts = measure_contacts(outline_, links, hand_.strip_mm, quality_.contact_depth_mm);
   g.enveloping = enveloping(g.contacts);
   g.quality = quality(hand_, pose.joint_deg, g.contacts, quality_);
   return g;
 }
 
-bool GraspGenerator::feasible(const HandPose& pose) const {
-  const auto links = place_links(hand_, pose);
+bool GraspGenerator::counted_feasible(const std::array<LinkFrame, kLinkCount>& links) const {
   Histogram h;
   counter_->count(links, h);
   return feasible(links, h);

@@ -152,7 +152,7 @@ class PatternSearch {
   }
 
   /// A pose scored without its feasibility (try_move asks for it when the score is worth it).
-  Grasp evaluate(const HandPose& p) {
+  Grasp score(const HandPose& p) {
     ++evaluations_;
     return ctx_.generator.score(p);
   }
@@ -178,7 +178,7 @@ class PatternSearch {
     for (size_t i = 0; i < y.size(); ++i) y[i] += step * scale_[i] * d[i];
     const HandPose pose = to_pose(y, ctx_.params.hand);
     // Scored from the outline first: most poses fail on their Q, and need no raster counts.
-    Grasp g = evaluate(pose);
+    Grasp g = score(pose);
     if (!g.enveloping || deepest_mm(g) > start_depth_ + 1e-9) return false;
     // q_robust <= Q: a pose whose Q (capped) cannot beat the current score is not worth more.
     Score s{std::min(g.quality.q, cap_), g.quality.q};

@@ -174,6 +174,9 @@ class GraspGenerator {
   const Obstacles* obstacles_ = nullptr;
   std::unique_ptr<OverlapCounter> counter_;
   std::unique_ptr<OverlapCounter> obstacle_counter_;  ///< null when no obstacle is within reach
+  /// score and feasible for links already placed (evaluate places them once for both).
+  Grasp score(const HandPose& pose, const std::array<LinkFrame, kLinkCount>& links) const;
+  bool counted_feasible(const std::array<LinkFrame, kLinkCount>& links) const;
   /// The step control's clearance map, built by the first run (scoring poses never needs it).
   const class ClearanceMap& clearance() const;
   struct LazyClearance;
