@@ -2,6 +2,7 @@
 // (bench/README.md).
 //
 //   similar_hits [DIR] [--every K] [--captures N] [--workers W] [--polygons] [--max-similar-ms T]
+//                [--only FILE]
 //
 // DIR defaults to ../shared/data/mpeg7 (run from the repository root); absent, the program says
 // so and exits 0. Starts a fresh graspd (--workers W, default 2) on a loopback port and, for every
@@ -18,7 +19,8 @@
 // phase, from /proc, divided by the requests of the phase); and the similar hits' time inside
 // graspd (the answers' timing_ms: in all, and the re-verification). Exits 1 when a similar hit
 // over loopback took more than T ms (default 15: the similar-hit target of docs/method.md,
-// "Similar parts").
+// "Similar parts"), and lists those hits. --only FILE sends the requests of that silhouette alone
+// (its captures are the ones of a whole run: every part's are still drawn, in order).
 
 #include <httplib.h>
 #include <unistd.h>
@@ -103,6 +105,7 @@ int main(int argc, char** argv) {
   std::string workers = "2";
   bool polygons = false;
   double max_similar_ms = 15;
+  std::string only;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--every" && k + 1 < argc) {
@@ -111,6 +114,8 @@ int main(int argc, char** argv) {
       captures = std::max(1, std::stoi(argv[++k]));
     } else if (a == "--max-similar-ms" && k + 1 < argc) {
       max_similar_ms = std::stod(argv[++k]);
+    } else if (a == "--only" && k + 1 < argc) {
+      only = argv[++k];
     } else if (a == "--polygons") {
       polygons = true;
     } else if (a == "--workers" && k + 1 < argc) {
@@ -137,6 +142,7 @@ int main(int argc, char** argv) {
   std::uniform_real_distribution<double> turn(0, 360), sub_px(-0.5, 0.5);
 
   struct Part {
+    std::string name;
     cv::Mat picture;
     std::string first_body;
     std::vector<std::string> repeat_bodies;
@@ -146,6 +152,7 @@ int main(int argc, char** argv) {
     const cv::Mat img = cv::imread(files[f].string(), cv::IMREAD_GRAYSCALE);
     if (img.empty()) continue;
     Part p;
+    p.name = files[f].filename().string();
     p.picture = grasp::testing::pad_for_turns(img);
     const auto shot = [&] {
       return grasp::testing::png_bytes(
@@ -153,7 +160,7 @@ int main(int argc, char** argv) {
     };
     p.first_body = json{{"object", {{"image", base64(shot())}, {"fit_mm", 60}}}}.dump();
     for (int c = 0; c < captures; ++c) p.repeat_bodies.push_back(shot());
-    parts.push_back(std::move(p));
+    if (only.empty() || p.name == only) parts.push_back(std::move(p));
   }
   const auto post = [&](const std::string& body, Phase& phase) -> json {
     const auto t0 = Clock::now();
@@ -178,9 +185,11 @@ int main(int argc, char** argv) {
   // The repeats: similar hits and full plans interleave, so each request's CPU is read on its
   // own (clock ticks of 10 ms: exact only summed over many requests).
   int hits = 0, total = 0;
+  std::vector<std::string> over;  // the similar hits over max_similar_ms, a line each
   for (std::size_t k = 0; k < parts.size(); ++k) {
     if (!(ppmm[k] > 0)) continue;
-    for (const std::string& png : parts[k].repeat_bodies) {
+    for (std::size_t c = 0; c < parts[k].repeat_bodies.size(); ++c) {
+      const std::string& png = parts[k].repeat_bodies[c];
       std::string body =
           json{{"object", {{"image", base64(png)}, {"pixels_per_mm", ppmm[k]}}}}.dump();
       if (polygons) {  // the cell's own vision traced the capture: its outline in mm
@@ -201,6 +210,15 @@ int main(int argc, char** argv) {
       if (hit) {
         into.server_ms.push_back(a["timing_ms"].value("total", 0.0));
         into.verify_ms.push_back(a["timing_ms"].value("sweep", 0.0));
+        if (one.ms.front() > max_similar_ms) {
+          char line[512];
+          std::snprintf(line, sizeof line,
+                        "  %s, repeat %zu: %.2f ms (inside graspd %.2f ms, re-verification "
+                        "%.2f ms)",
+                        parts[k].name.c_str(), c + 1, one.ms.front(),
+                        into.server_ms.back(), into.verify_ms.back());
+          over.emplace_back(line);
+        }
       }
       ++into.requests;
       into.cpu_s += cpu_seconds(graspd.pid()) - before;
@@ -235,5 +253,6 @@ int main(int argc, char** argv) {
       "target: every similar hit <= %.0f ms over loopback: %s (%ld of %zu, slowest %.2f ms)\n",
       max_similar_ms, met ? "met" : "NOT met", static_cast<long>(within), similar.ms.size(),
       pct(similar.ms, 1.0));
+  for (const std::string& line : over) std::printf("%s\n", line.c_str());
   return met ? 0 : 1;
 }
