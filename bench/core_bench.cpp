@@ -187,6 +187,38 @@ void BM_Quality(benchmark::State& state, const std::string& name,
   state.counters["q"] = g.quality.q;
 }
 
+/// GraspGenerator::score: what the refinement pays for most poses it tries (contacts, enveloping
+/// and Q; no raster counts) at the grasp run(30) finds on the shape.
+void BM_Score(benchmark::State& state, const std::string& name, const grasp::Polygon& shape) {
+  const grasp::Planner planner = make_planner(shape, params_for(Implementation::kFast));
+  const grasp::GraspGenerator& gen = planner.generator();
+  const grasp::HandPose pose = gen.run(kCountAngleDeg).pose;
+  grasp::Grasp g;
+  timed_loop(state, name, [&] {
+    g = gen.score(pose);
+    benchmark::DoNotOptimize(g);
+  });
+  state.counters["q"] = g.quality.q;
+}
+
+/// Planner::refine of the grasp the generator finds at 30 degrees with a similar hit's short
+/// refinement (first step 0.5 mm, at most 300 poses: api/similar.h).
+void BM_Refine(benchmark::State& state, const std::string& name, const grasp::Polygon& shape) {
+  const grasp::Planner planner = make_planner(shape, params_for(Implementation::kFast));
+  const grasp::Grasp start = planner.evaluate(planner.generate(kCountAngleDeg).pose);
+  grasp::RefineParams rp = planner.params().search.refine;
+  rp.step_mm = 0.5;
+  rp.max_evaluations = 300;
+  grasp::Grasp g;
+  timed_loop(state, name, [&] {
+    g = planner.refine(start, rp).value();
+    benchmark::DoNotOptimize(g);
+  });
+  state.counters["q_before"] = start.quality.q;
+  state.counters["q"] = g.quality.q;
+  state.counters["evaluations"] = g.refinement.evaluations;
+}
+
 /// Planner::search (Algorithm 2) over params.search with `threads` std::threads.
 void BM_Sweep(benchmark::State& state, const std::string& name, const grasp::Polygon& shape,
               const grasp::PlanParams& params, int threads) {
@@ -317,6 +349,12 @@ SweepNames register_all() {
     add("BM_Quality/mpeg7_median", [=](benchmark::State& st, const std::string& nm) {
       BM_Quality(st, nm, shape);
     })->Unit(benchmark::kMicrosecond);
+    add("BM_Score/mpeg7_median", [=](benchmark::State& st, const std::string& nm) {
+      BM_Score(st, nm, shape);
+    })->Unit(benchmark::kMicrosecond);
+    add("BM_Refine/mpeg7_median", [=](benchmark::State& st, const std::string& nm) {
+      BM_Refine(st, nm, shape);
+    })->Unit(benchmark::kMillisecond);
     add("BM_Sweep/mpeg7_median/fast/threads:2",
         [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, shape, fast, 2); })
         ->Unit(benchmark::kMillisecond)

@@ -1,6 +1,7 @@
 #include "grasp/core/closure.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -55,10 +56,77 @@ void push_wrench(std::vector<double>& w, Vec2 p, Vec2 f, Vec2 ref, double lambda
   w.push_back(lambda * cross(p - ref, f));
 }
 
+constexpr double kInside = 1e-12;
+
 /// ε of a hull: the distance to its nearest facet when the origin is strictly inside, else 0.
 double epsilon_of(const Hull& h) {
-  constexpr double kInside = 1e-12;
   return h.ok && h.min_offset > kInside ? h.min_offset : 0.0;
+}
+
+/// Up to this many points, hull_epsilon finds the facets itself (every plane through three of
+/// the points with all the others on one side); beyond, qhull does.
+constexpr std::size_t kSmallHull = 16;
+
+struct V3 {
+  double x, y, z;
+};
+V3 sub(const V3& a, const V3& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+double dot3(const V3& a, const V3& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+V3 cross3(const V3& a, const V3& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+
+/// epsilon_of(hull3(points)) for a few points, without qhull's set-up (which costs more than
+/// the hull of the dozen wrenches a hand makes). A facet's plane passes through three of the
+/// points with every other on one side (within a rounding tolerance); the smallest distance from
+/// the origin to such a plane, measured toward the inside, is the hull's. A flat set has its
+/// plane with points on both sides within the tolerance: both orientations count, and one puts
+/// the origin outside or on it (0).
+double small_hull_epsilon(const std::vector<double>& points) {
+  const std::size_t n = points.size() / 3;
+  if (n < 4) return 0.0;
+  std::array<V3, kSmallHull> p{};
+  double scale = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    p[k] = {points[3 * k], points[3 * k + 1], points[3 * k + 2]};
+    scale = std::max({scale, std::abs(p[k].x), std::abs(p[k].y), std::abs(p[k].z)});
+  }
+  if (!(scale > 0)) return 0.0;
+  const double tol = 1e-10 * scale;
+  double best = std::numeric_limits<double>::infinity();
+  bool any = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      for (std::size_t k = j + 1; k < n; ++k) {
+        V3 normal = cross3(sub(p[j], p[i]), sub(p[k], p[i]));
+        const double len = std::sqrt(dot3(normal, normal));
+        if (!(len > 1e-9 * scale * scale)) continue;  // the three lie on a line
+        normal = {normal.x / len, normal.y / len, normal.z / len};
+        const double d = dot3(normal, p[i]);
+        bool below = true, above = true;  // every point on the plane's negative (positive) side
+        for (std::size_t m = 0; m < n && (below || above); ++m) {
+          const double h = dot3(normal, p[m]) - d;
+          below = below && h <= tol;
+          above = above && h >= -tol;
+        }
+        // Outward normal +normal (points below): the origin is d inside; -normal: -d.
+        if (below) best = std::min(best, d);
+        if (above) best = std::min(best, -d);
+        any = any || below || above;
+      }
+    }
+  }
+  return any && best > kInside ? best : 0.0;
+}
+
+/// The frictionless ε of wrench points: small_hull_epsilon for a few, qhull's hull beyond.
+double wrench_epsilon(const std::vector<double>& points) {
+  if (points.size() / 3 <= kSmallHull) return small_hull_epsilon(points);
+  return epsilon_of(hull3(points));
 }
 
 }  // namespace
@@ -98,13 +166,32 @@ Result<ClosureMetrics> closure_metrics(const std::vector<WrenchContact>& contact
     push_wrench(cone, c.point, n + mu * t, reference, torque_scale);
     push_wrench(cone, c.point, n - mu * t, reference, torque_scale);
   }
-  const Hull h0 = hull3(frictionless);
-  m.epsilon_frictionless = epsilon_of(h0);
+  m.epsilon_frictionless = wrench_epsilon(frictionless);
   m.form_closure = m.epsilon_frictionless >= kFormClosureMinEpsilon;
-  const Hull h = mu > 0 ? hull3(cone) : h0;
-  m.epsilon = epsilon_of(h);
+  const Hull h = hull3(mu > 0 ? cone : frictionless);  // for the volume
+  m.epsilon = mu > 0 ? epsilon_of(h) : m.epsilon_frictionless;
   m.volume = h.ok ? h.volume : 0.0;
   return m;
+}
+
+Result<bool> form_closure(const std::vector<WrenchContact>& contacts, Vec2 reference,
+                          double torque_scale) {
+  if (contacts.size() < 2) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "closure needs at least 2 contacts, got " + std::to_string(contacts.size())};
+  }
+  std::vector<double> frictionless;
+  frictionless.reserve(3 * contacts.size());
+  for (const WrenchContact& c : contacts) {
+    const double len = norm(c.normal);
+    if (!std::isfinite(c.point.x) || !std::isfinite(c.point.y) || !std::isfinite(len) ||
+        len < 1e-12 || !std::isfinite(torque_scale) || torque_scale <= 0) {
+      return Error{ErrorCode::kInvalidArgument,
+                   "form closure needs finite contacts, non-zero normals and torque_scale > 0"};
+    }
+    push_wrench(frictionless, c.point, (1.0 / len) * c.normal, reference, torque_scale);
+  }
+  return wrench_epsilon(frictionless) >= kFormClosureMinEpsilon;
 }
 
 std::vector<WrenchContact> grasp_contacts(const Outline& object,

@@ -159,10 +159,11 @@ class PatternSearch {
 
   bool form_closure(const HandPose& pose) const {
     const auto links = place_links(ctx_.params.hand, pose);
-    auto m = closure_metrics(grasp_contacts(ctx_.outline, links, ctx_.params.hand.strip_mm,
-                                            ctx_.params.quality.contact_depth_mm),
-                             {0, 0}, ctx_.torque_scale, 0.0);
-    return m.ok() && m->form_closure;
+    auto closed = grasp::form_closure(grasp_contacts(ctx_.outline, links,
+                                                     ctx_.params.hand.strip_mm,
+                                                     ctx_.params.quality.contact_depth_mm),
+                                      {0, 0}, ctx_.torque_scale);
+    return closed.ok() && *closed;
   }
 
   static bool better(const Score& a, const Score& b, bool robust) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "grasp/core/search.h"
 #include "shapes.h"
@@ -163,6 +164,51 @@ TEST(Closure, DiscGraspsAreRankDeficientWithoutFrictionAndHoldWithIt) {
     EXPECT_LT(m.epsilon_frictionless, 0.02) << "approach " << g.approach_deg;
     EXPECT_GT(m.epsilon, 0.05) << "approach " << g.approach_deg;
   }
+}
+
+// Up to 16 wrenches the frictionless hull is searched facet by facet; beyond, qhull builds it.
+// Each contact three times over is the same hull through qhull: both must give the same epsilon.
+TEST(Closure, TheFacetSearchOfAFewWrenchesAgreesWithQhull) {
+  std::mt19937 rng(57);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int closed = 0, open = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int n = 2 + trial % 7;  // 2..8 contacts: 6..24 wrenches when tripled
+    std::vector<WrenchContact> c, tripled;
+    for (int k = 0; k < n; ++k) {
+      const Vec2 p = {2 * u(rng), 2 * u(rng)};
+      // Mostly toward the middle (a grasp), turned by up to ~70 degrees.
+      const Vec2 normal = rotate(-1.0 * p + Vec2{0.3 * u(rng), 0.3 * u(rng)}, unit_deg(70 * u(rng)));
+      c.push_back({p, normal, k % 6});
+    }
+    for (int r = 0; r < 3; ++r) tripled.insert(tripled.end(), c.begin(), c.end());
+    if (3 * n <= 16) continue;  // both through the facet search: nothing to compare
+    const Vec2 ref = {0.2 * u(rng), 0.2 * u(rng)};
+    const double lambda = 0.5 + 0.5 * (u(rng) + 1);
+    const ClosureMetrics few = metrics(c, ref, lambda, 0.0);
+    const ClosureMetrics many = metrics(tripled, ref, lambda, 0.0);
+    EXPECT_NEAR(few.epsilon_frictionless, many.epsilon_frictionless, 1e-9) << trial;
+    EXPECT_EQ(few.form_closure, many.form_closure) << trial;
+    EXPECT_EQ(few.epsilon, few.epsilon_frictionless) << trial;  // mu = 0: the same hull
+    const auto quick = form_closure(c, ref, lambda);
+    ASSERT_TRUE(quick.ok());
+    EXPECT_EQ(*quick, few.form_closure) << trial;
+    (few.form_closure ? closed : open) += 1;
+  }
+  // Both answers occur, or the comparison says little.
+  EXPECT_GT(closed, 20);
+  EXPECT_GT(open, 20);
+}
+
+TEST(Closure, FormClosureAloneRefusesWhatClosureMetricsRefuses) {
+  EXPECT_FALSE(form_closure({{{1, 0}, {-1, 0}}}, {0, 0}, 1.0).ok());
+  EXPECT_FALSE(form_closure(kFourContacts, {0, 0}, 0.0).ok());
+  std::vector<WrenchContact> zero = kFourContacts;
+  zero[2].normal = {0, 0};
+  EXPECT_FALSE(form_closure(zero, {0, 0}, 1.0).ok());
+  const auto yes = form_closure(kFourContacts, {0, 0}, 1.0);
+  ASSERT_TRUE(yes.ok());
+  EXPECT_TRUE(*yes);
 }
 
 }  // namespace

@@ -5,7 +5,9 @@
 /// A contact pushes on the object along its inward normal n at point p. Its planar wrench about
 /// the reference point c is w = (n_x, n_y, λ (p - c) × n), λ = 1/r the torque scale. With Coulomb
 /// friction μ the contact contributes the two edges of its friction cone, n ± μ t (t = n turned
-/// +90°, unnormalised). Hulls are computed by qhull.
+/// +90°, unnormalised). The frictionless hull of a hand's few contacts is searched facet by facet
+/// (every plane through three wrenches with all the others on one side); larger hulls, the
+/// friction cones' and the volumes are computed by qhull.
 
 #include <array>
 #include <vector>
@@ -48,6 +50,12 @@ struct ClosureMetrics {
 /// non-finite normals, non-finite points, λ <= 0 or μ < 0.
 Result<ClosureMetrics> closure_metrics(const std::vector<WrenchContact>& contacts, Vec2 reference,
                                        double torque_scale, double mu);
+
+/// closure_metrics(contacts, reference, torque_scale, 0).form_closure without the friction
+/// hull or the volume (what the refinement asks of every pose it keeps). Errors as
+/// closure_metrics.
+Result<bool> form_closure(const std::vector<WrenchContact>& contacts, Vec2 reference,
+                          double torque_scale);
 
 /// The contacts of a hand pose on an outline (same frame): for each link, the outline inside
 /// A_n deeper than the contact depth δ (where the link presses, outline.h); of it, the points
