@@ -9,9 +9,63 @@
 
 namespace grasp {
 
+namespace {
+
+/// A side of a convex polygon (or a segment), ready for the x range it spans within horizontal
+/// bands: x = x0 + (y - y_lo) slope for y in [y_lo, y_hi]; a horizontal side spans [x0, x1].
+struct Side {
+  double y_lo, y_hi, x0, x1, slope;
+  bool flat;
+};
+
+template <std::size_t N>
+std::array<Side, N> sides_of(const std::array<Vec2, N>& q) {
+  std::array<Side, N> out{};
+  for (std::size_t k = 0; k < N; ++k) {
+    Vec2 a = q[k], b = q[(k + 1) % N];
+    if (a.y > b.y) std::swap(a, b);
+    Side& e = out[k];
+    e.y_lo = a.y;
+    e.y_hi = b.y;
+    e.flat = b.y == a.y;
+    e.x0 = e.flat ? std::min(a.x, b.x) : a.x;
+    e.x1 = e.flat ? std::max(a.x, b.x) : b.x;
+    e.slope = e.flat ? 0.0 : (b.x - a.x) / (b.y - a.y);
+  }
+  return out;
+}
+
+/// The x range of the sides within [y0, y1]; x_lo > x_hi when none reaches it.
+template <std::size_t N>
+std::array<double, 2> x_range(const std::array<Side, N>& sides, double y0, double y1) {
+  double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo;
+  for (const Side& e : sides) {
+    if (e.y_hi < y0 || e.y_lo > y1) continue;
+    if (e.flat) {
+      x_lo = std::min(x_lo, e.x0);
+      x_hi = std::max(x_hi, e.x1);
+      continue;
+    }
+    const double xa = e.x0 + (std::max(y0, e.y_lo) - e.y_lo) * e.slope;
+    const double xb = e.x0 + (std::min(y1, e.y_hi) - e.y_lo) * e.slope;
+    x_lo = std::min({x_lo, xa, xb});
+    x_hi = std::max({x_hi, xa, xb});
+  }
+  return {x_lo, x_hi};
+}
+
+}  // namespace
+
 Outline::Outline(Polygon poly) : poly_(std::move(poly)) {
   sign_ = signed_area(poly_) >= 0 ? 1.0 : -1.0;
+  inward_.resize(poly_.size());
+  for (size_t k = 0; k < poly_.size(); ++k) {
+    const Vec2 edge = poly_[(k + 1) % poly_.size()] - poly_[k];
+    const double len = norm(edge);
+    inward_[k] = len == 0 ? Vec2{0, 0} : (sign_ / len) * rot90(edge);
+  }
   const Box b = bounding_box(poly_);
+  box_ = b;
   const auto bands =
       static_cast<int>(std::clamp(std::sqrt(static_cast<double>(poly_.size())), 1.0, 4096.0));
   y_min_ = b.min.y;
@@ -32,18 +86,21 @@ Outline::Outline(Polygon poly) : poly_(std::move(poly)) {
   grid_min_ = b.min;
   cell_ = std::max({std::sqrt(w * hgt / std::max(2.0 * static_cast<double>(n), 1.0)),
                     std::max(w, hgt) / 512.0, 1e-6});
+  per_cell_ = 1.0 / cell_;
   columns_ = static_cast<int>(w / cell_) + 1;
   rows_ = static_cast<int>(hgt / cell_) + 1;
   std::vector<int> count(static_cast<size_t>(columns_) * static_cast<size_t>(rows_) + 1, 0);
   for (int pass = 0; pass < 2; ++pass) {
     for (size_t k = 0; k < n; ++k) {
       const std::array<Vec2, 2> e = {poly_[k], poly_[(k + 1) % n]};
+      const auto sides = sides_of(e);
       const double slack = 1e-9 * cell_ + 1e-12;  // a point on a cell's border is in both
       const int lo = row_of(std::min(e[0].y, e[1].y) - slack);
       const int hi = row_of(std::max(e[0].y, e[1].y) + slack);
       for (int j = lo; j <= hi; ++j) {
-        const auto [c0, c1] =
-            cell_columns(e.data(), 2, grid_min_.y + j * cell_, grid_min_.y + (j + 1) * cell_);
+        const auto [x_lo, x_hi] =
+            x_range(sides, grid_min_.y + j * cell_ - slack, grid_min_.y + (j + 1) * cell_ + slack);
+        const auto [c0, c1] = columns_between(x_lo, x_hi);
         for (int c = c0; c <= c1; ++c) {
           const auto cell =
               static_cast<size_t>(j) * static_cast<size_t>(columns_) + static_cast<size_t>(c);
@@ -65,35 +122,16 @@ Outline::Outline(Polygon poly) : poly_(std::move(poly)) {
 
 int Outline::row_of(double y) const {
   // Clamped before the cast: a point far beyond a small part is many cells away.
-  const double row = std::floor((y - grid_min_.y) / cell_);
+  const double row = std::floor((y - grid_min_.y) * per_cell_);
   return static_cast<int>(std::clamp(row, 0.0, static_cast<double>(rows_ - 1)));
 }
 
-std::array<int, 2> Outline::cell_columns(const Vec2* q, std::size_t n, double y0, double y1) const {
+std::array<int, 2> Outline::columns_between(double x_lo, double x_hi) const {
   const double slack = 1e-9 * cell_ + 1e-12;  // a point on a cell's border is in both cells
-  y0 -= slack;
-  y1 += slack;
-  double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo;
-  for (size_t k = 0; k < n; ++k) {
-    const Vec2 a = q[k], b = q[(k + 1) % n];
-    if (std::max(a.y, b.y) < y0 || std::min(a.y, b.y) > y1) continue;
-    double t0 = 0, t1 = 1;
-    const double dy = b.y - a.y;
-    if (dy != 0) {
-      double u0 = (y0 - a.y) / dy, u1 = (y1 - a.y) / dy;
-      if (u0 > u1) std::swap(u0, u1);
-      t0 = std::max(t0, u0);
-      t1 = std::min(t1, u1);
-      if (t0 > t1) continue;
-    }
-    const double xa = a.x + t0 * (b.x - a.x), xb = a.x + t1 * (b.x - a.x);
-    x_lo = std::min({x_lo, xa, xb});
-    x_hi = std::max({x_hi, xa, xb});
-  }
   if (!(x_lo <= x_hi)) return {1, 0};
   const int last = columns_ - 1;
-  const double from = std::floor((x_lo - slack - grid_min_.x) / cell_);
-  const double to = std::floor((x_hi + slack - grid_min_.x) / cell_);
+  const double from = std::floor((x_lo - slack - grid_min_.x) * per_cell_);
+  const double to = std::floor((x_hi + slack - grid_min_.x) * per_cell_);
   if (to < 0 || from > last) return {1, 0};
   return {static_cast<int>(std::max(from, 0.0)), static_cast<int>(std::min(to, double(last)))};
 }
@@ -125,9 +163,11 @@ void Outline::for_edges_near(const std::array<Vec2, 4>& q, F&& f) const {
   const double slack = 1e-9 * cell_ + 1e-12;
   if (y_hi < grid_min_.y - slack || y_lo > grid_min_.y + rows_ * cell_ + slack) return;
   const int lo = row_of(y_lo - slack), hi = row_of(y_hi + slack);
+  const auto sides = sides_of(q);
   for (int j = lo; j <= hi; ++j) {
-    const auto [c0, c1] =
-        cell_columns(q.data(), q.size(), grid_min_.y + j * cell_, grid_min_.y + (j + 1) * cell_);
+    const auto [x_lo, x_hi] =
+        x_range(sides, grid_min_.y + j * cell_ - slack, grid_min_.y + (j + 1) * cell_ + slack);
+    const auto [c0, c1] = columns_between(x_lo, x_hi);
     for (int c = c0; c <= c1; ++c) {
       const auto cell =
           static_cast<size_t>(j) * static_cast<size_t>(columns_) + static_cast<size_t>(c);
@@ -160,6 +200,7 @@ void Outline::for_edges_in_rows(double y0, double y1, F&& f) const {
 }
 
 bool Outline::contains(Vec2 p) const {
+  if (p.x < box_.min.x || p.x > box_.max.x || p.y < box_.min.y || p.y > box_.max.y) return false;
   bool inside = false;
   const size_t n = poly_.size();
   for_edges_in_rows(p.y, p.y, [&](size_t k) {
@@ -175,6 +216,14 @@ namespace {
 
 /// Clips the segment a-b to [s0, s1] x [t0, t1] (Liang-Barsky); false when nothing is inside.
 bool clip_to_box(Vec2& a, Vec2& b, double s0, double s1, double t0, double t1) {
+  if ((a.x < s0 && b.x < s0) || (a.x > s1 && b.x > s1) || (a.y < t0 && b.y < t0) ||
+      (a.y > t1 && b.y > t1)) {
+    return false;  // wholly beyond one side
+  }
+  if (a.x >= s0 && a.x <= s1 && b.x >= s0 && b.x <= s1 && a.y >= t0 && a.y <= t1 && b.y >= t0 &&
+      b.y <= t1) {
+    return true;  // wholly inside
+  }
   double lo = 0, hi = 1;
   const Vec2 d = b - a;
   const double p[4] = {-d.x, d.x, -d.y, d.y};
@@ -198,34 +247,18 @@ bool clip_to_box(Vec2& a, Vec2& b, double s0, double s1, double t0, double t1) {
   return true;
 }
 
-Box strip_box(Vec2 base, Vec2 dir, Vec2 normal, double length, double t0, double t1) {
-  Box b{{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()},
-        {-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()}};
-  for (double s : {0.0, length}) {
-    for (double t : {t0, t1}) {
-      const Vec2 p = base + s * dir + t * normal;
-      b.min = {std::min(b.min.x, p.x), std::min(b.min.y, p.y)};
-      b.max = {std::max(b.max.x, p.x), std::max(b.max.y, p.y)};
-    }
-  }
-  return b;
-}
-
 }  // namespace
 
 void Outline::strip_edge(size_t k, Vec2 base, Vec2 dir, Vec2 normal, double length, double t0,
-                         double t1, const Box& box, std::vector<StripSegment>& out) const {
+                         double t1, std::vector<StripSegment>& out) const {
   const size_t n = poly_.size();
-  const Vec2 pa = poly_[k], pb = poly_[(k + 1) % n];
-  if (std::max(pa.x, pb.x) < box.min.x || std::min(pa.x, pb.x) > box.max.x) return;
-  if (std::max(pa.y, pb.y) < box.min.y || std::min(pa.y, pb.y) > box.max.y) return;
-  Vec2 a{dot(pa - base, dir), dot(pa - base, normal)};
-  Vec2 b{dot(pb - base, dir), dot(pb - base, normal)};
+  const Vec2 da = poly_[k] - base, db = poly_[(k + 1) % n] - base;
+  Vec2 a{dot(da, dir), dot(da, normal)};
+  Vec2 b{dot(db, dir), dot(db, normal)};
   if (!clip_to_box(a, b, 0.0, length, t0, t1)) return;
-  const Vec2 edge = pb - pa;
-  const double len = norm(edge);
-  if (len == 0) return;
-  out.push_back({{a.x, t1 - a.y}, {b.x, t1 - b.y}, (sign_ / len) * rot90(edge)});
+  const Vec2 inward = inward_[k];
+  if (inward.x == 0 && inward.y == 0) return;  // a zero-length edge
+  out.push_back({{a.x, t1 - a.y}, {b.x, t1 - b.y}, inward});
 }
 
 void Outline::axis_edge(size_t k, Vec2 start, Vec2 dir, Vec2 normal, double length,
@@ -255,11 +288,9 @@ void Outline::axis_intervals(Vec2 start, double length, std::vector<double>& cut
 std::vector<StripSegment> Outline::clip_to_strip(Vec2 base, Vec2 dir, Vec2 normal, double length,
                                                  double t0, double t1) const {
   std::vector<StripSegment> out;
-  const Box box = strip_box(base, dir, normal, length, t0, t1);
   const std::array<Vec2, 4> quad = {base + t0 * normal, base + length * dir + t0 * normal,
                                     base + length * dir + t1 * normal, base + t1 * normal};
-  for_edges_near(quad,
-                 [&](size_t k) { strip_edge(k, base, dir, normal, length, t0, t1, box, out); });
+  for_edges_near(quad, [&](size_t k) { strip_edge(k, base, dir, normal, length, t0, t1, out); });
   return out;
 }
 
@@ -279,13 +310,24 @@ void Outline::strip_and_axis(Vec2 base, Vec2 dir, Vec2 normal, double length, do
   scratch.segments.clear();
   scratch.axis.clear();
   scratch.cuts.clear();
-  const Box box = strip_box(base, dir, normal, length, 0.0, h);
   const std::array<Vec2, 4> quad = {base, base + length * dir, base + length * dir + h * normal,
                                     base + h * normal};
+  const size_t n = poly_.size();
   // The axis (t = 0) is a side of the strip: every edge that crosses it is near the strip.
   for_edges_near(quad, [&](size_t k) {
-    axis_edge(k, base, dir, normal, length, scratch.cuts);
-    strip_edge(k, base, dir, normal, length, 0.0, h, box, scratch.segments);
+    const Vec2 pa = poly_[k], pb = poly_[(k + 1) % n];
+    const Vec2 da = pa - base, db = pb - base;
+    Vec2 a{dot(da, dir), dot(da, normal)};
+    Vec2 b{dot(db, dir), dot(db, normal)};
+    if ((a.y > 0) != (b.y > 0)) {  // crosses the axis' line (axis_edge)
+      const double f = a.y / (a.y - b.y);
+      const double s = dot(pa + f * (pb - pa) - base, dir);
+      if (s > 0 && s < length) scratch.cuts.push_back(s);
+    }
+    if (!clip_to_box(a, b, 0.0, length, 0.0, h)) return;  // the rest as strip_edge
+    const Vec2 inward = inward_[k];
+    if (inward.x == 0 && inward.y == 0) return;
+    scratch.segments.push_back({{a.x, h - a.y}, {b.x, h - b.y}, inward});
   });
   axis_intervals(base, length, scratch.cuts, scratch.axis);
 }
@@ -310,47 +352,66 @@ struct Profile {
     last = std::max(last, s1);
   }
 
+  /// p runs linearly from p0 at s0 to p1 at s1; w = clamp(p / δ - 1, 0, 1) is linear between
+  /// where p crosses δ (w = 0) and 2δ (w = 1).
   void add(double s0, double s1, double p0, double p1, double delta) {
     if (s1 <= s0) return;
     depth = std::max({depth, p0, p1});
-    // Split where p crosses δ and 2δ; w is linear on each piece.
-    double cuts[4] = {s0, s1, s1, s1};
-    int m = 1;
-    for (double level : {delta, 2 * delta}) {
-      if ((p0 - level) * (p1 - level) < 0) cuts[m++] = s0 + (level - p0) / (p1 - p0) * (s1 - s0);
+    const double full = 2 * delta;
+    if (p0 <= delta && p1 <= delta) return;  // w = 0 throughout
+    if (p0 >= full && p1 >= full) return add_linear_w(s0, s1, 1, 1);
+    const double w0 = std::clamp(p0 / delta - 1.0, 0.0, 1.0);
+    const double w1 = std::clamp(p1 / delta - 1.0, 0.0, 1.0);
+    // The crossings of δ and 2δ inside (s0, s1), in the order s meets them.
+    double at[2], w_of[2];
+    int m = 0;
+    const double per_p = (s1 - s0) / (p1 - p0);  // p0 != p1: one of them is strictly inside
+    for (const double level : {delta, full}) {
+      if ((p0 - level) * (p1 - level) < 0) {
+        at[m] = s0 + (level - p0) * per_p;
+        w_of[m++] = level == delta ? 0.0 : 1.0;
+      }
     }
-    cuts[m] = s1;
-    std::sort(cuts, cuts + m + 1);
-    auto p_at = [&](double s) { return p0 + (p1 - p0) * (s - s0) / (s1 - s0); };
-    auto w_at = [&](double p) { return std::clamp(p / delta - 1.0, 0.0, 1.0); };
+    if (m == 2 && at[1] < at[0]) {
+      std::swap(at[0], at[1]);
+      std::swap(w_of[0], w_of[1]);
+    }
+    double from = s0, w_from = w0;
     for (int k = 0; k < m; ++k) {
-      const double a = cuts[k], b = cuts[k + 1];
-      add_linear_w(a, b, w_at(p_at(a)), w_at(p_at(b)));
+      add_linear_w(from, at[k], w_from, w_of[k]);
+      from = at[k];
+      w_from = w_of[k];
     }
+    add_linear_w(from, s1, w_from, w1);
   }
 };
-
-double u_at(const StripSegment& g, double s) {
-  return g.a.y + (g.b.y - g.a.y) * (s - g.a.x) / (g.b.x - g.a.x);
-}
 
 std::optional<Contact> link_contact(const Outline& object, const LinkFrame& f, double h,
                                     double delta) {
   const double len = f.length_mm;
   thread_local Outline::StripScratch scratch;
   thread_local std::vector<double> breaks;
-  thread_local std::vector<const StripSegment*> active;
-  thread_local std::vector<std::pair<double, const StripSegment*>> order;
+  thread_local std::vector<std::size_t> active;  // segments spanning the sweep's interval
+  thread_local std::vector<double> slope;        // du/ds of each segment
   // The outline inside A_n and, where the object crosses the link's axis, where it fills A_n to
   // the full depth h.
   object.strip_and_axis(f.base, f.dir, f.normal, len, h, scratch);
   std::vector<StripSegment>& segs = scratch.segments;
   const std::vector<std::array<double, 2>>& axis = scratch.axis;
   if (segs.empty() && axis.empty()) return std::nullopt;
+  Profile pr;
+  // The area of the object inside A_n by Green's theorem over its boundary there: each piece of
+  // outline adds ∫ u ds (s increasing) when the object lies below it (toward the face u = 0) and
+  // takes it away when above; the axis adds h where the object fills it; the face (u = 0) and
+  // the ends (ds = 0) add nothing.
+  for (const auto& iv : axis) pr.area += h * (iv[1] - iv[0]);
   breaks.assign({0.0, len});
-  for (const StripSegment& g : segs) {
+  for (StripSegment& g : segs) {
     breaks.push_back(g.a.x);
     breaks.push_back(g.b.x);
+    if (g.a.x > g.b.x) std::swap(g.a, g.b);
+    const double below = dot(g.inward, f.normal) > 0 ? 1.0 : -1.0;
+    pr.area += below * 0.5 * (g.a.y + g.b.y) * (g.b.x - g.a.x);
   }
   for (const auto& iv : axis) {
     breaks.push_back(iv[0]);
@@ -358,44 +419,42 @@ std::optional<Contact> link_contact(const Outline& object, const LinkFrame& f, d
   }
   std::sort(breaks.begin(), breaks.end());
   breaks.erase(std::unique(breaks.begin(), breaks.end()), breaks.end());
-  // Segments that span an interval's interior, by the sweep over s.
   std::erase_if(segs, [](const StripSegment& g) { return g.a.x == g.b.x; });
-  for (StripSegment& g : segs) {
-    if (g.a.x > g.b.x) std::swap(g.a, g.b);
-  }
+  // Segments that span an interval's interior, by the sweep over s.
   std::sort(segs.begin(), segs.end(),
             [](const StripSegment& x, const StripSegment& y) { return x.a.x < y.a.x; });
-  Profile pr;
+  slope.resize(segs.size());
+  for (size_t k = 0; k < segs.size(); ++k) {
+    slope[k] = (segs[k].b.y - segs[k].a.y) / (segs[k].b.x - segs[k].a.x);
+  }
+  const auto u_at = [&](size_t k, double at) {
+    return segs[k].a.y + slope[k] * (at - segs[k].a.x);
+  };
   active.clear();
   size_t next = 0, iv = 0;
   for (size_t k = 0; k + 1 < breaks.size(); ++k) {
     const double s0 = breaks[k], s1 = breaks[k + 1], mid = 0.5 * (s0 + s1);
     if (s1 <= s0) continue;
-    while (next < segs.size() && segs[next].a.x <= s0) active.push_back(&segs[next++]);
-    std::erase_if(active, [&](const StripSegment* g) { return g->b.x <= s0; });
+    while (next < segs.size() && segs[next].a.x <= s0) active.push_back(next++);
+    std::erase_if(active, [&](size_t g) { return segs[g].b.x <= s0; });
     while (iv < axis.size() && axis[iv][1] <= s0) ++iv;
     const bool on_axis = iv < axis.size() && axis[iv][0] <= s0 && axis[iv][1] >= s1;
-    order.clear();
-    for (const StripSegment* g : active) order.push_back({u_at(*g, mid), g});
-    std::sort(order.begin(), order.end(),
-              [](const auto& x, const auto& y) { return x.first > y.first; });
-    // Cross-section at mid, from the axis (u = h) down to the face (u = 0): inside toggles at
-    // each segment. Linear in s on the interval, so its value at mid integrates exactly.
-    bool inside = on_axis;
-    double above = h, measure = 0;
-    for (const auto& [u, g] : order) {
-      if (inside) measure += above - u;
-      inside = !inside;
-      above = u;
-    }
-    if (inside) measure += above;
-    pr.area += measure * (s1 - s0);
     if (on_axis) {
       pr.add(s0, s1, h, h, delta);
-    } else if (!order.empty()) {
-      const StripSegment& top = *order.front().second;
-      pr.add(s0, s1, u_at(top, s0), u_at(top, s1), delta);
+      continue;
     }
+    // The deepest object point at s: the outline nearest the axis (no segment crosses another
+    // inside the interval, so the one highest at mid is highest throughout).
+    size_t top = segs.size();
+    double top_u = -std::numeric_limits<double>::infinity();
+    for (const size_t g : active) {
+      const double u = u_at(g, mid);
+      if (u > top_u) {
+        top_u = u;
+        top = g;
+      }
+    }
+    if (top < segs.size()) pr.add(s0, s1, u_at(top, s0), u_at(top, s1), delta);
   }
   if (pr.max_w <= 0 || pr.w <= 0) return std::nullopt;
   Contact c;
@@ -403,7 +462,7 @@ std::optional<Contact> link_contact(const Outline& object, const LinkFrame& f, d
   c.center = f.base + s_c * f.dir + h * f.normal;
   c.l_mid_mm = std::abs(s_c - 0.5 * len);
   c.length_mm = std::min(len, pr.w);
-  c.area_mm2 = pr.area;
+  c.area_mm2 = std::clamp(pr.area, 0.0, h * len);
   c.depth_mm = std::min(h, pr.depth);
   c.weight = std::min(1.0, pr.max_w);
   c.s_begin_mm = pr.first;

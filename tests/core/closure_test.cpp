@@ -178,7 +178,8 @@ TEST(Closure, TheFacetSearchOfAFewWrenchesAgreesWithQhull) {
     for (int k = 0; k < n; ++k) {
       const Vec2 p = {2 * u(rng), 2 * u(rng)};
       // Mostly toward the middle (a grasp), turned by up to ~70 degrees.
-      const Vec2 normal = rotate(-1.0 * p + Vec2{0.3 * u(rng), 0.3 * u(rng)}, unit_deg(70 * u(rng)));
+      const Vec2 normal =
+          rotate(-1.0 * p + Vec2{0.3 * u(rng), 0.3 * u(rng)}, unit_deg(70 * u(rng)));
       c.push_back({p, normal, k % 6});
     }
     for (int r = 0; r < 3; ++r) tripled.insert(tripled.end(), c.begin(), c.end());

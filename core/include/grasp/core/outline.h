@@ -75,13 +75,13 @@ class Outline {
   /// Calls f(edge id) once for every edge that may meet the convex quadrilateral q.
   template <typename F>
   void for_edges_near(const std::array<Vec2, 4>& q, F&& f) const;
-  /// The columns [first, last] of grid cells that the part of the convex polygon q (or a segment,
-  /// q with repeated points) between heights y0 and y1 may reach; first > last when none.
-  std::array<int, 2> cell_columns(const Vec2* q, std::size_t n, double y0, double y1) const;
-  /// One edge's part of clip_to_strip (box: the strip's bounding box) and of inside_intervals
-  /// (start: the line's start), and the intervals from the sorted crossings.
+  /// The columns [first, last] of grid cells that x in [x_lo, x_hi] may reach (a point on a
+  /// cell's border is in both cells); first > last when none (x_lo > x_hi or off the grid).
+  std::array<int, 2> columns_between(double x_lo, double x_hi) const;
+  /// One edge's part of clip_to_strip and of inside_intervals (start: the line's start), and
+  /// the intervals from the sorted crossings.
   void strip_edge(std::size_t k, Vec2 base, Vec2 dir, Vec2 normal, double length, double t0,
-                  double t1, const Box& box, std::vector<StripSegment>& out) const;
+                  double t1, std::vector<StripSegment>& out) const;
   void axis_edge(std::size_t k, Vec2 start, Vec2 dir, Vec2 normal, double length,
                  std::vector<double>& cuts) const;
   void axis_intervals(Vec2 start, double length, std::vector<double>& cuts,
@@ -89,11 +89,14 @@ class Outline {
   /// The grid row of height y, clamped to the grid.
   int row_of(double y) const;
   Polygon poly_;
-  double sign_ = 1;  ///< +1 when counter-clockwise: the interior lies left of each edge
+  double sign_ = 1;           ///< +1 when counter-clockwise: the interior lies left of each edge
+  std::vector<Vec2> inward_;  ///< edge k's unit inward normal ({0, 0} for a zero-length edge)
   double y_min_ = 0, band_h_ = 1;
   std::vector<std::vector<int>> bands_;  ///< edge ids (edge k: vertex k to k + 1) per band
   Vec2 grid_min_;                        ///< the grid's lower left corner
   double cell_ = 1;                      ///< a cell's side, mm
+  double per_cell_ = 1;                  ///< 1 / cell_
+  Box box_;                              ///< the polygon's bounding box
   int columns_ = 1, rows_ = 1;
   std::vector<int>
       cell_begin_;  ///< cell c's edges: cell_edges_[cell_begin_[c], [c + 1]), rows first
