@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -202,6 +203,105 @@ TEST(Outline, TheEdgeIndexFindsWhatAScanOfEveryEdgeFinds) {
       }
     }
   }
+}
+
+/// A link's contact by brute force: the cross-section of the strip at each of many s, from the
+/// crossings of every edge with the line across it, integrated by the midpoint rule.
+struct SampledContact {
+  double area = 0, w = 0, sw = 0, max_w = 0, depth = 0;
+  double first = std::numeric_limits<double>::infinity(), last = -first;
+};
+
+SampledContact sample_contact(const Polygon& poly, const LinkFrame& f, double h, double delta,
+                              int samples) {
+  SampledContact out;
+  const double ds = f.length_mm / samples;
+  for (int i = 0; i < samples; ++i) {
+    const double s = (i + 0.5) * ds;
+    const Vec2 o = f.base + s * f.dir;  // the line o + t normal across the strip
+    std::vector<double> t;
+    for (size_t k = 0; k < poly.size(); ++k) {
+      const Vec2 a = poly[k], b = poly[(k + 1) % poly.size()];
+      const double sa = dot(a - o, f.dir), sb = dot(b - o, f.dir);
+      if ((sa > 0) == (sb > 0)) continue;
+      const Vec2 x = a + (sa / (sa - sb)) * (b - a);
+      t.push_back(dot(x - o, f.normal));
+    }
+    std::sort(t.begin(), t.end());
+    // Inside between crossings 0-1, 2-3, ... (even-odd along the line).
+    double measure = 0, nearest = std::numeric_limits<double>::infinity();
+    for (size_t k = 0; k + 1 < t.size(); k += 2) {
+      const double lo = std::max(t[k], 0.0), hi = std::min(t[k + 1], h);
+      if (hi <= lo) continue;
+      measure += hi - lo;
+      nearest = std::min(nearest, lo);  // t = 0 is the axis: the deepest point is nearest it
+    }
+    out.area += measure * ds;
+    if (!std::isfinite(nearest)) continue;
+    const double p = h - nearest;
+    out.depth = std::max(out.depth, p);
+    const double w = std::clamp(p / delta - 1.0, 0.0, 1.0);
+    out.w += w * ds;
+    out.sw += s * w * ds;
+    out.max_w = std::max(out.max_w, w);
+    if (w > 0) {
+      out.first = std::min(out.first, s - 0.5 * ds);
+      out.last = std::max(out.last, s + 0.5 * ds);
+    }
+  }
+  // The deepest point is a vertex inside the strip when samples pass either side of its tip.
+  for (const Vec2& v : poly) {
+    const double s = dot(v - f.base, f.dir), t = dot(v - f.base, f.normal);
+    if (s >= 0 && s <= f.length_mm && t >= 0 && t <= h) out.depth = std::max(out.depth, h - t);
+  }
+  out.max_w = std::max(out.max_w, std::clamp(out.depth / delta - 1.0, 0.0, 1.0));
+  return out;
+}
+
+TEST(Outline, EveryContactNumberIsTheIntegralOfTheSampledProfile) {
+  std::mt19937 rng(31);
+  const std::vector<Polygon> shapes = {testing::disc(60, 720), wiggly(rng, 40, 30),
+                                       wiggly(rng, 400, 30), testing::rectangle(40, 6)};
+  std::uniform_real_distribution<double> at(-35, 35), angle(0, 360), len(5, 60);
+  const double h = 3.0, delta = 0.25;
+  constexpr int kSamples = 20000;
+  int touching = 0;
+  for (size_t s = 0; s < shapes.size(); ++s) {
+    SCOPED_TRACE(s);
+    const Outline o(shapes[s]);
+    for (int k = 0; k < 40; ++k) {
+      LinkFrame f;
+      f.base = {at(rng), at(rng)};
+      f.dir = unit_deg(angle(rng));
+      f.normal = rot90(f.dir);
+      f.length_mm = len(rng);
+      std::array<LinkFrame, kLinkCount> links;
+      links.fill(f);
+      const auto c = measure_contacts(o, links, h, delta)[0];
+      const SampledContact want = sample_contact(shapes[s], f, h, delta, kSamples);
+      const double ds = f.length_mm / kSamples;
+      if (!c) {
+        // Untouched: nowhere deeper than δ by more than what one sample can miss.
+        EXPECT_LT(want.max_w, 0.01) << "link " << k;
+        continue;
+      }
+      ++touching;
+      // The midpoint rule misses up to a sample's width where the profile jumps (an edge across
+      // the link): a few ds of the strip's depth, or of w.
+      EXPECT_NEAR(c->area_mm2, want.area, 4 * ds * h + 1e-3 * want.area) << "link " << k;
+      EXPECT_NEAR(c->depth_mm, want.depth, 1e-3) << "link " << k;
+      EXPECT_NEAR(c->weight, want.max_w, 4e-3) << "link " << k;
+      EXPECT_NEAR(c->length_mm, want.w, 4 * ds + 1e-3 * want.w) << "link " << k;
+      if (want.w > 0.05) {
+        const Vec2 center = f.base + (want.sw / want.w) * f.dir + h * f.normal;
+        EXPECT_NEAR(norm(c->center - center), 0.0, 4 * ds * f.length_mm / want.w + 1e-3)
+            << "link " << k;
+        EXPECT_NEAR(c->s_begin_mm, want.first, 2 * ds + 1e-3) << "link " << k;
+        EXPECT_NEAR(c->s_end_mm, want.last, 2 * ds + 1e-3) << "link " << k;
+      }
+    }
+  }
+  EXPECT_GT(touching, 40);  // the comparison covers many contacts
 }
 
 }  // namespace
