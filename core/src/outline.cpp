@@ -249,27 +249,26 @@ bool clip_to_box(Vec2& a, Vec2& b, double s0, double s1, double t0, double t1) {
 
 }  // namespace
 
-void Outline::strip_edge(size_t k, Vec2 base, Vec2 dir, Vec2 normal, double length, double t0,
-                         double t1, std::vector<StripSegment>& out) const {
-  const size_t n = poly_.size();
-  const Vec2 da = poly_[k] - base, db = poly_[(k + 1) % n] - base;
-  Vec2 a{dot(da, dir), dot(da, normal)};
-  Vec2 b{dot(db, dir), dot(db, normal)};
+void Outline::strip_piece(size_t k, Vec2 a, Vec2 b, double length, double t0, double t1,
+                          std::vector<StripSegment>& out) const {
   if (!clip_to_box(a, b, 0.0, length, t0, t1)) return;
   const Vec2 inward = inward_[k];
   if (inward.x == 0 && inward.y == 0) return;  // a zero-length edge
   out.push_back({{a.x, t1 - a.y}, {b.x, t1 - b.y}, inward});
 }
 
-void Outline::axis_edge(size_t k, Vec2 start, Vec2 dir, Vec2 normal, double length,
-                        std::vector<double>& cuts) const {
-  const size_t n = poly_.size();
-  const Vec2 pa = poly_[k], pb = poly_[(k + 1) % n];
-  const double ta = dot(pa - start, normal), tb = dot(pb - start, normal);
+void Outline::axis_cut(size_t k, double ta, double tb, Vec2 start, Vec2 dir, double length,
+                       std::vector<double>& cuts) const {
   if ((ta > 0) == (tb > 0)) return;
+  const Vec2 pa = poly_[k], pb = poly_[(k + 1) % poly_.size()];
   const double f = ta / (ta - tb);
   const double s = dot(pa + f * (pb - pa) - start, dir);
   if (s > 0 && s < length) cuts.push_back(s);
+}
+
+std::array<Vec2, 2> Outline::edge_in_frame(size_t k, Vec2 origin, Vec2 dir, Vec2 normal) const {
+  const Vec2 da = poly_[k] - origin, db = poly_[(k + 1) % poly_.size()] - origin;
+  return {Vec2{dot(da, dir), dot(da, normal)}, Vec2{dot(db, dir), dot(db, normal)}};
 }
 
 void Outline::axis_intervals(Vec2 start, double length, std::vector<double>& cuts,
@@ -290,7 +289,10 @@ std::vector<StripSegment> Outline::clip_to_strip(Vec2 base, Vec2 dir, Vec2 norma
   std::vector<StripSegment> out;
   const std::array<Vec2, 4> quad = {base + t0 * normal, base + length * dir + t0 * normal,
                                     base + length * dir + t1 * normal, base + t1 * normal};
-  for_edges_near(quad, [&](size_t k) { strip_edge(k, base, dir, normal, length, t0, t1, out); });
+  for_edges_near(quad, [&](size_t k) {
+    const auto [a, b] = edge_in_frame(k, base, dir, normal);
+    strip_piece(k, a, b, length, t0, t1, out);
+  });
   return out;
 }
 
@@ -298,8 +300,10 @@ std::vector<std::array<double, 2>> Outline::inside_intervals(Vec2 base, Vec2 dir
                                                              double length, double t) const {
   const Vec2 start = base + t * normal, end = start + length * dir;
   std::vector<double> cuts;
-  for_edges_near({start, end, end, start},
-                 [&](size_t k) { axis_edge(k, start, dir, normal, length, cuts); });
+  for_edges_near({start, end, end, start}, [&](size_t k) {
+    const auto [a, b] = edge_in_frame(k, start, dir, normal);
+    axis_cut(k, a.y, b.y, start, dir, length, cuts);
+  });
   std::vector<std::array<double, 2>> out;
   axis_intervals(start, length, cuts, out);
   return out;
@@ -312,22 +316,11 @@ void Outline::strip_and_axis(Vec2 base, Vec2 dir, Vec2 normal, double length, do
   scratch.cuts.clear();
   const std::array<Vec2, 4> quad = {base, base + length * dir, base + length * dir + h * normal,
                                     base + h * normal};
-  const size_t n = poly_.size();
   // The axis (t = 0) is a side of the strip: every edge that crosses it is near the strip.
   for_edges_near(quad, [&](size_t k) {
-    const Vec2 pa = poly_[k], pb = poly_[(k + 1) % n];
-    const Vec2 da = pa - base, db = pb - base;
-    Vec2 a{dot(da, dir), dot(da, normal)};
-    Vec2 b{dot(db, dir), dot(db, normal)};
-    if ((a.y > 0) != (b.y > 0)) {  // crosses the axis' line (axis_edge)
-      const double f = a.y / (a.y - b.y);
-      const double s = dot(pa + f * (pb - pa) - base, dir);
-      if (s > 0 && s < length) scratch.cuts.push_back(s);
-    }
-    if (!clip_to_box(a, b, 0.0, length, 0.0, h)) return;  // the rest as strip_edge
-    const Vec2 inward = inward_[k];
-    if (inward.x == 0 && inward.y == 0) return;
-    scratch.segments.push_back({{a.x, h - a.y}, {b.x, h - b.y}, inward});
+    const auto [a, b] = edge_in_frame(k, base, dir, normal);
+    axis_cut(k, a.y, b.y, base, dir, length, scratch.cuts);
+    strip_piece(k, a, b, length, 0.0, h, scratch.segments);
   });
   axis_intervals(base, length, scratch.cuts, scratch.axis);
 }

@@ -78,12 +78,16 @@ class Outline {
   /// The columns [first, last] of grid cells that x in [x_lo, x_hi] may reach (a point on a
   /// cell's border is in both cells); first > last when none (x_lo > x_hi or off the grid).
   std::array<int, 2> columns_between(double x_lo, double x_hi) const;
-  /// One edge's part of clip_to_strip and of inside_intervals (start: the line's start), and
-  /// the intervals from the sorted crossings.
-  void strip_edge(std::size_t k, Vec2 base, Vec2 dir, Vec2 normal, double length, double t0,
-                  double t1, std::vector<StripSegment>& out) const;
-  void axis_edge(std::size_t k, Vec2 start, Vec2 dir, Vec2 normal, double length,
-                 std::vector<double>& cuts) const;
+  /// Edge k's ends in the frame (origin, dir, normal): (s, t) = (dot(p - origin, dir),
+  /// dot(p - origin, normal)).
+  std::array<Vec2, 2> edge_in_frame(std::size_t k, Vec2 origin, Vec2 dir, Vec2 normal) const;
+  /// Edge k's part of clip_to_strip, from its ends a, b in the strip's frame.
+  void strip_piece(std::size_t k, Vec2 a, Vec2 b, double length, double t0, double t1,
+                   std::vector<StripSegment>& out) const;
+  /// Where edge k (its ends at ta, tb across the line start + s dir) crosses the line, when in
+  /// (0, length): a cut of inside_intervals. And the intervals from the sorted cuts.
+  void axis_cut(std::size_t k, double ta, double tb, Vec2 start, Vec2 dir, double length,
+                std::vector<double>& cuts) const;
   void axis_intervals(Vec2 start, double length, std::vector<double>& cuts,
                       std::vector<std::array<double, 2>>& out) const;
   /// The grid row of height y, clamped to the grid.
