@@ -349,7 +349,6 @@ struct Profile {
   /// where p crosses δ (w = 0) and 2δ (w = 1).
   void add(double s0, double s1, double p0, double p1, double delta) {
     if (s1 <= s0) return;
-    depth = std::max({depth, p0, p1});
     const double full = 2 * delta;
     if (p0 <= delta && p1 <= delta) return;  // w = 0 throughout
     if (p0 >= full && p1 >= full) return add_linear_w(s0, s1, 1, 1);
@@ -398,24 +397,42 @@ std::optional<Contact> link_contact(const Outline& object, const LinkFrame& f, d
   // takes it away when above; the axis adds h where the object fills it; the face (u = 0) and
   // the ends (ds = 0) add nothing.
   for (const auto& iv : axis) pr.area += h * (iv[1] - iv[0]);
-  breaks.assign({0.0, len});
   for (StripSegment& g : segs) {
-    breaks.push_back(g.a.x);
-    breaks.push_back(g.b.x);
     if (g.a.x > g.b.x) std::swap(g.a, g.b);
     const double below = dot(g.inward, f.normal) > 0 ? 1.0 : -1.0;
     pr.area += below * 0.5 * (g.a.y + g.b.y) * (g.b.x - g.a.x);
   }
+  // The deepest point: where the object fills A_n to the axis, else the deepest end of a piece
+  // across s (the profile's top at each s is the deepest piece there). The sweep then needs only
+  // the pieces deeper than δ somewhere: one nowhere deeper gives w = 0 where it is on top, and
+  // so does every piece below it.
   for (const auto& iv : axis) {
-    breaks.push_back(iv[0]);
-    breaks.push_back(iv[1]);
+    if (iv[1] > iv[0]) pr.depth = h;
   }
-  std::sort(breaks.begin(), breaks.end());
-  breaks.erase(std::unique(breaks.begin(), breaks.end()), breaks.end());
-  std::erase_if(segs, [](const StripSegment& g) { return g.a.x == g.b.x; });
+  for (const StripSegment& g : segs) {
+    if (g.a.x != g.b.x) pr.depth = std::max({pr.depth, g.a.y, g.b.y});
+  }
+  std::erase_if(segs, [&](const StripSegment& g) { return std::max(g.a.y, g.b.y) <= delta; });
+  // The sweep's breaks: the ends of every piece (across s or not) and of the axis' intervals.
+  // The pieces' starts come sorted with the pieces; the rest are sorted apart and merged in.
+  thread_local std::vector<double> rest;
+  rest.assign({0.0, len});
+  for (const StripSegment& g : segs) rest.push_back(g.b.x);
+  for (const auto& iv : axis) {
+    rest.push_back(iv[0]);
+    rest.push_back(iv[1]);
+  }
+  std::sort(rest.begin(), rest.end());
   // Segments that span an interval's interior, by the sweep over s.
   std::sort(segs.begin(), segs.end(),
             [](const StripSegment& x, const StripSegment& y) { return x.a.x < y.a.x; });
+  breaks.clear();
+  for (size_t i = 0, j = 0; i < rest.size() || j < segs.size();) {
+    const bool from_rest = j == segs.size() || (i < rest.size() && rest[i] < segs[j].a.x);
+    const double v = from_rest ? rest[i++] : segs[j++].a.x;
+    if (breaks.empty() || v != breaks.back()) breaks.push_back(v);
+  }
+  std::erase_if(segs, [](const StripSegment& g) { return g.a.x == g.b.x; });
   slope.resize(segs.size());
   for (size_t k = 0; k < segs.size(); ++k) {
     slope[k] = (segs[k].b.y - segs[k].a.y) / (segs[k].b.x - segs[k].a.x);
