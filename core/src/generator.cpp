@@ -312,10 +312,12 @@ bool GraspGenerator::feasible(const std::array<LinkFrame, kLinkCount>& links,
   for (int n = 0; n < kLinkCount; ++n) {
     if (h[static_cast<size_t>(label_outer(n) + 1)] != 0) return false;
   }
-  for (const LinkFrame& link : links) {
-    if (obstacle_overlaps(link)) return false;
-  }
-  return true;
+  return clear_of_obstacles(links);
+}
+
+bool GraspGenerator::clear_of_obstacles(const std::array<LinkFrame, kLinkCount>& links) const {
+  return std::none_of(links.begin(), links.end(),
+                      [&](const LinkFrame& link) { return obstacle_overlaps(link); });
 }
 
 HandPose GraspGenerator::start_pose(double approach_deg) const {
@@ -534,9 +536,9 @@ Grasp GraspGenerator::score(const HandPose& pose,
 }
 
 bool GraspGenerator::counted_feasible(const std::array<LinkFrame, kLinkCount>& links) const {
-  Histogram h;
-  counter_->count(links, h);
-  return feasible(links, h);
+  // feasible(links, h) without the inner strips' counts, and no further than the first outer
+  // strip that holds object.
+  return counter_->outer_clear(links) && clear_of_obstacles(links);
 }
 
 }  // namespace grasp

@@ -31,7 +31,7 @@ HandPose random_pose(std::mt19937& rng, double radius, const HandModel& hand) {
 TEST(Generator, FastCountsEqualLiteralHistogramOn500RandomPoses) {
   std::mt19937 rng(2012);
   HandModel hand;
-  int poses = 0, touching = 0;
+  int poses = 0, touching = 0, outer_hit = 0;
   for (Coverage cov : {Coverage::kArea, Coverage::kBinary}) {
     for (int shape = 0; shape < 5; ++shape) {
       const double r = std::uniform_real_distribution<double>(15, 35)(rng);
@@ -63,6 +63,13 @@ TEST(Generator, FastCountsEqualLiteralHistogramOn500RandomPoses) {
                 << "pose " << poses << " bin " << m;
           }
         }
+        // The feasibility test's path: no object in any outer strip, as count() says.
+        bool clear = true;
+        for (int n = 0; n < kLinkCount; ++n)
+          clear = clear && hl[static_cast<size_t>(label_outer(n) + 1)] == 0;
+        ASSERT_EQ(fast->outer_clear(links), clear) << "pose " << poses;
+        ASSERT_EQ(literal->outer_clear(links), clear) << "pose " << poses;
+        outer_hit += clear ? 0 : 1;
         for (int n = 0; n < kLinkCount; ++n) {
           if (hf[static_cast<size_t>(label_inner(n) + 1)] > 0) {
             ++touching;
@@ -74,6 +81,7 @@ TEST(Generator, FastCountsEqualLiteralHistogramOn500RandomPoses) {
   }
   EXPECT_EQ(poses, 500);
   EXPECT_GT(touching, 150);  // the poses exercise overlap, not just empty strips
+  EXPECT_GT(outer_hit, 50);  // and outer strips with object as well as without
 }
 
 TEST(Generator, StripPixelCountsMatchStripArea) {

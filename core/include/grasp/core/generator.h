@@ -46,6 +46,16 @@ class OverlapCounter {
   virtual void count_forces(const std::array<LinkFrame, kLinkCount>& links, Histogram& h) const {
     count(links, h);
   }
+  /// Whether no object pixel lies in any outer strip B_n (every H(L(B_n) + 1) of count() is 0).
+  /// The default calls count_forces().
+  virtual bool outer_clear(const std::array<LinkFrame, kLinkCount>& links) const {
+    Histogram h;
+    count_forces(links, h);
+    for (int n = 0; n < kLinkCount; ++n) {
+      if (h[static_cast<size_t>(label_outer(n) + 1)] != 0) return false;
+    }
+    return true;
+  }
 };
 
 /// canvas_half_mm: half side of the literal method's square images, large enough to hold the
@@ -141,6 +151,8 @@ class GraspGenerator {
   bool feasible(const std::array<LinkFrame, kLinkCount>& links, const Histogram& h) const;
   /// Whether some obstacle overlaps either strip of link n (exact polygons).
   bool obstacle_overlaps(const LinkFrame& link) const;
+  /// No link overlaps an obstacle (the second half of feasible()).
+  bool clear_of_obstacles(const std::array<LinkFrame, kLinkCount>& links) const;
   /// Runs Algorithm 1 at approach angle θp (degrees) from start_pose(θp).
   Grasp run(double approach_deg) const;
   /// Runs Algorithm 1 from a given pose (its palm angle is the approach angle), e.g. a warm start
