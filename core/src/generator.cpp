@@ -520,6 +520,18 @@ Grasp GraspGenerator::score(const HandPose& pose) const {
   return score(pose, place_links(hand_, pose));
 }
 
+std::optional<Grasp> GraspGenerator::score_within(const HandPose& pose, double max_depth_mm,
+                                                  int first_link) const {
+  const auto links = place_links(hand_, pose);
+  Grasp g;
+  if (!measure_contacts_within(outline_, links, hand_.strip_mm, quality_.contact_depth_mm,
+                               max_depth_mm, first_link, g.contacts)) {
+    return std::nullopt;
+  }
+  scored(pose, g);
+  return g;
+}
+
 bool GraspGenerator::feasible(const HandPose& pose) const {
   return counted_feasible(place_links(hand_, pose));
 }
@@ -527,12 +539,16 @@ bool GraspGenerator::feasible(const HandPose& pose) const {
 Grasp GraspGenerator::score(const HandPose& pose,
                             const std::array<LinkFrame, kLinkCount>& links) const {
   Grasp g;
+  g.contacts = measure_contacts(outline_, links, hand_.strip_mm, quality_.contact_depth_mm);
+  scored(pose, g);
+  return g;
+}
+
+void GraspGenerator::scored(const HandPose& pose, Grasp& g) const {
   g.approach_deg = pose.palm_angle_deg;
   g.pose = pose;
-  g.contacts = measure_contacts(outline_, links, hand_.strip_mm, quality_.contact_depth_mm);
   g.enveloping = enveloping(g.contacts);
   g.quality = quality(hand_, pose.joint_deg, g.contacts, quality_);
-  return g;
 }
 
 bool GraspGenerator::counted_feasible(const std::array<LinkFrame, kLinkCount>& links) const {

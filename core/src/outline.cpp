@@ -485,11 +485,21 @@ std::optional<Contact> link_contact(const Outline& object, const LinkFrame& f, d
 Contacts measure_contacts(const Outline& object, const std::array<LinkFrame, kLinkCount>& links,
                           double strip_mm, double contact_depth_mm) {
   Contacts out;
-  for (int n = 0; n < kLinkCount; ++n) {
-    out[static_cast<size_t>(n)] =
-        link_contact(object, links[static_cast<size_t>(n)], strip_mm, contact_depth_mm);
-  }
+  measure_contacts_within(object, links, strip_mm, contact_depth_mm,
+                          std::numeric_limits<double>::infinity(), 0, out);
   return out;
+}
+
+bool measure_contacts_within(const Outline& object, const std::array<LinkFrame, kLinkCount>& links,
+                             double strip_mm, double contact_depth_mm, double max_depth_mm,
+                             int first, Contacts& out) {
+  out = {};
+  for (int k = 0; k < kLinkCount; ++k) {
+    const auto n = static_cast<size_t>((first + k) % kLinkCount);
+    out[n] = link_contact(object, links[n], strip_mm, contact_depth_mm);
+    if (out[n] && out[n]->depth_mm > max_depth_mm) return false;
+  }
+  return true;
 }
 
 bool touches_palm(const Contacts& c) {

@@ -73,6 +73,20 @@ double deepest_mm(const Grasp& g) {
   return d;
 }
 
+/// The link of the deepest contact (0 when none touches).
+int deepest_link(const Grasp& g) {
+  int out = 0;
+  double d = -1;
+  for (int n = 0; n < kLinkCount; ++n) {
+    const auto& c = g.contacts[static_cast<size_t>(n)];
+    if (c && c->depth_mm > d) {
+      d = c->depth_mm;
+      out = n;
+    }
+  }
+  return out;
+}
+
 /// The rank score, compared lexicographically: (q_robust, Q) or (Q) alone.
 struct Score {
   double robust = 0, q = 0;
@@ -88,6 +102,7 @@ class PatternSearch {
         stop_(stop),
         start_depth_(deepest_mm(start)),
         start_closure_(form_closure(start.pose)),
+        deepest_link_(deepest_link(start)),
         best_(start),
         x_(to_vec(start.pose)),
         scale_(travel_scale(ctx.params.hand)) {
@@ -151,16 +166,17 @@ class PatternSearch {
     return out;
   }
 
-  /// A pose scored without its feasibility (try_move asks for it when the score is worth it).
-  Grasp score(const HandPose& p) {
+  /// A pose scored without its feasibility (try_move asks for it when the score is worth it);
+  /// nullopt when a contact goes deeper than the start's deepest (a rule of try_move), found
+  /// from the link that was deepest in the pose kept, the likeliest to.
+  std::optional<Grasp> score(const HandPose& p) {
     ++evaluations_;
-    return ctx_.generator.score(p);
+    return ctx_.generator.score_within(p, start_depth_ + 1e-9, deepest_link_);
   }
 
   bool form_closure(const HandPose& pose) const {
     const auto links = place_links(ctx_.params.hand, pose);
-    auto closed = grasp::form_closure(grasp_contacts(ctx_.outline, links,
-                                                     ctx_.params.hand.strip_mm,
+    auto closed = grasp::form_closure(grasp_contacts(ctx_.outline, links, ctx_.params.hand.strip_mm,
                                                      ctx_.params.quality.contact_depth_mm),
                                       {0, 0}, ctx_.torque_scale);
     return closed.ok() && *closed;
@@ -178,9 +194,11 @@ class PatternSearch {
     Vec8 y = x_;
     for (size_t i = 0; i < y.size(); ++i) y[i] += step * scale_[i] * d[i];
     const HandPose pose = to_pose(y, ctx_.params.hand);
-    // Scored from the outline first: most poses fail on their Q, and need no raster counts.
-    Grasp g = score(pose);
-    if (!g.enveloping || deepest_mm(g) > start_depth_ + 1e-9) return false;
+    // Scored from the outline first: most poses fail on their depth or their Q, and need no
+    // raster counts.
+    std::optional<Grasp> scored = score(pose);
+    if (!scored || !scored->enveloping) return false;
+    Grasp& g = *scored;
     // q_robust <= Q: a pose whose Q (capped) cannot beat the current score is not worth more.
     Score s{std::min(g.quality.q, cap_), g.quality.q};
     if (!better(s, score_, robust_)) return false;
@@ -193,6 +211,7 @@ class PatternSearch {
       s.robust = std::min(g.q_robust, cap_);
       if (!better(s, score_, robust_)) return false;
     }
+    deepest_link_ = deepest_link(g);
     best_ = std::move(g);
     score_ = s;
     x_ = to_vec(pose);
@@ -216,6 +235,7 @@ class PatternSearch {
   const StopPredicate& stop_;
   double start_depth_;
   bool start_closure_;
+  int deepest_link_;
   Grasp best_;
   Vec8 x_;
   Vec8 scale_;

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 
 #include "grasp/core/hand.h"
 #include "grasp/core/obstacles.h"
@@ -166,6 +167,11 @@ class GraspGenerator {
   /// alone, for a caller that may not need the raster's counts (refinement rejects most poses on
   /// their Q). evaluate(p) is score(p) with feasible = feasible(p).
   Grasp score(const HandPose& pose) const;
+  /// score(pose) when no contact is deeper than max_depth_mm (depth_mm), else nullopt, found
+  /// as soon as one is: the links are measured from first_link on (the refinement's likeliest
+  /// to go too deep first), so a pose that fails costs what its first links cost.
+  std::optional<Grasp> score_within(const HandPose& pose, double max_depth_mm,
+                                    int first_link) const;
   /// The feasibility rule for a pose (the counts of its links on the raster).
   bool feasible(const HandPose& pose) const;
   /// H for a pose (tests compare implementations with it).
@@ -188,6 +194,8 @@ class GraspGenerator {
   std::unique_ptr<OverlapCounter> obstacle_counter_;  ///< null when no obstacle is within reach
   /// score and feasible for links already placed (evaluate places them once for both).
   Grasp score(const HandPose& pose, const std::array<LinkFrame, kLinkCount>& links) const;
+  /// g's approach, pose, enveloping and Q from pose and g.contacts.
+  void scored(const HandPose& pose, Grasp& g) const;
   bool counted_feasible(const std::array<LinkFrame, kLinkCount>& links) const;
   /// The step control's clearance map, built by the first run (scoring poses never needs it).
   const class ClearanceMap& clearance() const;

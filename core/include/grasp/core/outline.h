@@ -110,6 +110,12 @@ class Outline {
 /// Every link's contact with the object (eqs 2-8's inputs) for depth δ = contact_depth_mm.
 Contacts measure_contacts(const Outline& object, const std::array<LinkFrame, kLinkCount>& links,
                           double strip_mm, double contact_depth_mm);
+/// measure_contacts into out, link first and on in id order (wrapping round), stopping with
+/// false at the first contact deeper than max_depth_mm (out then holds the links measured so
+/// far); true when none is.
+bool measure_contacts_within(const Outline& object, const std::array<LinkFrame, kLinkCount>& links,
+                             double strip_mm, double contact_depth_mm, double max_depth_mm,
+                             int first, Contacts& out);
 
 /// Link id ranges of the three parts that an enveloping grasp touches the object with.
 bool touches_palm(const Contacts& c);
