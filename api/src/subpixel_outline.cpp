@@ -128,6 +128,10 @@ Polygon smooth_outline(const Polygon& loop, bool sharpen) {
   // Gaussian smoothing along the outline, within each arc between corners.
   const double sigma = kOutlineSmoothingPx / step;
   const int reach = static_cast<int>(std::ceil(3 * sigma));
+  std::vector<double> tap(static_cast<std::size_t>(reach) + 1);  // the weight j samples away
+  for (int j = 0; j <= reach; ++j) {
+    tap[static_cast<std::size_t>(j)] = std::exp(-0.5 * (j / sigma) * (j / sigma));
+  }
   Polygon out;
   out.reserve(q.size());
   for (int i = 0; i < n; ++i) {
@@ -141,7 +145,7 @@ Polygon smooth_outline(const Polygon& loop, bool sharpen) {
       for (int j = dir > 0 ? 0 : 1; j <= reach; ++j) {
         const int m = i + dir * j;
         if (j > 0 && fixed[static_cast<std::size_t>(((m % n) + n) % n)]) break;
-        const double w = std::exp(-0.5 * (j / sigma) * (j / sigma));
+        const double w = tap[static_cast<std::size_t>(j)];
         sum = sum + w * at(m);
         weight += w;
       }
