@@ -144,12 +144,8 @@ std::pair<std::int64_t, std::int64_t> border_light(const cv::Mat& light) {
 /// Removes 8-connected components below min_px; returns how many were removed.
 int remove_specks(cv::Mat& mask, int min_px) {
   if (min_px <= 1) return 0;
-  // Labelled within the box of the object pixels only: a picture is mostly background.
-  const cv::Rect box = cv::boundingRect(mask);
-  if (box.empty()) return 0;
-  cv::Mat within = mask(box);
   cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(within, labels, stats, centroids, 8, CV_32S);
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
   std::vector<std::uint8_t> keep(static_cast<std::size_t>(n), 255);
   keep[0] = 0;
   int removed = 0;
@@ -160,10 +156,10 @@ int remove_specks(cv::Mat& mask, int min_px) {
     }
   }
   if (removed == 0) return 0;
-  for (int r = 0; r < within.rows; ++r) {
+  for (int r = 0; r < mask.rows; ++r) {
     const int* lab = labels.ptr<int>(r);
-    std::uint8_t* out = within.ptr<std::uint8_t>(r);
-    for (int c = 0; c < within.cols; ++c) out[c] = keep[static_cast<std::size_t>(lab[c])];
+    std::uint8_t* out = mask.ptr<std::uint8_t>(r);
+    for (int c = 0; c < mask.cols; ++c) out[c] = keep[static_cast<std::size_t>(lab[c])];
   }
   return removed;
 }
