@@ -12,7 +12,9 @@
 // (default 5) at other turns and sub-pixel shifts at the first one's scale -- similar hits, or
 // full plans when rejected. With --polygons the repeats are sent as the outline the client
 // traces from each capture (api::extract_object at the same scale), as a cell whose vision finds
-// the outline itself would send them, instead of the picture.
+// the outline itself would send them, instead of the picture. Every repeat's body is made
+// before the first is sent, and this process runs OpenCV on one thread, so that its own work
+// does not take the cores from graspd between requests.
 //
 // Prints the similar hits' share of the repeats; per kind, the count, the latency over loopback
 // (p50, p90, max) and graspd's CPU time per request (utime + stime of the process over the
@@ -32,6 +34,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <sstream>
@@ -128,6 +131,9 @@ int main(int argc, char** argv) {
     std::printf("similar_hits: %s not found; nothing to measure\n", dir.c_str());
     return 0;
   }
+  // OpenCV's own worker threads keep spinning for a while after each parallel call: in this
+  // process they would take CPU from graspd's workers on the same cores.
+  cv::setNumThreads(1);
   const std::vector<fs::path> files = grasp::testing::list_silhouettes(dir);
   grasp::testing::GraspdProcess graspd({"--workers", workers});
   if (graspd.port() <= 0 || !graspd.wait_ready()) {
@@ -182,14 +188,12 @@ int main(int argc, char** argv) {
   for (const Part& p : parts) post(p.first_body, exact);
   c0 = cpu_seconds(graspd.pid());
   exact.cpu_s = c0 - c1;
-  // The repeats: similar hits and full plans interleave, so each request's CPU is read on its
-  // own (clock ticks of 10 ms: exact only summed over many requests).
-  int hits = 0, total = 0;
-  std::vector<std::string> over;  // the similar hits over max_similar_ms, a line each
+  // The repeats' bodies, made before any is sent: the client's own tracing (--polygons) is a
+  // cell's vision, which runs elsewhere, not between graspd's requests on its cores.
+  std::vector<std::vector<std::string>> bodies(parts.size());
   for (std::size_t k = 0; k < parts.size(); ++k) {
     if (!(ppmm[k] > 0)) continue;
-    for (std::size_t c = 0; c < parts[k].repeat_bodies.size(); ++c) {
-      const std::string& png = parts[k].repeat_bodies[c];
+    for (const std::string& png : parts[k].repeat_bodies) {
       std::string body =
           json{{"object", {{"image", base64(png)}, {"pixels_per_mm", ppmm[k]}}}}.dump();
       if (polygons) {  // the cell's own vision traced the capture: its outline in mm
@@ -201,6 +205,16 @@ int main(int argc, char** argv) {
         for (const grasp::Vec2& v : traced->polygon_mm) points.push_back({v.x, v.y});
         body = json{{"object", {{"polygon", points}}}}.dump();
       }
+      bodies[k].push_back(std::move(body));
+    }
+  }
+  // The repeats: similar hits and full plans interleave, so each request's CPU is read on its
+  // own (clock ticks of 10 ms: exact only summed over many requests).
+  int hits = 0, total = 0;
+  std::vector<std::string> over;  // the similar hits over max_similar_ms, a line each
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    for (std::size_t c = 0; c < bodies[k].size(); ++c) {
+      const std::string& body = bodies[k][c];
       Phase one;
       const double before = cpu_seconds(graspd.pid());
       const json a = post(body, one);
@@ -215,8 +229,8 @@ int main(int argc, char** argv) {
           std::snprintf(line, sizeof line,
                         "  %s, repeat %zu: %.2f ms (inside graspd %.2f ms, re-verification "
                         "%.2f ms)",
-                        parts[k].name.c_str(), c + 1, one.ms.front(),
-                        into.server_ms.back(), into.verify_ms.back());
+                        parts[k].name.c_str(), c + 1, one.ms.front(), into.server_ms.back(),
+                        into.verify_ms.back());
           over.emplace_back(line);
         }
       }
