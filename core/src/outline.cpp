@@ -56,6 +56,27 @@ std::array<double, 2> x_range(const std::array<Side, N>& sides, double y0, doubl
 
 }  // namespace
 
+template <std::size_t N, typename F>
+void Outline::for_cells(const std::array<Vec2, N>& q, F&& f) const {
+  double y_lo = q[0].y, y_hi = q[0].y;
+  for (const Vec2& p : q) {
+    y_lo = std::min(y_lo, p.y);
+    y_hi = std::max(y_hi, p.y);
+  }
+  const double slack = 1e-9 * cell_ + 1e-12;  // a point on a cell's border is in both cells
+  if (y_hi < grid_min_.y - slack || y_lo > grid_min_.y + rows_ * cell_ + slack) return;
+  const int lo = row_of(y_lo - slack), hi = row_of(y_hi + slack);
+  const auto sides = sides_of(q);
+  for (int j = lo; j <= hi; ++j) {
+    const auto [x_lo, x_hi] =
+        x_range(sides, grid_min_.y + j * cell_ - slack, grid_min_.y + (j + 1) * cell_ + slack);
+    const auto [c0, c1] = columns_between(x_lo, x_hi);
+    for (int c = c0; c <= c1; ++c) {
+      f(static_cast<size_t>(j) * static_cast<size_t>(columns_) + static_cast<size_t>(c));
+    }
+  }
+}
+
 Outline::Outline(Polygon poly) : poly_(std::move(poly)) {
   sign_ = signed_area(poly_) >= 0 ? 1.0 : -1.0;
   inward_.resize(poly_.size());
@@ -92,25 +113,13 @@ Outline::Outline(Polygon poly) : poly_(std::move(poly)) {
   std::vector<int> count(static_cast<size_t>(columns_) * static_cast<size_t>(rows_) + 1, 0);
   for (int pass = 0; pass < 2; ++pass) {
     for (size_t k = 0; k < n; ++k) {
-      const std::array<Vec2, 2> e = {poly_[k], poly_[(k + 1) % n]};
-      const auto sides = sides_of(e);
-      const double slack = 1e-9 * cell_ + 1e-12;  // a point on a cell's border is in both
-      const int lo = row_of(std::min(e[0].y, e[1].y) - slack);
-      const int hi = row_of(std::max(e[0].y, e[1].y) + slack);
-      for (int j = lo; j <= hi; ++j) {
-        const auto [x_lo, x_hi] =
-            x_range(sides, grid_min_.y + j * cell_ - slack, grid_min_.y + (j + 1) * cell_ + slack);
-        const auto [c0, c1] = columns_between(x_lo, x_hi);
-        for (int c = c0; c <= c1; ++c) {
-          const auto cell =
-              static_cast<size_t>(j) * static_cast<size_t>(columns_) + static_cast<size_t>(c);
-          if (pass == 0) {
-            ++count[cell + 1];
-          } else {
-            cell_edges_[static_cast<size_t>(count[cell]++)] = static_cast<int>(k);
-          }
+      for_cells(std::array<Vec2, 2>{poly_[k], poly_[(k + 1) % n]}, [&](size_t cell) {
+        if (pass == 0) {
+          ++count[cell + 1];
+        } else {
+          cell_edges_[static_cast<size_t>(count[cell]++)] = static_cast<int>(k);
         }
-      }
+      });
     }
     if (pass == 0) {
       for (size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
@@ -155,30 +164,14 @@ void Outline::for_edges_near(const std::array<Vec2, 4>& q, F&& f) const {
     std::fill(marks.mark.begin(), marks.mark.end(), 0);
     marks.generation = 1;
   }
-  double y_lo = q[0].y, y_hi = q[0].y;
-  for (const Vec2& p : q) {
-    y_lo = std::min(y_lo, p.y);
-    y_hi = std::max(y_hi, p.y);
-  }
-  const double slack = 1e-9 * cell_ + 1e-12;
-  if (y_hi < grid_min_.y - slack || y_lo > grid_min_.y + rows_ * cell_ + slack) return;
-  const int lo = row_of(y_lo - slack), hi = row_of(y_hi + slack);
-  const auto sides = sides_of(q);
-  for (int j = lo; j <= hi; ++j) {
-    const auto [x_lo, x_hi] =
-        x_range(sides, grid_min_.y + j * cell_ - slack, grid_min_.y + (j + 1) * cell_ + slack);
-    const auto [c0, c1] = columns_between(x_lo, x_hi);
-    for (int c = c0; c <= c1; ++c) {
-      const auto cell =
-          static_cast<size_t>(j) * static_cast<size_t>(columns_) + static_cast<size_t>(c);
-      for (int i = cell_begin_[cell]; i < cell_begin_[cell + 1]; ++i) {
-        const auto e = static_cast<size_t>(cell_edges_[static_cast<size_t>(i)]);
-        if (marks.mark[e] == marks.generation) continue;
-        marks.mark[e] = marks.generation;
-        f(e);
-      }
+  for_cells(q, [&](size_t cell) {
+    for (int i = cell_begin_[cell]; i < cell_begin_[cell + 1]; ++i) {
+      const auto e = static_cast<size_t>(cell_edges_[static_cast<size_t>(i)]);
+      if (marks.mark[e] == marks.generation) continue;
+      marks.mark[e] = marks.generation;
+      f(e);
     }
-  }
+  });
 }
 
 /// Calls f(edge id) once for every edge whose y range may meet [y0, y1].

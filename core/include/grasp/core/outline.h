@@ -72,6 +72,10 @@ class Outline {
  private:
   template <typename F>
   void for_edges_in_rows(double y0, double y1, F&& f) const;
+  /// Calls f(cell index) for every grid cell that the convex polygon q (or a segment: N = 2)
+  /// may reach (a point on a cell's border is in both cells).
+  template <std::size_t N, typename F>
+  void for_cells(const std::array<Vec2, N>& q, F&& f) const;
   /// Calls f(edge id) once for every edge that may meet the convex quadrilateral q.
   template <typename F>
   void for_edges_near(const std::array<Vec2, 4>& q, F&& f) const;
