@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "grasp/api/image.h"
+#include "grasp/api/similar.h"
 #include "grasp/core/generator.h"
 #include "grasp/core/hand.h"
 #include "grasp/core/raster.h"
@@ -173,42 +174,29 @@ void BM_GeneratorRun(benchmark::State& state, const std::string& name, Implement
 }
 
 /// GraspGenerator::evaluate: contacts (eqs 1-3) and Q (eqs 4-8) of the grasp run(30) finds on the
-/// 60 mm disc (or shape), the hand unmoved.
+/// 60 mm disc (or shape), the hand unmoved; with counted false, GraspGenerator::score (no raster
+/// counts: what the refinement pays for most poses it tries).
 void BM_Quality(benchmark::State& state, const std::string& name,
-                const grasp::Polygon& shape = grasp::testing::disc(kDiscMm)) {
+                const grasp::Polygon& shape = grasp::testing::disc(kDiscMm), bool counted = true) {
   const grasp::Planner planner = make_planner(shape, params_for(Implementation::kFast));
   const grasp::GraspGenerator& gen = planner.generator();
   const grasp::HandPose pose = gen.run(kCountAngleDeg).pose;
   grasp::Grasp g;
   timed_loop(state, name, [&] {
-    g = gen.evaluate(pose);
-    benchmark::DoNotOptimize(g);
-  });
-  state.counters["q"] = g.quality.q;
-}
-
-/// GraspGenerator::score: what the refinement pays for most poses it tries (contacts, enveloping
-/// and Q; no raster counts) at the grasp run(30) finds on the shape.
-void BM_Score(benchmark::State& state, const std::string& name, const grasp::Polygon& shape) {
-  const grasp::Planner planner = make_planner(shape, params_for(Implementation::kFast));
-  const grasp::GraspGenerator& gen = planner.generator();
-  const grasp::HandPose pose = gen.run(kCountAngleDeg).pose;
-  grasp::Grasp g;
-  timed_loop(state, name, [&] {
-    g = gen.score(pose);
+    g = counted ? gen.evaluate(pose) : gen.score(pose);
     benchmark::DoNotOptimize(g);
   });
   state.counters["q"] = g.quality.q;
 }
 
 /// Planner::refine of the grasp the generator finds at 30 degrees with a similar hit's short
-/// refinement (first step 0.5 mm, at most 300 poses: api/similar.h).
+/// refinement (its first step and budget: api/similar.h).
 void BM_Refine(benchmark::State& state, const std::string& name, const grasp::Polygon& shape) {
   const grasp::Planner planner = make_planner(shape, params_for(Implementation::kFast));
   const grasp::Grasp start = planner.evaluate(planner.generate(kCountAngleDeg).pose);
   grasp::RefineParams rp = planner.params().search.refine;
-  rp.step_mm = 0.5;
-  rp.max_evaluations = 300;
+  rp.step_mm = grasp::api::kSimilarRefineStepMm;
+  rp.max_evaluations = grasp::api::kSimilarRefineEvaluations;
   grasp::Grasp g;
   timed_loop(state, name, [&] {
     g = planner.refine(start, rp).value();
@@ -350,7 +338,7 @@ SweepNames register_all() {
       BM_Quality(st, nm, shape);
     })->Unit(benchmark::kMicrosecond);
     add("BM_Score/mpeg7_median", [=](benchmark::State& st, const std::string& nm) {
-      BM_Score(st, nm, shape);
+      BM_Quality(st, nm, shape, false);
     })->Unit(benchmark::kMicrosecond);
     add("BM_Refine/mpeg7_median", [=](benchmark::State& st, const std::string& nm) {
       BM_Refine(st, nm, shape);

@@ -63,7 +63,7 @@ double epsilon_of(const Hull& h) {
   return h.ok && h.min_offset > kInside ? h.min_offset : 0.0;
 }
 
-/// Up to this many points, hull_epsilon finds the facets itself (every plane through three of
+/// Up to this many points, small_hull_epsilon finds the facets itself (every plane through three of
 /// the points with all the others on one side); beyond, qhull does.
 constexpr std::size_t kSmallHull = 16;
 
@@ -129,10 +129,9 @@ double wrench_epsilon(const std::vector<double>& points) {
   return epsilon_of(hull3(points));
 }
 
-}  // namespace
-
-Result<ClosureMetrics> closure_metrics(const std::vector<WrenchContact>& contacts, Vec2 reference,
-                                       double torque_scale, double mu) {
+/// What closure_metrics and form_closure refuse, with what to fix.
+MaybeError check_contacts(const std::vector<WrenchContact>& contacts, Vec2 reference,
+                          double torque_scale) {
   if (contacts.size() < 2) {
     return Error{ErrorCode::kInvalidArgument,
                  "closure needs at least 2 contacts, got " + std::to_string(contacts.size())};
@@ -140,17 +139,9 @@ Result<ClosureMetrics> closure_metrics(const std::vector<WrenchContact>& contact
   if (!std::isfinite(torque_scale) || torque_scale <= 0) {
     return Error{ErrorCode::kInvalidArgument, "torque_scale must be a positive number (1/mm)"};
   }
-  if (!std::isfinite(mu) || mu < 0 || mu > 100) {
-    return Error{ErrorCode::kInvalidArgument, "mu must be within [0, 100]"};
-  }
   if (!std::isfinite(reference.x) || !std::isfinite(reference.y)) {
     return Error{ErrorCode::kInvalidArgument, "reference must be a finite point"};
   }
-  ClosureMetrics m;
-  m.mu = mu;
-  m.torque_scale = torque_scale;
-  m.reference = reference;
-  std::vector<double> frictionless, cone;
   for (size_t k = 0; k < contacts.size(); ++k) {
     const WrenchContact& c = contacts[k];
     const double len = norm(c.normal);
@@ -160,7 +151,25 @@ Result<ClosureMetrics> closure_metrics(const std::vector<WrenchContact>& contact
                    "contact " + std::to_string(k) +
                        " needs a finite point and a non-zero finite inward normal"};
     }
-    const Vec2 n = (1.0 / len) * c.normal, t = rot90(n);
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+Result<ClosureMetrics> closure_metrics(const std::vector<WrenchContact>& contacts, Vec2 reference,
+                                       double torque_scale, double mu) {
+  if (auto e = check_contacts(contacts, reference, torque_scale)) return *e;
+  if (!std::isfinite(mu) || mu < 0 || mu > 100) {
+    return Error{ErrorCode::kInvalidArgument, "mu must be within [0, 100]"};
+  }
+  ClosureMetrics m;
+  m.mu = mu;
+  m.torque_scale = torque_scale;
+  m.reference = reference;
+  std::vector<double> frictionless, cone;
+  for (const WrenchContact& c : contacts) {
+    const Vec2 n = (1.0 / norm(c.normal)) * c.normal, t = rot90(n);
     m.contacts.push_back({c.point, n, c.link});
     push_wrench(frictionless, c.point, n, reference, torque_scale);
     push_wrench(cone, c.point, n + mu * t, reference, torque_scale);
@@ -176,20 +185,11 @@ Result<ClosureMetrics> closure_metrics(const std::vector<WrenchContact>& contact
 
 Result<bool> form_closure(const std::vector<WrenchContact>& contacts, Vec2 reference,
                           double torque_scale) {
-  if (contacts.size() < 2) {
-    return Error{ErrorCode::kInvalidArgument,
-                 "closure needs at least 2 contacts, got " + std::to_string(contacts.size())};
-  }
+  if (auto e = check_contacts(contacts, reference, torque_scale)) return *e;
   std::vector<double> frictionless;
   frictionless.reserve(3 * contacts.size());
   for (const WrenchContact& c : contacts) {
-    const double len = norm(c.normal);
-    if (!std::isfinite(c.point.x) || !std::isfinite(c.point.y) || !std::isfinite(len) ||
-        len < 1e-12 || !std::isfinite(torque_scale) || torque_scale <= 0) {
-      return Error{ErrorCode::kInvalidArgument,
-                   "form closure needs finite contacts, non-zero normals and torque_scale > 0"};
-    }
-    push_wrench(frictionless, c.point, (1.0 / len) * c.normal, reference, torque_scale);
+    push_wrench(frictionless, c.point, (1.0 / norm(c.normal)) * c.normal, reference, torque_scale);
   }
   return wrench_epsilon(frictionless) >= kFormClosureMinEpsilon;
 }
