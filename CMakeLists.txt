@@ -19,6 +19,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(api)
+add_subdirectory(vision)
+add_subdirectory(render)
 add_subdirectory(client)
 add_subdirectory(server)
 

@@ -2,7 +2,7 @@
 add_executable(grasp_bench core_bench.cpp)
 # shapes.h (disc, half_disc, thread_executor) is shared with the core tests.
 target_include_directories(grasp_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
-target_link_libraries(grasp_bench PRIVATE grasp::core grasp::api benchmark::benchmark
+target_link_libraries(grasp_bench PRIVATE grasp::core grasp::api grasp::vision grasp::render benchmark::benchmark
                                           Threads::Threads)
 # The MPEG-7 median object is read from ../shared/data/mpeg7 beside the source tree.
 target_compile_definitions(grasp_bench PRIVATE GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -19,7 +19,7 @@ set_tests_properties(bench_smoke PROPERTIES ENVIRONMENT GRASP_BENCH_SMOKE=1 TIME
 # api_bench: request decoding, RESULT encoding and cache hits (the per-request work of a hit).
 add_executable(api_bench api_bench.cpp)
 target_include_directories(api_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
-target_link_libraries(api_bench PRIVATE grasp::api grasp::server benchmark::benchmark
+target_link_libraries(api_bench PRIVATE grasp::api grasp::vision grasp::render grasp::server benchmark::benchmark
                                         Threads::Threads)
 grasp_warnings(api_bench)
 add_test(NAME api_bench_smoke COMMAND api_bench --benchmark_min_time=0)
@@ -28,25 +28,25 @@ set_tests_properties(api_bench_smoke PROPERTIES ENVIRONMENT GRASP_BENCH_SMOKE=1 
 # search_modes: warm-started against cold searches, quality and iterations (bench/README.md).
 add_executable(search_modes search_modes.cpp)
 target_include_directories(search_modes PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
-target_link_libraries(search_modes PRIVATE grasp::api grasp_camera_capture Threads::Threads)
+target_link_libraries(search_modes PRIVATE grasp::api grasp::vision grasp::render grasp_camera_capture Threads::Threads)
 grasp_warnings(search_modes)
 
 # mpeg7_validate: every MPEG-7 silhouette through plan_image (docs/validation.md); not a test.
 add_executable(mpeg7_validate mpeg7_validate.cpp)
-target_link_libraries(mpeg7_validate PRIVATE grasp::api grasp::client grasp_camera_capture)
+target_link_libraries(mpeg7_validate PRIVATE grasp::api grasp::vision grasp::render grasp::cli grasp_camera_capture)
 grasp_warnings(mpeg7_validate)
 
 # robust_carry: the chosen approach carried over to moved captures of MPEG-7 silhouettes, ranked by
 # Q and by q_robust (docs/validation.md); not a test.
 add_executable(robust_carry robust_carry.cpp)
-target_link_libraries(robust_carry PRIVATE grasp::api grasp::client grasp_camera_capture opencv::core
+target_link_libraries(robust_carry PRIVATE grasp::api grasp::vision grasp::render grasp::cli grasp_camera_capture opencv::core
   opencv::imgcodecs)
 grasp_warnings(robust_carry)
 
 # q_vs_epsilon: Q against the Ferrari-Canny epsilon over the MPEG-7 set (docs/method.md); not a
 # test.
 add_executable(q_vs_epsilon q_vs_epsilon.cpp)
-target_link_libraries(q_vs_epsilon PRIVATE grasp::api grasp::client grasp_camera_capture)
+target_link_libraries(q_vs_epsilon PRIVATE grasp::api grasp::vision grasp::render grasp::cli grasp_camera_capture)
 grasp_warnings(q_vs_epsilon)
 
 # httplib_floor: cpp-httplib with graspd's connection settings and an empty handler, the floor
@@ -60,7 +60,7 @@ grasp_warnings(httplib_floor)
 # similar_match: the similar-part key's matches and false matches over MPEG-7 (bench/README.md,
 # docs/method.md); not a test.
 add_executable(similar_match similar_match.cpp)
-target_link_libraries(similar_match PRIVATE grasp::api grasp_camera_capture opencv::core
+target_link_libraries(similar_match PRIVATE grasp::api grasp::vision grasp::render grasp_camera_capture opencv::core
   opencv::imgcodecs)
 grasp_warnings(similar_match)
 
@@ -68,7 +68,7 @@ grasp_warnings(similar_match)
 # loopback against a fresh graspd (bench/README.md); not a test.
 add_executable(similar_hits similar_hits.cpp)
 target_include_directories(similar_hits PRIVATE ${PROJECT_SOURCE_DIR}/tests/client)
-target_link_libraries(similar_hits PRIVATE grasp::api grasp::client grasp_camera_capture opencv::core
+target_link_libraries(similar_hits PRIVATE grasp::api grasp::vision grasp::render grasp::cli grasp_camera_capture opencv::core
   opencv::imgcodecs PkgConfig::HTTPLIB Threads::Threads)
 target_compile_definitions(similar_hits PRIVATE GRASPD_PATH="$<TARGET_FILE:graspd>")
 add_dependencies(similar_hits graspd)

@@ -20,7 +20,7 @@
 #include <utility>
 #include <vector>
 
-#include "grasp/api/image.h"
+#include "grasp/vision/image.h"
 #include "grasp/api/similar.h"
 #include "grasp/core/generator.h"
 #include "grasp/core/hand.h"
@@ -112,9 +112,9 @@ std::optional<grasp::Polygon> mpeg7_median() {
     return std::nullopt;
   }
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  grasp::api::ImageOptions options;
+  grasp::vision::ImageOptions options;
   options.fit_mm = kDiscMm;
-  auto object = grasp::api::extract_object(bytes, "image/png", options);
+  auto object = grasp::vision::extract_object(bytes, "image/png", options);
   if (!object.ok()) {
     std::fprintf(stderr, "grasp_bench: %s: %s\n", kMpeg7Median, object.error().detail.c_str());
     std::exit(2);

@@ -3,7 +3,7 @@
 //   mpeg7_validate [DIR] [--threads N] [--fit-mm X] [--sheet FILE] [--csv FILE] [--limit N]
 //
 // DIR defaults to ../shared/data/mpeg7 (run from the repository root); absent, the program says
-// so and exits 0. Each PNG is planned through api::plan_image with {"image": {"fit_mm": 60}}
+// so and exits 0. Each PNG is planned through vision::plan_image with {"image": {"fit_mm": 60}}
 // and the default search (0-359 deg, 1 deg), one object at a time on N threads (default 2).
 // Prints, per class (the file name before the last '-') and in total, the share of objects whose
 // best grasp is feasible with contact on both fingers and Q > 0, the best Q's min/median/max and
@@ -25,8 +25,9 @@
 #include <vector>
 
 #include "camera_capture.h"  // tests/support
-#include "grasp/api/image.h"
-#include "grasp/api/render.h"
+#include "grasp/api/response.h"
+#include "grasp/vision/image.h"
+#include "grasp/render/render.h"
 #include "grasp/client/executor.h"
 
 namespace {
@@ -138,7 +139,7 @@ Outcome plan_one(const fs::path& file, const Args& args, const grasp::Executor& 
   options["image"] = {{"fit_mm", args.fit_mm}};
   const auto t0 = Clock::now();
   const auto deadline = t0 + std::chrono::duration<double>(kDeadlineSeconds);
-  auto r = grasp::api::plan_image(bytes, "image/png", options, exec,
+  auto r = grasp::vision::plan_image(bytes, "image/png", options, exec,
                                   [&] { return Clock::now() > deadline; });
   o.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   if (!r) {
@@ -228,14 +229,14 @@ std::vector<std::string> sheet_files(const std::vector<fs::path>& files) {
 }
 
 void write_sheet(const std::vector<Outcome>& outcomes, const Args& args) {
-  std::vector<grasp::api::ContactSheetTile> tiles;
+  std::vector<grasp::render::ContactSheetTile> tiles;
   for (const Outcome& o : outcomes) {
     if (o.result.is_null()) continue;
     const auto poly = grasp::api::result_polygon(o.result);
     if (poly) tiles.push_back({&o.result, *poly, o.file});
   }
   if (tiles.empty()) return;
-  auto png = grasp::api::render_contact_sheet_png(tiles, 6, 200);
+  auto png = grasp::render::render_contact_sheet_png(tiles, 6, 200);
   if (!png) {
     std::cerr << "mpeg7_validate: contact sheet failed: " << png.error().detail << "\n";
     return;

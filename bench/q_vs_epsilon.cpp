@@ -6,7 +6,7 @@
 //   q_vs_epsilon [DIR] --cases A.png,B.png,... --figures OUTDIR
 //
 // DIR defaults to ../shared/data/mpeg7 (run from the repository root); absent, the program says
-// so and exits 0. Each PNG is planned as mpeg7_validate plans it (api::plan_image with
+// so and exits 0. Each PNG is planned as mpeg7_validate plans it (vision::plan_image with
 // {"image": {"fit_mm": 60}}, the default search, N threads, default 2), and the best grasp's
 // Q, epsilon (frictionless and mu = 0.5), form closure and contact count go into the CSV.
 // Prints the counts and the Pearson and Spearman correlations of Q with both epsilons, and
@@ -29,8 +29,9 @@
 #include <vector>
 
 #include "camera_capture.h"  // tests/support
-#include "grasp/api/image.h"
-#include "grasp/api/render.h"
+#include "grasp/api/response.h"
+#include "grasp/vision/image.h"
+#include "grasp/render/render.h"
 #include "grasp/client/executor.h"
 
 namespace {
@@ -112,7 +113,7 @@ grasp::api::ApiResult<json> plan(const fs::path& file, const Args& args,
                                  const grasp::Executor& exec) {
   const json options = {{"image", {{"fit_mm", args.fit_mm}}}};
   const auto deadline = Clock::now() + std::chrono::duration<double>(kDeadlineSeconds);
-  return grasp::api::plan_image(read_file(file), "image/png", options, exec,
+  return grasp::vision::plan_image(read_file(file), "image/png", options, exec,
                                 [&] { return Clock::now() > deadline; });
 }
 
@@ -378,12 +379,12 @@ int write_cases(const Args& args, const grasp::Executor& exec) {
       return 1;
     }
     const auto poly = grasp::api::result_polygon(*r);
-    grasp::api::RenderOptions o;
+    grasp::render::RenderOptions o;
     o.width_px = 420;
     o.title = name;
-    auto grasp_svg = grasp::api::render_grasp_svg(*r, poly.value_or(grasp::Polygon{}), o);
+    auto grasp_svg = grasp::render::render_grasp_svg(*r, poly.value_or(grasp::Polygon{}), o);
     o.width_px = 640;
-    auto wrench_svg = grasp::api::render_wrench_svg(*r, o);
+    auto wrench_svg = grasp::render::render_wrench_svg(*r, o);
     if (!grasp_svg || !wrench_svg) {
       std::cerr << "q_vs_epsilon: " << name << ": drawing failed\n";
       return 1;

@@ -33,7 +33,7 @@
 #include <vector>
 
 #include "camera_capture.h"  // tests/support
-#include "grasp/api/image.h"
+#include "grasp/vision/image.h"
 #include "grasp/client/executor.h"
 
 namespace {
@@ -49,7 +49,7 @@ struct Capture {
 };
 
 std::optional<json> plan(const std::string& bytes, const json& options, const grasp::Executor& ex) {
-  auto r = grasp::api::plan_image(bytes, "image/png", options, ex);
+  auto r = grasp::vision::plan_image(bytes, "image/png", options, ex);
   if (!r) {
     std::fprintf(stderr, "  problem: %s\n", r.error().detail.c_str());
     return std::nullopt;

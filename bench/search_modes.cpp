@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "camera_capture.h"  // tests/support
-#include "grasp/api/image.h"
+#include "grasp/vision/image.h"
 #include "grasp/core/search.h"
 #include "shapes.h"  // tests/core: fixtures, thread_executor
 
@@ -118,9 +118,9 @@ int main(int argc, char** argv) {
   for (std::size_t k = 0; k < files.size(); k += 28) {
     std::ifstream in(files[k], std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    grasp::api::ImageOptions o;
+    grasp::vision::ImageOptions o;
     o.fit_mm = 60;
-    auto obj = grasp::api::extract_object(bytes, "image/png", o);
+    auto obj = grasp::vision::extract_object(bytes, "image/png", o);
     if (obj.ok()) shapes.emplace_back(files[k].filename().string(), obj->polygon_mm);
   }
   const grasp::Executor exec = t::thread_executor(threads);

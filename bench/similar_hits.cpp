@@ -11,7 +11,7 @@
 // image request -- a cold plan --, the same bytes again -- an exact hit --, and N more captures
 // (default 5) at other turns and sub-pixel shifts at the first one's scale -- similar hits, or
 // full plans when rejected. With --polygons the repeats are sent as the outline the client
-// traces from each capture (api::extract_object at the same scale), as a cell whose vision finds
+// traces from each capture (vision::extract_object at the same scale), as a cell whose vision finds
 // the outline itself would send them, instead of the picture. Every repeat's body is made
 // before the first is sent, and this process runs OpenCV on one thread, so that its own work
 // does not take the cores from graspd between requests.
@@ -42,7 +42,7 @@
 #include <vector>
 
 #include "camera_capture.h"  // tests/support
-#include "grasp/api/image.h"
+#include "grasp/vision/image.h"
 #include "graspd_process.h"  // tests/client
 
 namespace {
@@ -197,9 +197,9 @@ int main(int argc, char** argv) {
       std::string body =
           json{{"object", {{"image", base64(png)}, {"pixels_per_mm", ppmm[k]}}}}.dump();
       if (polygons) {  // the cell's own vision traced the capture: its outline in mm
-        grasp::api::ImageOptions o;
+        grasp::vision::ImageOptions o;
         o.pixels_per_mm = ppmm[k];
-        auto traced = grasp::api::extract_object(png, "image/png", o);
+        auto traced = grasp::vision::extract_object(png, "image/png", o);
         if (!traced) continue;
         json points = json::array();
         for (const grasp::Vec2& v : traced->polygon_mm) points.push_back({v.x, v.y});

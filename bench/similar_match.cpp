@@ -27,7 +27,7 @@
 #include <vector>
 
 #include "camera_capture.h"  // tests/support
-#include "grasp/api/image.h"
+#include "grasp/vision/image.h"
 #include "grasp/api/response.h"
 #include "grasp/api/similar.h"
 
@@ -45,9 +45,9 @@ struct Part {
   grasp::ShapeSignature signature;
 };
 
-std::optional<Polygon> trace(const cv::Mat& picture, const grasp::api::ImageOptions& options,
+std::optional<Polygon> trace(const cv::Mat& picture, const grasp::vision::ImageOptions& options,
                              double* ppmm) {
-  auto obj = grasp::api::extract_object(grasp::testing::png_bytes(picture), "image/png", options);
+  auto obj = grasp::vision::extract_object(grasp::testing::png_bytes(picture), "image/png", options);
   if (!obj) return std::nullopt;
   if (ppmm) *ppmm = obj->pixels_per_mm;
   auto c = grasp::api::canonical_contour(obj->polygon_mm);
@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
     p.name = f.stem().string();
     p.cls = p.name.substr(0, p.name.rfind('-'));
     p.padded = grasp::testing::pad_for_turns(img);
-    grasp::api::ImageOptions o;
+    grasp::vision::ImageOptions o;
     o.fit_mm = 60;
     auto c = trace(p.padded, o, &p.ppmm);
     if (!c) continue;
@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
   std::vector<double> rms, mx, sig;
   for (std::size_t i = 0; i < parts.size(); i += every) {
     const Part& p = parts[i];
-    grasp::api::ImageOptions o;
+    grasp::vision::ImageOptions o;
     o.pixels_per_mm = p.ppmm;
     const auto seen_at = [&] {
       const grasp::testing::CaptureMotion m{turn(rng), shift(rng), shift(rng)};

@@ -13,8 +13,7 @@ grasp_add_library(grasp_core ALIAS grasp::core
     src/raster.cpp
     src/refine.cpp
     src/search.cpp
-    src/shape_match.cpp
-    src/status.cpp)
+    src/shape_match.cpp)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(QHULL REQUIRED IMPORTED_TARGET qhull_r)

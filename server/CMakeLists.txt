@@ -62,7 +62,7 @@ grasp_add_library(grasp_server ALIAS grasp::server
     src/worker_pool.cpp
     ${GRASP_OPENAPI_CPP}
     ${GRASP_UI_CPP}
-  PUBLIC_DEPS grasp::api
+  PUBLIC_DEPS grasp::api grasp::vision grasp::render
   PRIVATE_DEPS PkgConfig::HTTPLIB PkgConfig::HIREDIS spdlog::spdlog ZLIB::ZLIB
                CLI11::CLI11 Threads::Threads)
 target_include_directories(grasp_server PRIVATE src)

@@ -1,4 +1,4 @@
-#include "json_reader.h"
+#include "grasp/api/json_reader.h"
 
 #include <algorithm>
 #include <cmath>

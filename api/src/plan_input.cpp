@@ -4,7 +4,6 @@
 #include <array>
 
 #include "base64.h"
-#include "grasp/api/image.h"
 #include "grasp/api/response.h"
 
 namespace grasp::api {
@@ -103,26 +102,6 @@ std::optional<Problem> read_options_part(const FormPart* part, const RequestLimi
 }
 
 }  // namespace
-
-ImageDecoder image_decoder(std::int64_t max_pixels, std::size_t max_objects) {
-  return [max_pixels, max_objects](const ImageInput& in) -> ApiResult<DecodedImage> {
-    ImageOptions defaults;
-    defaults.max_pixels = max_pixels;
-    const json options = in.options.is_null() ? json::object() : in.options;
-    auto o = image_options_from_json(options, defaults, "/object");
-    if (!o) return o.error();
-    if (o->all_objects) {
-      auto all = extract_objects(in.bytes, in.media_type, *o, max_objects);
-      if (!all) return all.error();
-      DecodedImage out = decoded_image(all->front());
-      for (const ImageObject& part : *all) out.objects.push_back(decoded_image(part));
-      return out;
-    }
-    auto object = extract_object(in.bytes, in.media_type, *o);
-    if (!object) return object.error();
-    return decoded_image(*object);
-  };
-}
 
 ApiResult<PlanBody> read_json_body(std::string_view text, const RequestLimits& limits) {
   auto parsed = parse_json_text(text, limits);

@@ -6,8 +6,8 @@
 #include <stdexcept>
 
 #include "fields.h"
-#include "json_reader.h"
-#include "simple_polygon.h"
+#include "grasp/api/json_reader.h"
+#include "grasp/api/simple_polygon.h"
 
 namespace grasp::api {
 namespace {

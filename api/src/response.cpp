@@ -415,4 +415,25 @@ json result_json(const Planner& planner, const SearchResult& result, const std::
   return out;
 }
 
+std::optional<Polygon> polygon_from_json(const nlohmann::json& j) {
+  if (!j.is_array()) return std::nullopt;
+  Polygon out;
+  out.reserve(j.size());
+  for (const auto& p : j) {
+    if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
+      return std::nullopt;
+    out.push_back({p[0].get<double>(), p[1].get<double>()});
+  }
+  return out;
+}
+
+std::optional<Polygon> result_polygon(const nlohmann::json& result) {
+  if (!result.is_object()) return std::nullopt;
+  const auto image = result.find("image");
+  if (image == result.end() || !image->is_object()) return std::nullopt;
+  const auto poly = image->find("polygon");
+  if (poly == image->end()) return std::nullopt;
+  return polygon_from_json(*poly);
+}
+
 }  // namespace grasp::api

@@ -7,7 +7,7 @@
 
 #include "grasp/api/elapsed.h"
 #include "grasp/api/response.h"
-#include "json_reader.h"
+#include "grasp/api/json_reader.h"
 
 namespace grasp::api {
 namespace {

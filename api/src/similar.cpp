@@ -12,7 +12,6 @@
 #include <mutex>
 
 #include "grasp/api/elapsed.h"
-#include "grasp/api/render.h"
 #include "grasp/api/response.h"
 #include "grasp/api/sha256.h"
 

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "cli_io.h"
-#include "grasp/api/image.h"
+#include "grasp/vision/image.h"
 #include "grasp/api/response.h"
 #include "grasp/api/service.h"
 #include "grasp/client/executor.h"
@@ -117,7 +117,7 @@ Outcome run_one(const Options& o, const std::string& image_path, const std::stri
   const auto bytes = read_input(image_path, in, why);
   if (!bytes) return io_failure(why);
   if (o.local) {
-    auto r = api::plan_image(*bytes, "", options, exec);
+    auto r = vision::plan_image(*bytes, "", options, exec);
     return r ? Outcome{true, std::move(r).value(), 200, kExitOk, {}, {}} : from_problem(r.error());
   }
   ImageRequest image;

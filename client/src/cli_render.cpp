@@ -8,7 +8,7 @@
 #include "cli_commands.h"
 #include "cli_io.h"
 #include "cli_outcome.h"
-#include "grasp/api/render.h"
+#include "grasp/render/render.h"
 #include "grasp/api/request.h"
 #include "grasp/api/response.h"
 #include "grasp/api/service.h"
@@ -54,11 +54,11 @@ int render_scene(const Options& o, std::istream& in, std::ostream& out, std::ost
     return usage_error(err, "say where to write: --out DIR or --svg FILE", o.command);
   const Outcome r = run_one(o, o.image, o.positional.empty() ? "" : o.positional[0], in);
   if (!r.ok) return report(r, err);
-  api::RenderOptions ro;
+  render::RenderOptions ro;
   ro.width_px = o.width ? o.width : 960;
   ro.y_down = !o.y_up;
   ro.title = std::filesystem::path(o.image).filename().string();
-  auto bytes = api::render_scene_svg(r.body, ro);
+  auto bytes = render::render_scene_svg(r.body, ro);
   if (!bytes) return report_problem(bytes.error(), err);
   if (!write_file(svg, *bytes, err)) return kExitIo;
   out << svg << "\n";
@@ -112,14 +112,14 @@ int run_render(const Options& o, std::istream& in, std::ostream& out, std::ostre
   auto outcome = plan_for_render(o, in);
   if (const auto* failed = std::get_if<Outcome>(&outcome)) return report(*failed, err);
   const Planned* planned = &std::get<Planned>(outcome);
-  api::RenderOptions ro;
+  render::RenderOptions ro;
   ro.width_px = o.width ? o.width : 640;
   ro.y_down = !o.y_up;
   ro.grasp = o.grasp;
   if (!o.image.empty()) ro.title = std::filesystem::path(o.image).filename().string();
-  api::RenderOptions sheet_ro = ro;
+  render::RenderOptions sheet_ro = ro;
   sheet_ro.width_px = o.width ? o.width : 960;
-  api::RenderOptions wrench_ro = ro;
+  render::RenderOptions wrench_ro = ro;
   wrench_ro.width_px = o.width ? o.width : 800;
   struct Job {
     const std::string& path;
@@ -128,11 +128,11 @@ int run_render(const Options& o, std::istream& in, std::ostream& out, std::ostre
   const json& r = planned->result;
   const Polygon& poly = planned->polygon;
   const std::vector<Job> jobs = {
-      {svg, [&] { return api::render_grasp_svg(r, poly, ro); }},
-      {png, [&] { return api::render_grasp_png(r, poly, ro); }},
-      {curve, [&] { return api::render_curve_svg(r, ro); }},
-      {sheet, [&] { return api::render_sheet_svg(r, poly, sheet_ro); }},
-      {wrench, [&] { return api::render_wrench_svg(r, wrench_ro); }},
+      {svg, [&] { return render::render_grasp_svg(r, poly, ro); }},
+      {png, [&] { return render::render_grasp_png(r, poly, ro); }},
+      {curve, [&] { return render::render_curve_svg(r, ro); }},
+      {sheet, [&] { return render::render_sheet_svg(r, poly, sheet_ro); }},
+      {wrench, [&] { return render::render_wrench_svg(r, wrench_ro); }},
       {result_path,
        [&]() -> api::ApiResult<std::string> {
          return r.dump(2, ' ', false, json::error_handler_t::replace) + "\n";

@@ -5,7 +5,7 @@
 #include <string_view>
 
 #include "grasp/api/problem.h"
-#include "grasp/api/render.h"
+#include "grasp/render/render.h"
 #include "server_impl.h"
 
 namespace grasp::server {
@@ -13,26 +13,26 @@ namespace {
 
 std::string page(std::string_view title, const std::string& body) {
   return "<!DOCTYPE html>\n<html lang=\"en\">\n<head><meta charset=\"utf-8\"><title>" +
-         api::escape_markup(title) + " - graspd</title></head>\n<body>\n" + body +
+         render::escape_markup(title) + " - graspd</title></head>\n<body>\n" + body +
          "<p><a href=\"/problems\">Every problem type</a> · <a href=\"/openapi.json\">The "
          "OpenAPI document</a></p>\n</body>\n</html>\n";
 }
 
 std::string type_page(const api::ProblemType& t) {
   const std::string uri = std::string(api::kProblemTypeBase) + std::string(t.slug);
-  return page(t.title, "<h1>" + api::escape_markup(t.title) + "</h1>\n<p>HTTP status <b>" +
+  return page(t.title, "<h1>" + render::escape_markup(t.title) + "</h1>\n<p>HTTP status <b>" +
                            std::to_string(t.status) + "</b>, problem type <code>" +
-                           api::escape_markup(uri) + "</code> (RFC 9457 problem details, " +
+                           render::escape_markup(uri) + "</code> (RFC 9457 problem details, " +
                            "application/problem+json).</p>\n<p>" +
-                           api::escape_markup(t.description) + "</p>\n");
+                           render::escape_markup(t.description) + "</p>\n");
 }
 
 std::string index_page() {
   std::string rows;
   for (const api::ProblemType& t : api::problem_types()) {
-    const std::string slug = api::escape_markup(t.slug);
+    const std::string slug = render::escape_markup(t.slug);
     rows += "<tr><td>" + std::to_string(t.status) + "</td><td><a href=\"/problems/" + slug + "\">" +
-            slug + "</a></td><td>" + api::escape_markup(t.title) + "</td></tr>\n";
+            slug + "</a></td><td>" + render::escape_markup(t.title) + "</td></tr>\n";
   }
   return page("Problem types",
               "<h1>Problem types</h1>\n<p>Every error graspd answers is an RFC 9457 problem "

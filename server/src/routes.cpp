@@ -10,8 +10,8 @@
 #include "content_type.h"
 #include "entity_tag.h"
 #include "grasp/api/elapsed.h"
-#include "grasp/api/image.h"
-#include "grasp/api/render.h"
+#include "grasp/vision/image.h"
+#include "grasp/render/render.h"
 #include "grasp/api/response.h"
 #include "grasp/api/service.h"
 #include "grasp/api/similar.h"
@@ -376,7 +376,7 @@ void Server::Impl::handle_scene(const Request& req, Response& res, const PlanInp
   }
   if (source == "miss") memory_return.after_sweep(cache.stats().evicted_bytes);
   ctx.cache = source;
-  api::sort_by_best_q(parts);
+  vision::sort_by_best_q(parts);
   json out = {{"objects", std::move(parts)},
               {"warnings", std::move(warnings)},
               {"timing_ms", {{"total", ms_since(ctx.start)}}},
@@ -525,7 +525,7 @@ void Server::Impl::handle_render(const Request& req, Response& res) {
   detail::RequestContext& ctx = detail::context();
   const std::string hash = req.matches.size() > 1 ? req.matches[1].str() : std::string();
   const std::string picture = req.matches.size() > 2 ? req.matches[2].str() : std::string();
-  api::RenderOptions options;
+  render::RenderOptions options;
   for (const auto& [name, text] : req.params) {
     if (name != "grasp" && name != "width_px") {
       return problem(res, api::make_problem(400, "invalid-request",
@@ -575,15 +575,15 @@ void Server::Impl::handle_render(const Request& req, Response& res) {
   }
   api::ApiResult<std::string> drawn = api::make_problem(500, "internal-error", "unknown picture");
   if (picture == "render.svg") {
-    drawn = api::render_grasp_svg(result, *polygon, options);
+    drawn = render::render_grasp_svg(result, *polygon, options);
   } else if (picture == "render.png") {
-    drawn = api::render_grasp_png(result, *polygon, options);
+    drawn = render::render_grasp_png(result, *polygon, options);
   } else if (picture == "curve.svg") {
-    drawn = api::render_curve_svg(result, options);
+    drawn = render::render_curve_svg(result, options);
   } else if (picture == "sheet.svg") {
-    drawn = api::render_sheet_svg(result, *polygon, options);
+    drawn = render::render_sheet_svg(result, *polygon, options);
   } else if (picture == "wrench.svg") {
-    drawn = api::render_wrench_svg(result, options);
+    drawn = render::render_wrench_svg(result, options);
   }
   if (!drawn) return problem(res, drawn.error());
   res.set_header("Cache-Control", "no-cache");

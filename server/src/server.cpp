@@ -10,6 +10,7 @@
 #include "content_type.h"
 #include "grasp/api/elapsed.h"
 #include "grasp/api/media_type.h"
+#include "grasp/vision/image.h"
 #include "gzip_splice.h"
 #include "redis_cache.h"
 #include "request_id.h"
@@ -153,7 +154,7 @@ Hooks with_image_decoder(Hooks hooks, const Config& config) {
   if (!hooks.image_decoder) {
     // A scene's parts are each planned with the others as obstacles: at most max_obstacles + 1.
     hooks.image_decoder =
-        api::image_decoder(config.max_image_pixels, api::RequestLimits{}.max_obstacles + 1);
+        vision::image_decoder(config.max_image_pixels, api::RequestLimits{}.max_obstacles + 1);
   }
   return hooks;
 }

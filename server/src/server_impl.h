@@ -201,7 +201,7 @@ struct Server::Impl {
                         std::shared_ptr<std::atomic<bool>> abandoned) const;
 
   Config config;  ///< resolved
-  Hooks hooks;    ///< image_decoder never empty (api::image_decoder when the caller left it so)
+  Hooks hooks;    ///< image_decoder never empty (vision::image_decoder when the caller left it so)
   api::RequestLimits limits;
   detail::EventLog log;
   WorkerPool pool;

@@ -9,7 +9,7 @@ grasp_add_test(grasp_api_test
     response_test.cpp
     service_test.cpp
     sha256_test.cpp
-  DEPS grasp::api grasp_camera_capture Threads::Threads)
+  DEPS grasp::api grasp::vision grasp_camera_capture Threads::Threads)
 # refine_mpeg7_test.cpp: the random local search of tests/core, MPEG-7 from beside the checkout
 # (listed by tests/support's list_silhouettes).
 target_include_directories(grasp_api_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
@@ -18,11 +18,3 @@ target_include_directories(grasp_api_test PRIVATE ${PROJECT_SOURCE_DIR}/api/src)
 target_compile_definitions(grasp_api_test
   PRIVATE GRASP_MPEG7_DIR="${PROJECT_SOURCE_DIR}/../shared/data/mpeg7")
 
-# Images and pictures: the tests draw their images with OpenCV.
-grasp_add_test(grasp_image_test
-  SOURCES
-    image_test.cpp
-    render_test.cpp
-  DEPS grasp::api opencv::core opencv::imgproc opencv::imgcodecs)
-# The scene test reads MPEG-7 silhouettes from ../shared/data/mpeg7 beside the source tree.
-target_compile_definitions(grasp_image_test PRIVATE GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

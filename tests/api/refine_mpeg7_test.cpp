@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "camera_capture.h"  // tests/support
-#include "grasp/api/image.h"
+#include "grasp/vision/image.h"
 #include "grasp/core/search.h"
 #include "local_search.h"
 #include "shapes.h"
@@ -38,9 +38,9 @@ TEST(RefineMpeg7, ARandomLocalSearchFindsLittleAboveTheRefinedAnswers) {
     SCOPED_TRACE(file.filename().string());
     std::ifstream in(file, std::ios::binary);
     const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-    api::ImageOptions options;
+    vision::ImageOptions options;
     options.fit_mm = 60;
-    auto object = api::extract_object(bytes, "image/png", options);
+    auto object = vision::extract_object(bytes, "image/png", options);
     ASSERT_TRUE(object.ok());
     PlanParams pp;
     pp.search.step_deg = 10;

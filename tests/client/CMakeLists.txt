@@ -1,7 +1,7 @@
 grasp_add_test(grasp_client_test
   SOURCES
     cli_test.cpp
-  DEPS grasp::client)
+  DEPS grasp::cli)
 # The end-to-end test runs the real program.
 add_dependencies(grasp_client_test graspctl)
 target_compile_definitions(grasp_client_test PRIVATE GRASPCTL_PATH="$<TARGET_FILE:graspctl>")
@@ -10,7 +10,7 @@ target_compile_definitions(grasp_client_test PRIVATE GRASPCTL_PATH="$<TARGET_FIL
 grasp_add_test(grasp_client_http_test
   SOURCES
     client_test.cpp
-  DEPS grasp::client Threads::Threads)
+  DEPS grasp::cli Threads::Threads)
 add_dependencies(grasp_client_http_test graspd)
 target_compile_definitions(grasp_client_http_test PRIVATE GRASPD_PATH="$<TARGET_FILE:graspd>")
 

@@ -18,9 +18,9 @@ function(grasp_add_fuzzer name)
   set_tests_properties(${name}_corpus PROPERTIES LABELS fuzz TIMEOUT 300)
 endfunction()
 
-grasp_add_fuzzer(fuzz_request SOURCES fuzz_request.cpp DEPS grasp::api)
+grasp_add_fuzzer(fuzz_request SOURCES fuzz_request.cpp DEPS grasp::api grasp::vision grasp::render)
 grasp_add_fuzzer(fuzz_raster SOURCES fuzz_raster.cpp DEPS grasp::api grasp::core)
-grasp_add_fuzzer(fuzz_image SOURCES fuzz_image.cpp DEPS grasp::api)
+grasp_add_fuzzer(fuzz_image SOURCES fuzz_image.cpp DEPS grasp::api grasp::vision grasp::render)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FUZZ_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)

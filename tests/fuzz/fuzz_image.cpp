@@ -13,7 +13,7 @@
 #include <string_view>
 
 #include "fuzz_check.h"
-#include "grasp/api/image.h"
+#include "grasp/vision/image.h"
 #include "grasp/api/service.h"
 
 namespace {
@@ -23,7 +23,7 @@ using grasp::fuzz::fail;
 
 constexpr std::int64_t kMaxPixels = 1 << 18;
 
-void check_object(const grasp::api::ImageObject& o) {
+void check_object(const grasp::vision::ImageObject& o) {
   const auto& h = o.header;
   if (o.polygon_px.size() < 3 || o.polygon_px.size() != o.polygon_mm.size()) {
     fail("contour of " + std::to_string(o.polygon_px.size()) + " vertices");
@@ -43,7 +43,7 @@ void check_object(const grasp::api::ImageObject& o) {
   if (!(o.area_px > 0) || o.area_px > double(h.width_px) * h.height_px) {
     fail("area_px " + std::to_string(o.area_px));
   }
-  if (o.polarity == grasp::api::Polarity::kAuto || o.threshold < 0 || o.threshold > 254) {
+  if (o.polarity == grasp::vision::Polarity::kAuto || o.threshold < 0 || o.threshold > 254) {
     fail("polarity or threshold not resolved");
   }
 }
@@ -56,27 +56,27 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     static const char* kTypes[] = {
         "",           "application/octet-stream", "image/png",           "image/jpeg", "image/bmp",
         "image/tiff", "image/x-portable-anymap",  "image/gif; charset=x"};
-    const grasp::api::ImageHeader* sniffed = nullptr;
-    grasp::api::ApiResult<grasp::api::ImageHeader> first =
-        grasp::api::read_image_header(bytes, "", kMaxPixels);
+    const grasp::vision::ImageHeader* sniffed = nullptr;
+    grasp::api::ApiResult<grasp::vision::ImageHeader> first =
+        grasp::vision::read_image_header(bytes, "", kMaxPixels);
     sniffed = checked(first, "read_image_header");
     for (const char* type : kTypes) {
-      checked(grasp::api::read_image_header(bytes, type, kMaxPixels), "read_image_header");
+      checked(grasp::vision::read_image_header(bytes, type, kMaxPixels), "read_image_header");
     }
-    grasp::api::ImageOptions options;
+    grasp::vision::ImageOptions options;
     options.max_pixels = kMaxPixels;
     options.pixels_per_mm = 1.0 + static_cast<double>(size % 8);
-    options.polarity = static_cast<grasp::api::Polarity>(size / 8 % 3);
+    options.polarity = static_cast<grasp::vision::Polarity>(size / 8 % 3);
     options.min_speck_px = size % 3 == 0 ? 0 : 16;
-    const auto object = grasp::api::extract_object(bytes, "", options);
-    const grasp::api::ImageObject* o = checked(object, "extract_object");
+    const auto object = grasp::vision::extract_object(bytes, "", options);
+    const grasp::vision::ImageObject* o = checked(object, "extract_object");
     if (o == nullptr) return;
     if (sniffed == nullptr || sniffed->width_px != o->header.width_px ||
         sniffed->height_px != o->header.height_px || sniffed->format != o->header.format) {
       fail("extract_object decoded an image read_image_header refused or read differently");
     }
     check_object(*o);
-    grasp::fuzz::dumped(grasp::api::image_info_json(*o), "image_info_json");
+    grasp::fuzz::dumped(grasp::vision::image_info_json(*o), "image_info_json");
     const auto request =
         grasp::api::parse_plan_request(nlohmann::json::object(), o->polygon_mm, {});
     const grasp::api::PlanRequest* r = checked(request, "parse_plan_request of an image's contour");

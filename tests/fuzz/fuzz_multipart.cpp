@@ -25,7 +25,7 @@
 #include <thread>
 
 #include "fuzz_check.h"
-#include "grasp/api/image.h"
+#include "grasp/vision/image.h"
 #include "grasp/server/server.h"
 
 namespace {
@@ -53,7 +53,7 @@ Live* start() {
   config = config.resolved();
   auto* live = new Live;  // lives until the process exits
   live->server = std::make_unique<grasp::server::Server>(
-      config, grasp::server::Hooks{grasp::api::image_decoder(
+      config, grasp::server::Hooks{grasp::vision::image_decoder(
                   config.max_image_pixels, grasp::api::RequestLimits{}.max_obstacles + 1)});
   const int port = live->server->bind();
   if (port <= 0) fail("cannot bind a loopback port");

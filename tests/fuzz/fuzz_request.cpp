@@ -9,7 +9,7 @@
 #include <string_view>
 
 #include "fuzz_check.h"
-#include "grasp/api/image.h"
+#include "grasp/vision/image.h"
 #include "grasp/api/request.h"
 #include "grasp/api/service.h"
 
@@ -43,7 +43,7 @@ void check_image_options(const json& request) {
   if (!request.is_object()) return;
   const auto it = request.find("image");
   if (it == request.end()) return;
-  checked(grasp::api::image_options_from_json(*it), "image_options_from_json");
+  checked(grasp::vision::image_options_from_json(*it), "image_options_from_json");
 }
 
 }  // namespace

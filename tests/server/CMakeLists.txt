@@ -32,7 +32,7 @@ add_dependencies(grasp_server_test graspd)
 target_include_directories(grasp_server_test PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
 # plan_answer_test starts graspd with tests/client/graspd_process.h (which uses grasp::Client).
 target_include_directories(grasp_server_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/client)
-target_link_libraries(grasp_server_test PRIVATE grasp::client)
+target_link_libraries(grasp_server_test PRIVATE grasp::cli)
 # GCC 12 with the sanitizers reports std::regex's own std::function members as maybe-uninitialized
 # (a false positive inside <regex>, GCC bug 105562); these two tests match text with std::regex.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
@@ -44,7 +44,7 @@ endif()
 # without ../shared/data/mpeg7) and a real Redis (skipped without redis-server).
 grasp_add_test(grasp_similar_cache_test
   SOURCES similar_cache_test.cpp
-  DEPS grasp::client grasp_camera_capture opencv::imgcodecs PkgConfig::HTTPLIB PkgConfig::HIREDIS
+  DEPS grasp::cli grasp_camera_capture opencv::imgcodecs PkgConfig::HTTPLIB PkgConfig::HIREDIS
     Threads::Threads)
 target_compile_definitions(grasp_similar_cache_test PRIVATE GRASPD_PATH="$<TARGET_FILE:graspd>"
                                                             GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,9 +1,8 @@
-// Links grasp::client from the installed package: a Client call (no server: status 0) and a
-// local plan through graspctl's logic, so core and api are linked too.
+// Links grasp::client from the installed package: a Client call with no server behind it must
+// fail as "no answer" (status 0), and a problem+json body must read back through grasp::problem.
 #include <iostream>
-#include <sstream>
 
-#include "grasp/client/cli.h"
+#include "grasp/api/problem.h"
 #include "grasp/client/client.h"
 
 int main() {
@@ -12,11 +11,9 @@ int main() {
   o.retry.max_attempts = 1;
   const auto r = grasp::Client(o).livez();
   if (r || r.error().status() != 0) return 1;
-  std::istringstream in(R"({"object": {"polygon": [[0, 0], [70, 0], [70, 50], [0, 50]]},
-                            "search": {"step_deg": 30}})");
-  std::ostringstream out, err;
-  const int code =
-      grasp::client::run_cli({"graspctl", "plan", "--local", "--json", "-"}, in, out, err);
-  std::cout << (code == 0 ? "planned" : err.str()) << "\n";
-  return code;
+  const auto p = grasp::api::problem_from_json(
+      nlohmann::json{{"type", "/problems/cancelled"}, {"detail", "retry"}}, 503);
+  if (p.status != 503 || p.title.empty()) return 2;
+  std::cout << "client linked\n";
+  return 0;
 }

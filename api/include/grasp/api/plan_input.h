@@ -60,10 +60,7 @@ struct DecodedImage {
 /// concurrently.
 using ImageDecoder = std::function<ApiResult<DecodedImage>(const ImageInput&)>;
 
-/// The decoder graspd installs: image_options_from_json (pointers under "/object", max_pixels
-/// the server's limit), then extract_object, or for "objects": "all" extract_objects (at most
-/// max_objects parts); info is image_info_json of the object.
-ImageDecoder image_decoder(std::int64_t max_pixels, std::size_t max_objects);
+/// graspd installs vision::image_decoder (grasp/vision/image.h).
 
 /// A plan body, read: the REQUEST's fields (for an image: without "object") and the image, if any.
 struct PlanBody {

@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -107,5 +108,10 @@ std::vector<std::string> result_warnings(const SearchResult& result, const Plann
 nlohmann::json result_json(const Planner& planner, const SearchResult& result,
                            const std::string& hash, const Timing& timing,
                            const ClosureFrame* closure = nullptr);
+
+/// [[x, y], ...] as a polygon; nullopt if j is not an array of number pairs.
+std::optional<Polygon> polygon_from_json(const nlohmann::json& j);
+/// The polygon a RESULT of plan_image carries ("image.polygon"); nullopt for other RESULTs.
+std::optional<Polygon> result_polygon(const nlohmann::json& result);
 
 }  // namespace grasp::api

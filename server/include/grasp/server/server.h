@@ -32,7 +32,7 @@ using ImageDecoder = api::ImageDecoder;
 /// Extension points, empty by default.
 struct Hooks {
   /// Turns every image input (JSON {"image": ...}, a raw image body, a multipart "image" part)
-  /// into the object's outline. Empty: the Server installs graspd's own, api::image_decoder
+  /// into the object's outline. Empty: the Server installs graspd's own, vision::image_decoder
   /// (Config::max_image_pixels); tests plug in a decoder of their own.
   ImageDecoder image_decoder;
 };

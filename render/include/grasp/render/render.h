@@ -32,7 +32,12 @@
 #include "grasp/api/problem.h"
 #include "grasp/core/geometry.h"
 
-namespace grasp::api {
+namespace grasp::render {
+
+// The JSON contract's types this library speaks in.
+using api::ApiResult;
+using api::Problem;
+
 
 struct RenderOptions {
   int width_px = 640;  ///< picture width (a sheet: the whole sheet), [64, 8192]; height follows
@@ -40,11 +45,6 @@ struct RenderOptions {
   int grasp = 0;       ///< grasp to draw: 0 the best, k >= 1 the k-th alternative
   std::string title;   ///< heading above the picture; "" for none
 };
-
-/// [[x, y], ...] as a polygon; nullopt if j is not an array of number pairs.
-std::optional<Polygon> polygon_from_json(const nlohmann::json& j);
-/// The polygon a RESULT of plan_image carries ("image.polygon"); nullopt for other RESULTs.
-std::optional<Polygon> result_polygon(const nlohmann::json& result);
 
 /// Problems: 422 invalid-argument for a grasp index the RESULT lacks or options out of range;
 /// 422 invalid-argument for JSON that is not a RESULT (a key missing or of the wrong type).
@@ -97,4 +97,4 @@ ApiResult<std::string> render_contact_sheet_png(const std::vector<ContactSheetTi
 /// dropped.
 std::string escape_markup(std::string_view text);
 
-}  // namespace grasp::api
+}  // namespace grasp::render

@@ -6,10 +6,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "grasp/api/render.h"
+#include "grasp/render/render.h"
 #include "render_scene.h"
 
-namespace grasp::api {
+namespace grasp::render {
+
+using namespace api;  // NOLINT(google-build-using-namespace): the contract this library implements
+
 namespace {
 
 using detail::Caption;
@@ -231,4 +234,4 @@ ApiResult<std::string> render_contact_sheet_png(const std::vector<ContactSheetTi
   });
 }
 
-}  // namespace grasp::api
+}  // namespace grasp::render

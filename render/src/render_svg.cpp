@@ -5,11 +5,14 @@
 #include <string_view>
 #include <vector>
 
-#include "grasp/api/render.h"
+#include "grasp/render/render.h"
 #include "grasp/core/closure.h"
 #include "render_scene.h"
 
-namespace grasp::api {
+namespace grasp::render {
+
+using namespace api;  // NOLINT(google-build-using-namespace): the contract this library implements
+
 
 std::string escape_markup(std::string_view text) {
   std::string out;
@@ -800,4 +803,4 @@ ApiResult<std::string> render_wrench_svg(const json& result, const RenderOptions
   });
 }
 
-}  // namespace grasp::api
+}  // namespace grasp::render

@@ -1,4 +1,4 @@
-#include "grasp/api/image.h"
+#include "grasp/vision/image.h"
 
 #include <gtest/gtest.h>
 
@@ -20,7 +20,8 @@
 #include "grasp/api/response.h"
 #include "grasp/api/service.h"
 
-namespace grasp::api {
+namespace grasp::vision {
+using namespace api;  // NOLINT(google-build-using-namespace)
 namespace {
 
 using nlohmann::json;
@@ -733,11 +734,12 @@ TEST(PlanImage, ImageAndTracedPolygonGiveTheSameBestGrasp) {
 }
 
 }  // namespace
-}  // namespace grasp::api
+}  // namespace grasp::vision
 
 // ---------------------------------------------------------------- scenes
 
-namespace grasp::api {
+namespace grasp::vision {
+using namespace api;  // NOLINT(google-build-using-namespace)
 namespace {
 
 bool inside_polygon(const Polygon& poly, Vec2 p) {
@@ -863,9 +865,10 @@ TEST(PlanScene, CancelledSceneIsACancelledProblem) {
 }
 
 }  // namespace
-}  // namespace grasp::api
+}  // namespace grasp::vision
 
-namespace grasp::api {
+namespace grasp::vision {
+using namespace api;  // NOLINT(google-build-using-namespace)
 namespace {
 
 /// Runs body(0..n-1) on `threads` threads, each index once.
@@ -924,4 +927,4 @@ TEST(PlanScene, EightMpeg7PartsPlanWithinTheDeadline) {
 }
 
 }  // namespace
-}  // namespace grasp::api
+}  // namespace grasp::vision

@@ -7,9 +7,9 @@
 #include <opencv2/imgproc.hpp>
 #include <unordered_map>
 
-#include "simple_polygon.h"
+#include "grasp/api/simple_polygon.h"
 
-namespace grasp::api::detail {
+namespace grasp::vision::detail {
 namespace {
 
 double area_of(const Polygon& p) {
@@ -372,7 +372,7 @@ std::optional<Polygon> subpixel_outline(const cv::Mat& gray, const cv::Mat& obje
       p = {std::clamp(p.x + roi.x, 0.0, static_cast<double>(gray.cols)),
            std::clamp(p.y + roi.y, 0.0, static_cast<double>(gray.rows))};
     }
-    if (out.size() < 3 || std::abs(area_of(out)) < 1.0 || !is_simple_polygon(out)) {
+    if (out.size() < 3 || std::abs(area_of(out)) < 1.0 || !api::detail::is_simple_polygon(out)) {
       return std::nullopt;
     }
     return out;
@@ -382,4 +382,4 @@ std::optional<Polygon> subpixel_outline(const cv::Mat& gray, const cv::Mat& obje
   return finish(*outer);
 }
 
-}  // namespace grasp::api::detail
+}  // namespace grasp::vision::detail

@@ -9,7 +9,7 @@
 
 #include "grasp/core/geometry.h"
 
-namespace grasp::api::detail {
+namespace grasp::vision::detail {
 
 /// Closed lines where a field sampled at pixel centres ((c + 0.5, r + 0.5), pixel units, y down)
 /// crosses `level`, by marching squares with linear interpolation; saddles are decided by the
@@ -47,4 +47,4 @@ std::optional<Polygon> subpixel_outline(const cv::Mat& gray, const cv::Mat& obje
                                         const std::vector<cv::Point>& contour, bool light,
                                         std::optional<double> level);
 
-}  // namespace grasp::api::detail
+}  // namespace grasp::vision::detail

@@ -14,7 +14,7 @@
 #include "grasp/core/geometry.h"
 #include "grasp/core/hand.h"
 
-namespace grasp::api::detail {
+namespace grasp::render::detail {
 
 using nlohmann::json;
 
@@ -78,7 +78,7 @@ enum class Caption {
 };
 
 /// The GRASP a RESULT holds: 0 best, k the k-th alternative. 422 when it has none such.
-ApiResult<const json*> pick_grasp(const json& result, int which);
+api::ApiResult<const json*> pick_grasp(const json& result, int which);
 /// "best grasp", "alternative k".
 std::string grasp_label(int which);
 
@@ -101,13 +101,13 @@ auto guard_result(F&& f) -> decltype(f()) {
   try {
     return f();
   } catch (const json::exception& e) {
-    return make_problem(422, "invalid-argument",
+    return api::make_problem(422, "invalid-argument",
                         std::string("not a RESULT of a plan (render takes the JSON of run_plan or "
                                     "plan_image): ") +
                             e.what());
   } catch (const std::exception& e) {
-    return make_problem(500, "internal-error", std::string("internal error: ") + e.what());
+    return api::make_problem(500, "internal-error", std::string("internal error: ") + e.what());
   }
 }
 
-}  // namespace grasp::api::detail
+}  // namespace grasp::render::detail

@@ -46,7 +46,16 @@
 #include "grasp/core/geometry.h"
 #include "grasp/core/search.h"
 
-namespace grasp::api {
+namespace grasp::vision {
+
+// The JSON contract's types this library speaks in.
+using api::ApiResult;
+using api::DecodedImage;
+using api::ImageDecoder;
+using api::ImageFormat;
+using api::Problem;
+using api::RequestLimits;
+
 
 /// "png", "jpeg", "bmp", "tiff", "pnm" (ImageFormat and the media type table: media_type.h).
 const char* image_format_name(ImageFormat f);
@@ -164,4 +173,9 @@ ApiResult<nlohmann::json> plan_image(std::string_view bytes, std::string_view de
                                      const ImageOptions& defaults = {},
                                      const RequestLimits& limits = {});
 
-}  // namespace grasp::api
+/// The decoder graspd installs: image_options_from_json (pointers under "/object", max_pixels
+/// the server's limit), then extract_object, or for "objects": "all" extract_objects (at most
+/// max_objects parts); info is image_info_json of the object.
+ImageDecoder image_decoder(std::int64_t max_pixels, std::size_t max_objects);
+
+}  // namespace grasp::vision

@@ -5,9 +5,12 @@
 #include <cstdio>
 #include <limits>
 
-#include "grasp/api/render.h"
+#include "grasp/render/render.h"
 
-namespace grasp::api {
+namespace grasp::render {
+
+using namespace api;  // NOLINT(google-build-using-namespace): the contract this library implements
+
 namespace detail {
 namespace {
 
@@ -257,25 +260,4 @@ std::vector<std::string> caption_lines(const GraspScene& s, bool ascii) {
 
 }  // namespace detail
 
-std::optional<Polygon> polygon_from_json(const nlohmann::json& j) {
-  if (!j.is_array()) return std::nullopt;
-  Polygon out;
-  out.reserve(j.size());
-  for (const auto& p : j) {
-    if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
-      return std::nullopt;
-    out.push_back({p[0].get<double>(), p[1].get<double>()});
-  }
-  return out;
-}
-
-std::optional<Polygon> result_polygon(const nlohmann::json& result) {
-  if (!result.is_object()) return std::nullopt;
-  const auto image = result.find("image");
-  if (image == result.end() || !image->is_object()) return std::nullopt;
-  const auto poly = image->find("polygon");
-  if (poly == image->end()) return std::nullopt;
-  return polygon_from_json(*poly);
-}
-
-}  // namespace grasp::api
+}  // namespace grasp::render

@@ -1,4 +1,4 @@
-#include "grasp/api/render.h"
+#include "grasp/render/render.h"
 
 #include <gtest/gtest.h>
 
@@ -15,10 +15,12 @@
 #include <string_view>
 #include <vector>
 
-#include "grasp/api/image.h"
+#include "grasp/vision/image.h"
 #include "grasp/api/service.h"
 
-namespace grasp::api {
+namespace grasp::render {
+using namespace api;     // NOLINT(google-build-using-namespace)
+using namespace vision;  // NOLINT(google-build-using-namespace): pictures of planned images
 namespace {
 
 using nlohmann::json;
@@ -541,11 +543,13 @@ TEST(RenderWrench, GraspWithoutClosureOrMissingIs422) {
 }
 
 }  // namespace
-}  // namespace grasp::api
+}  // namespace grasp::render
 
 // ---------------------------------------------------------------- obstacles and scenes
 
-namespace grasp::api {
+namespace grasp::render {
+using namespace api;     // NOLINT(google-build-using-namespace)
+using namespace vision;  // NOLINT(google-build-using-namespace): pictures of planned images
 namespace {
 
 std::size_t count_of(const std::string& text, const std::string& what) {
@@ -590,4 +594,4 @@ TEST(RenderObstacles, AResultsObstaclesAreDrawnClippedAndTheSceneShowsEveryPart)
 }
 
 }  // namespace
-}  // namespace grasp::api
+}  // namespace grasp::render

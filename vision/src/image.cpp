@@ -1,4 +1,4 @@
-#include "grasp/api/image.h"
+#include "grasp/vision/image.h"
 
 #include <algorithm>
 #include <cctype>
@@ -17,11 +17,14 @@
 #include "grasp/api/response.h"
 #include "grasp/api/service.h"
 #include "image_problems.h"
-#include "json_reader.h"
-#include "simple_polygon.h"
+#include "grasp/api/json_reader.h"
+#include "grasp/api/simple_polygon.h"
 #include "subpixel_outline.h"
 
-namespace grasp::api {
+namespace grasp::vision {
+
+using namespace api;  // NOLINT(google-build-using-namespace): the contract this library implements
+
 namespace {
 
 using nlohmann::json;
@@ -302,7 +305,7 @@ ApiResult<json> request_fields_of(const json& options, const ImageOptions& defau
     return make_problem(400, "invalid-request",
                         "image plan options must be a JSON object with \"image\": {\"fit_mm\" | "
                         "\"pixels_per_mm\", ...}, got " +
-                            detail::type_name(options));
+                            api::detail::type_name(options));
   }
   for (const char* taken : {"object", "units"}) {
     if (options.contains(taken)) {
@@ -369,8 +372,8 @@ std::optional<Problem> ImageOptions::validate() const {
 
 ApiResult<ImageOptions> image_options_from_json(const json& j, const ImageOptions& defaults,
                                                 const std::string& pointer) {
-  detail::Errors errors;
-  const detail::ObjectReader r(&j, pointer, errors,
+  api::detail::Errors errors;
+  const api::detail::ObjectReader r(&j, pointer, errors,
                                {"pixels_per_mm", "fit_mm", "polarity", "threshold", "min_speck_px",
                                 "max_pixels", "objects"});
   ImageOptions out = defaults;
@@ -468,8 +471,8 @@ ImageObject object_of(const Segmented& seg, const Region& region, const ImageOpt
   // outline gives way to the pixel one.
   if (fine) {
     const auto canonical = canonical_contour(out.polygon_mm);
-    if (!canonical || !detail::is_simple_polygon(out.polygon_mm) ||
-        !detail::is_simple_polygon(*canonical)) {
+    if (!canonical || !api::detail::is_simple_polygon(out.polygon_mm) ||
+        !api::detail::is_simple_polygon(*canonical)) {
       out.polygon_px = region.outline;
       out.polygon_mm = to_mm(out.polygon_px);
     }
@@ -646,4 +649,24 @@ ApiResult<json> plan_image(std::string_view bytes, std::string_view declared_typ
   }
 }
 
-}  // namespace grasp::api
+ImageDecoder image_decoder(std::int64_t max_pixels, std::size_t max_objects) {
+  return [max_pixels, max_objects](const ImageInput& in) -> ApiResult<DecodedImage> {
+    ImageOptions defaults;
+    defaults.max_pixels = max_pixels;
+    const json options = in.options.is_null() ? json::object() : in.options;
+    auto o = image_options_from_json(options, defaults, "/object");
+    if (!o) return o.error();
+    if (o->all_objects) {
+      auto all = extract_objects(in.bytes, in.media_type, *o, max_objects);
+      if (!all) return all.error();
+      DecodedImage out = decoded_image(all->front());
+      for (const ImageObject& part : *all) out.objects.push_back(decoded_image(part));
+      return out;
+    }
+    auto object = extract_object(in.bytes, in.media_type, *o);
+    if (!object) return object.error();
+    return decoded_image(*object);
+  };
+}
+
+}  // namespace grasp::vision

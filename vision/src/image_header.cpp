@@ -11,11 +11,14 @@
 #include <string>
 #include <string_view>
 
-#include "grasp/api/image.h"
+#include "grasp/vision/image.h"
 #include "grasp/api/media_type.h"
 #include "image_problems.h"
 
-namespace grasp::api {
+namespace grasp::vision {
+
+using namespace api;  // NOLINT(google-build-using-namespace): the contract this library implements
+
 namespace {
 
 using detail::invalid_image;
@@ -505,4 +508,4 @@ ApiResult<ImageHeader> read_image_header(std::string_view bytes, std::string_vie
   return read_header_of(*s.format, b, max_pixels);
 }
 
-}  // namespace grasp::api
+}  // namespace grasp::vision
