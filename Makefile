@@ -66,11 +66,11 @@ asan: deps
 	ctest --preset asan -j $(JOBS); status=$$?; $(call SAN_CHECK,asan)
 
 # The server, cache and pool tests under TSan: grasp_server_test (result cache, worker pool,
-# config, the lock-free stderr logger, the connection listers and watchdog, the metrics),
+# config, the lock-free stderr logger, the connection watchdog, the metrics),
 # grasp_client_http_test (the TSan graspd over HTTP) and grasp_similar_cache_test (a similar
 # hit's verification, whose jobs the workers share).
 TSAN_TARGETS = grasp_server_test grasp_client_http_test grasp_similar_cache_test graspd
-TSAN_TESTS = ^(ResultCache|WorkerPool|Admission|Config|PlanAnswer|EventLog|StderrLogger|TcpSockets|Watchdog|Metrics|BoundedTaskQueue|IdleConnections|SocketStream|ClientTest|ClientRetry|ClientAuth|SimilarCache)\.
+TSAN_TESTS = ^(ResultCache|WorkerPool|Admission|Config|PlanAnswer|EventLog|StderrLogger|Watchdog|Metrics|BoundedTaskQueue|IdleConnections|SocketStream|ClientTest|ClientRetry|ClientAuth|SimilarCache)\.
 tsan: deps
 	cmake --preset tsan >/dev/null
 	cmake --build --preset tsan -j $(JOBS) --target $(TSAN_TARGETS)

@@ -46,7 +46,7 @@ grasp_add_library(grasp_server ALIAS grasp::server
     src/idle_connections.cpp
     src/memory_return.cpp
     src/metrics.cpp
-    src/peer_watch.cpp
+    src/client_watch.cpp
     src/prepared_plans.cpp
     src/problem_pages.cpp
     src/redis_cache.cpp
@@ -55,7 +55,6 @@ grasp_add_library(grasp_server ALIAS grasp::server
     src/routes.cpp
     src/server.cpp
     src/socket_stream.cpp
-    src/socket_table.cpp
     src/token_compare.cpp
     src/ui_assets.cpp
     src/waiters.cpp

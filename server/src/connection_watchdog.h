@@ -9,20 +9,22 @@
 #include <thread>
 #include <unordered_map>
 
+#include "served_connection.h"
+
 namespace grasp::server::detail {
 
 /// Cuts connections that take too long to send a request. cpp-httplib 0.11.4 times out each read
 /// (5 s) but not a whole request, so a client dribbling a header byte every few seconds
 /// (slowloris) would hold an HTTP thread for ever, and nothing bounds the number of header lines.
-/// A thread scans the process's sockets on the listening port every `tick` and shuts down
-/// (SHUT_RDWR) a connection that has waited for its request's headers longer than `headers` or
-/// has been reading its body longer than `body`. The scan lists sockets with tcp_sockets() and
-/// calls nothing on the connections' descriptors (the connection threads close them at any time; a
-/// cut finds the socket by its inode at that moment).
-/// The connection threads report the phases: body_phase() once the headers are parsed,
-/// handling() when the handler runs (no deadline: the sweep has its own), answered() after the
-/// answer (the next request's headers are then awaited). A connection first seen by a scan is
-/// awaiting headers since then, also while it waits for an HTTP thread.
+/// FairServer, which owns every connection, reports each one from the moment an HTTP thread takes
+/// it (opened) until just before its descriptor closes (closed); the connection threads report
+/// the phases: body_phase() once the headers are parsed, handling() when the handler runs (no
+/// deadline: the sweep has its own), answered() after the answer (the next request's headers are
+/// then awaited, also while the connection is parked without a thread). A thread checks the
+/// connections every `tick` and shuts down (SHUT_RDWR) one that has waited for its request's
+/// headers longer than `headers` or has been reading its body longer than `body`. The shutdown
+/// happens under the same lock as closed(), so it never reaches a descriptor that was closed and
+/// reused.
 class ConnectionWatchdog {
  public:
   struct Limits {
@@ -39,32 +41,36 @@ class ConnectionWatchdog {
   ConnectionWatchdog(const ConnectionWatchdog&) = delete;
   ConnectionWatchdog& operator=(const ConnectionWatchdog&) = delete;
 
-  /// Starts the scans of connections on local_port (the listening port).
-  void start(int local_port, Limits limits, OnCut on_cut);
+  /// Starts the checks; connections reported before are checked too.
+  void start(Limits limits, OnCut on_cut);
   void stop();
 
-  void body_phase(const std::string& addr, int port) { set(addr, port, Phase::kBody); }
-  void handling(const std::string& addr, int port) { set(addr, port, Phase::kHandling); }
-  void answered(const std::string& addr, int port) { set(addr, port, Phase::kHeaders); }
+  /// c is served from now, awaiting its first request's headers.
+  void opened(const ServedConnection& c);
+  /// c's descriptor is about to close: it is forgotten, never cut after this returns.
+  void closed(const ServedConnection& c);
+  void body_phase(const ServedConnection& c) { set(c, Phase::kBody); }
+  void handling(const ServedConnection& c) { set(c, Phase::kHandling); }
+  void answered(const ServedConnection& c) { set(c, Phase::kHeaders); }
 
  private:
   enum class Phase { kHeaders, kBody, kHandling };
   struct State {
+    int fd = -1;
+    std::string peer;  ///< "addr:port", for the report
     Phase phase = Phase::kHeaders;
     std::chrono::steady_clock::time_point since;
-    bool live = false;  ///< seen by the current scan
   };
-  void set(const std::string& addr, int port, Phase phase);
+  void set(const ServedConnection& c, Phase phase);
   void run();
-  void scan();
+  void check();
 
   Limits limits_;
   OnCut on_cut_;
-  int local_port_ = -1;
   std::mutex mutex_;
   std::condition_variable cv_;
   bool stopping_ = false;
-  std::unordered_map<std::string, State> states_;  ///< by peer "addr:port"
+  std::unordered_map<const ServedConnection*, State> states_;
   std::thread thread_;
 };
 

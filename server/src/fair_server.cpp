@@ -28,6 +28,15 @@ ServedConnection* this_connection() {
   return t_current;
 }
 
+void ServedConnection::watch(ConnectionWatchdog& w) {
+  watchdog = &w;
+  w.opened(*this);
+}
+
+ServedConnection::~ServedConnection() {
+  if (watchdog != nullptr) watchdog->closed(*this);
+}
+
 FairServer::FairServer(Options options)
     : options_(options),
       idle_(
@@ -95,6 +104,7 @@ FairServer::Stats FairServer::stats() const {
 bool FairServer::process_and_close_socket(socket_t sock) {
   auto c = std::make_unique<ServedConnection>(sock, options_.read_timeout, options_.write_timeout);
   c->idle_since = Clock::now();
+  c->watch(watchdog_);
   admit(*c);
   run(std::move(c));
   return true;

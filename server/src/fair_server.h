@@ -27,6 +27,7 @@
 #include <mutex>
 #include <string>
 
+#include "connection_watchdog.h"
 #include "idle_connections.h"
 #include "served_connection.h"
 #include "task_queue.h"
@@ -61,6 +62,8 @@ class FairServer : public httplib::Server {
   /// Before stop(): closes parked connections; waiting ones close instead of waiting on.
   void stop_idle();
   Stats stats() const;
+  /// Watches every connection this server serves (start it with the limits; connection_watchdog.h).
+  ConnectionWatchdog& watchdog() { return watchdog_; }
   std::size_t queued() const { return queued_.load(std::memory_order_relaxed); }
 
  private:
@@ -75,6 +78,7 @@ class FairServer : public httplib::Server {
   bool admit(ServedConnection& c);
 
   const Options options_;
+  ConnectionWatchdog watchdog_;  ///< before every member that holds connections: outlives them
   std::atomic<std::size_t> queued_{0}, busy_{0};
   std::atomic<std::size_t> open_{0};
   std::atomic<std::uint64_t> parked_total_{0}, client_limit_total_{0};

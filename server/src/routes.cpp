@@ -107,11 +107,9 @@ api::ApiResult<Server::Impl::PlanInput> Server::Impl::read_plan_input(const Requ
 
 // ------------------------------------------------------------------ sweeps
 
-std::shared_ptr<const detail::PeerWatch> Server::Impl::peer_of(const Request& req) const {
-  if (const detail::ServedConnection* c = detail::this_connection()) {
-    return std::make_shared<detail::PeerWatch>(c->stream.socket());
-  }
-  return detail::PeerWatch::find(req.remote_addr, req.remote_port, req.local_port);
+std::shared_ptr<const detail::ClientWatch> Server::Impl::client_watch() {
+  const detail::ServedConnection* c = detail::this_connection();
+  return c != nullptr ? std::make_shared<detail::ClientWatch>(c->stream.socket()) : nullptr;
 }
 
 api::Problem Server::Impl::evaluate_stopped(bool client_gone, std::size_t poses,
@@ -162,12 +160,12 @@ std::optional<api::Problem> Server::Impl::admit(const std::string& client,
 }
 
 StopPredicate Server::Impl::stop_at(Clock::time_point deadline, const std::string& key,
-                                    std::shared_ptr<const detail::PeerWatch> peer,
+                                    std::shared_ptr<const detail::ClientWatch> peer,
                                     std::shared_ptr<std::atomic<bool>> abandoned) const {
   return [this, deadline, key, peer = std::move(peer), abandoned = std::move(abandoned)] {
     if (cancel_all.load(std::memory_order_relaxed) || Clock::now() >= deadline) return true;
     // The leader's client left: stop unless another request waits for this sweep's result.
-    if (peer && peer->gone() && waiters.count(key) <= 1) {
+    if (peer && peer->client_closed() && waiters.count(key) <= 1) {
       abandoned->store(true);
       return true;
     }
@@ -177,7 +175,7 @@ StopPredicate Server::Impl::stop_at(Clock::time_point deadline, const std::strin
 
 api::ApiResult<json> Server::Impl::sweep_plan(const api::PreparedPlan& plan,
                                               const std::string& client, Clock::time_point deadline,
-                                              std::shared_ptr<const detail::PeerWatch> peer) {
+                                              std::shared_ptr<const detail::ClientWatch> peer) {
   Admission::Ticket ticket;
   if (auto p = admit(client, ticket)) return *p;
   return run_sweep(plan, deadline, std::move(peer), pool.executor());
@@ -185,7 +183,7 @@ api::ApiResult<json> Server::Impl::sweep_plan(const api::PreparedPlan& plan,
 
 api::ApiResult<json> Server::Impl::run_sweep(const api::PreparedPlan& plan,
                                              Clock::time_point deadline,
-                                             std::shared_ptr<const detail::PeerWatch> peer,
+                                             std::shared_ptr<const detail::ClientWatch> peer,
                                              const Executor& exec) {
   const auto t0 = Clock::now();
   auto abandoned = std::make_shared<std::atomic<bool>>(false);
@@ -289,7 +287,7 @@ ResultCache::Outcome Server::Impl::cached_or_swept(const Request& req,
       plan.contour_hash,
       [&] {
         // Only a leader looks for its socket: one scan of the descriptors per sweep.
-        return sweep_plan(plan, req.remote_addr, deadline, peer_of(req));
+        return sweep_plan(plan, req.remote_addr, deadline, client_watch());
       },
       deadline, shape ? &*shape : nullptr);
   ctx.cache = outcome.source == ResultCache::Source::kHit ? "hit" : "miss";
@@ -457,9 +455,9 @@ void Server::Impl::handle_evaluate(const Request& req, Response& res) {
   // Between poses: the deadline, a shutdown's cancel, and the client (it may leave mid-way).
   const auto deadline = ctx.start + std::chrono::milliseconds(*deadline_ms);
   auto gone = std::make_shared<std::atomic<bool>>(false);
-  const StopPredicate stop = [this, deadline, gone, peer = peer_of(req)] {
+  const StopPredicate stop = [this, deadline, gone, peer = client_watch()] {
     if (cancel_all.load(std::memory_order_relaxed) || Clock::now() >= deadline) return true;
-    if (peer && peer->gone()) {
+    if (peer && peer->client_closed()) {
       gone->store(true);
       return true;
     }

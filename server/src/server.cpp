@@ -180,8 +180,7 @@ Server::Impl::Impl(Config c, Hooks h)
 }
 
 detail::ConnectionWatchdog::Limits Server::Impl::watchdog_limits() const {
-  // A scan walks the kernel's whole TCP table (3 ms with 8 000 TIME_WAIT sockets on the 2-core
-  // VM, bench/README.md): once a second cuts within 11 s and costs the hits' p99 little.
+  // A check walks only the connections FairServer serves: once a second cuts within 11 s.
   return {kHeaderDeadline, kBodyDeadline, std::chrono::milliseconds(1000)};
 }
 
@@ -215,7 +214,7 @@ void Server::Impl::install() {
 
   const auto route = [this](void (Impl::*handler)(const Request&, Response&)) {
     return [this, handler](const Request& req, Response& res) {
-      watchdog.handling(req.remote_addr, req.remote_port);
+      if (detail::ServedConnection* c = detail::this_connection()) http.watchdog().handling(*c);
       (this->*handler)(req, res);
     };
   };
@@ -410,7 +409,7 @@ HandlerResponse Server::Impl::pre_route(const Request& req, Response& res) {
       return HandlerResponse::Handled;
     }
   }
-  watchdog.body_phase(req.remote_addr, req.remote_port);
+  if (detail::ServedConnection* c = detail::this_connection()) http.watchdog().body_phase(*c);
   return HandlerResponse::Unhandled;
 }
 
@@ -531,7 +530,7 @@ void Server::Impl::on_logged(const Request& req, const Response& res) {
                            {"ms", std::round(seconds * 1e5) / 100},
                            {"cache", ctx.cache.empty() ? std::string_view("-") : ctx.cache},
                            {"remote", req.remote_addr}});
-  watchdog.answered(req.remote_addr, req.remote_port);
+  if (detail::ServedConnection* c = detail::this_connection()) http.watchdog().answered(*c);
   ctx = {};
 }
 
@@ -582,14 +581,14 @@ int Server::bind() {
 
 bool Server::listen() {
   impl_->warm_up_thread = std::thread([this] { impl_->warm_up(); });
-  impl_->watchdog.start(
-      impl_->bound_port, impl_->watchdog_limits(),
+  impl_->http.watchdog().start(
+      impl_->watchdog_limits(),
       [this](const std::string& peer, const char* phase) { impl_->on_cut(peer, phase); });
   impl_->in_listen.store(true);
   // A stop() that came before (a signal right after start) must not be lost.
   const bool ok = impl_->stop_requested.load() || impl_->http.serve();
   impl_->in_listen.store(false);
-  impl_->watchdog.stop();
+  impl_->http.watchdog().stop();
   impl_->warm_up_thread.join();
   return ok;
 }

@@ -25,7 +25,7 @@
 #include "grasp/server/server.h"
 #include "grasp/server/worker_pool.h"
 #include "memory_return.h"
-#include "peer_watch.h"
+#include "client_watch.h"
 #include "waiters.h"
 
 namespace grasp::server {
@@ -176,7 +176,7 @@ struct Server::Impl {
                                             nlohmann::json& warnings) const;
   api::ApiResult<long> take_deadline(nlohmann::json& request) const;
   /// The request's connection, watched for its client going away (null: not found).
-  std::shared_ptr<const detail::PeerWatch> peer_of(const httplib::Request& req) const;
+  static std::shared_ptr<const detail::ClientWatch> client_watch();
   /// 503 for an evaluate stopped before every pose was scored.
   api::Problem evaluate_stopped(bool client_gone, std::size_t poses,
                                 const std::vector<std::size_t>& not_scored) const;
@@ -185,11 +185,11 @@ struct Server::Impl {
   /// The sweep of an admitted plan on exec (the pool's executor, or serial for a scene's part).
   api::ApiResult<nlohmann::json> run_sweep(const api::PreparedPlan& plan,
                                            Clock::time_point deadline,
-                                           std::shared_ptr<const detail::PeerWatch> peer,
+                                           std::shared_ptr<const detail::ClientWatch> peer,
                                            const Executor& exec);
   api::ApiResult<nlohmann::json> sweep_plan(const api::PreparedPlan& plan,
                                             const std::string& client, Clock::time_point deadline,
-                                            std::shared_ptr<const detail::PeerWatch> peer);
+                                            std::shared_ptr<const detail::ClientWatch> peer);
 
   /// A sweep's admission: 503 draining / queue full, 429 past the client's share; nullopt
   /// with the ticket when admitted.
@@ -197,7 +197,7 @@ struct Server::Impl {
   /// Stops at the deadline, on cancel_all, or (sets *abandoned) when peer is gone and nobody
   /// else waits for key.
   StopPredicate stop_at(Clock::time_point deadline, const std::string& key,
-                        std::shared_ptr<const detail::PeerWatch> peer,
+                        std::shared_ptr<const detail::ClientWatch> peer,
                         std::shared_ptr<std::atomic<bool>> abandoned) const;
 
   Config config;  ///< resolved
@@ -212,7 +212,6 @@ struct Server::Impl {
   /// malloc_trim after 8 MB of evictions or 64 sweeps (memory_return.h).
   detail::MemoryReturn memory_return{8u << 20, 64};
   detail::Waiters waiters;              ///< requests per contour_hash in get_or_compute (waiters.h)
-  detail::ConnectionWatchdog watchdog;  ///< cuts slow-header / slow-body connections
   int bound_port = -1;
   detail::FairServer http;
   std::atomic<bool> warmed{false};

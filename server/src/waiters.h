@@ -1,6 +1,6 @@
 #pragma once
 // Waiters counts the requests that wait on one single-flight sweep (ResultCache), so a sweep is
-// cancelled only when none of them has a client left to answer (peer_watch.h).
+// cancelled only when none of them has a client left to answer (client_watch.h).
 
 #include <cstddef>
 #include <memory>

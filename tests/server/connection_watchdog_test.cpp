@@ -1,6 +1,7 @@
-// ConnectionWatchdog on a real loopback listener: a connection past its phase's limit is shut
-// down (both ends see it) and reported once with its phase; one that is being handled, or whose
-// phase has a longer limit, is left alone in the same scans.
+// ConnectionWatchdog on real loopback connections, served as FairServer serves them
+// (ServedConnection): a connection past its phase's limit is shut down (both ends see it) and
+// reported once with its phase; one that is being handled, or whose phase has a longer limit,
+// is left alone in the same checks; a connection destroyed leaves the watchdog first.
 #include "connection_watchdog.h"
 
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <memory>
 #include <condition_variable>
 #include <mutex>
 #include <string>
@@ -16,6 +18,7 @@
 #include <vector>
 
 #include "loopback_sockets.h"
+#include "served_connection.h"
 
 namespace grasp::server::detail {
 namespace {
@@ -27,19 +30,23 @@ using loopback::Fd;
 using loopback::listen_loopback;
 using loopback::local_port;
 
-/// A client connection to port and the server's end of it, accepted.
+/// A client connection to port and the server's end of it, accepted and served.
 struct Connection {
-  Fd client, server;
+  Fd client;
+  std::unique_ptr<ServedConnection> served;  ///< owns the server's end
   int client_port = -1;  ///< the watchdog's peer port ("127.0.0.1:<client_port>")
   std::string peer() const { return "127.0.0.1:" + std::to_string(client_port); }
+  int server_fd() const { return served->stream.socket(); }
 };
 
 bool connect_to(int port, int listener, Connection& c) {
   c.client.fd = connect_loopback(port);
   if (c.client.fd < 0) return false;
   c.client_port = local_port(c.client.fd);
-  c.server.fd = accept(listener, nullptr, nullptr);
-  return c.server.fd >= 0;
+  const int fd = accept(listener, nullptr, nullptr);
+  if (fd < 0) return false;
+  c.served = std::make_unique<ServedConnection>(fd, 5s, 5s);
+  return true;
 }
 
 /// True when a read on fd would report EOF (the peer shut down or the socket was shut down
@@ -89,16 +96,17 @@ class Watchdog : public ::testing::Test {
     port_ = listen_loopback(listener_);
     ASSERT_GT(port_, 0);
   }
-  /// A connection accepted on the listener.
-  void connect(Connection& c) { ASSERT_TRUE(connect_to(port_, listener_.fd, c)); }
-  void start(ConnectionWatchdog::Limits limits) {
-    watchdog_.start(port_, limits, cuts_.callback());
+  /// A connection accepted on the listener and watched.
+  void connect(Connection& c) {
+    ASSERT_TRUE(connect_to(port_, listener_.fd, c));
+    c.served->watch(watchdog_);
   }
+  void start(ConnectionWatchdog::Limits limits) { watchdog_.start(limits, cuts_.callback()); }
 
   Fd listener_;
   int port_ = -1;
   Cuts cuts_;
-  ConnectionWatchdog watchdog_;  ///< last: stops before the cuts and the sockets go
+  ConnectionWatchdog watchdog_;  ///< stops before the cuts go; outlives the connections of a test
 };
 
 TEST_F(Watchdog, CutsASlowRequestsHeadersAndSparesOneBeingHandled) {
@@ -106,22 +114,22 @@ TEST_F(Watchdog, CutsASlowRequestsHeadersAndSparesOneBeingHandled) {
   connect(slow);
   connect(handled);
   connect(in_body);
-  watchdog_.handling("127.0.0.1", handled.client_port);
-  watchdog_.body_phase("127.0.0.1", in_body.client_port);
+  watchdog_.handling(*handled.served);
+  watchdog_.body_phase(*in_body.served);
   start({.headers = 150ms, .body = 60s, .tick = 20ms});
   ASSERT_TRUE(cuts_.wait_for(slow.peer(), 20s)) << "the slow connection was never cut";
   watchdog_.stop();  // no scan after this: what was cut is in cuts_
-  // All three were on the port since the first scan, so the scan that cut the slow one found
-  // the other two past the header limit as well.
+  // All three were watched since before the first check, so the check that cut the slow one
+  // found the other two past the header limit as well.
   EXPECT_EQ(cuts_.all(), (CutList{{slow.peer(), "headers"}}));
   EXPECT_TRUE(sees_eof(slow.client.fd, 5s));  // the client sees the server's end go
-  EXPECT_TRUE(sees_eof(slow.server.fd, 0ms));
+  EXPECT_TRUE(sees_eof(slow.server_fd(), 0ms));
   EXPECT_FALSE(sees_eof(handled.client.fd, 0ms));
   EXPECT_FALSE(sees_eof(in_body.client.fd, 0ms));
   // The untouched connections still carry bytes.
   ASSERT_EQ(send(handled.client.fd, "x", 1, 0), 1);
   char byte = 0;
-  EXPECT_EQ(recv(handled.server.fd, &byte, 1, 0), 1);
+  EXPECT_EQ(recv(handled.server_fd(), &byte, 1, 0), 1);
   EXPECT_EQ(byte, 'x');
 }
 
@@ -130,7 +138,7 @@ TEST_F(Watchdog, CutsASlowBodyAndSparesAConnectionAwaitingHeaders) {
   connect(body);
   connect(idle);
   start({.headers = 60s, .body = 150ms, .tick = 20ms});
-  watchdog_.body_phase("127.0.0.1", body.client_port);
+  watchdog_.body_phase(*body.served);
   ASSERT_TRUE(cuts_.wait_for(body.peer(), 20s)) << "the slow body was never cut";
   watchdog_.stop();
   EXPECT_EQ(cuts_.all(), (CutList{{body.peer(), "body"}}));
@@ -148,7 +156,7 @@ TEST_F(Watchdog, AnsweredRestartsTheHeaderClock) {
   const auto until = std::chrono::steady_clock::now() + 20s;
   bool cut = false;
   while (!cut && std::chrono::steady_clock::now() < until) {
-    watchdog_.answered("127.0.0.1", busy.client_port);  // a request answered each 10 ms
+    watchdog_.answered(*busy.served);  // a request answered each 10 ms
     std::unique_lock<std::mutex> lock(cuts_.mutex);
     cut = cuts_.cv.wait_for(lock, 10ms, [&] { return !cuts_.seen.empty(); });
   }
@@ -167,6 +175,23 @@ TEST_F(Watchdog, StopsAndRestarts) {
   Connection c;
   connect(c);
   EXPECT_TRUE(cuts_.wait_for(c.peer(), 20s));
+}
+
+TEST_F(Watchdog, AConnectionDestroyedIsNeverCut) {
+  // A connection closed before its limit leaves the watchdog as it goes: the descriptor number,
+  // reused by the next connection accepted, is not shut down for the old one's phase.
+  Connection old_one;
+  connect(old_one);
+  start({.headers = 200ms, .body = 60s, .tick = 10ms});
+  old_one.served.reset();  // closed at once, within its header limit
+  Connection next;
+  ASSERT_TRUE(connect_to(port_, listener_.fd, next));  // not watched: may reuse the descriptor
+  Connection witness;
+  connect(witness);  // watched: cut once the header limit passes
+  ASSERT_TRUE(cuts_.wait_for(witness.peer(), 20s));
+  watchdog_.stop();
+  EXPECT_EQ(cuts_.all(), (CutList{{witness.peer(), "headers"}}));
+  EXPECT_FALSE(sees_eof(next.client.fd, 0ms));
 }
 
 }  // namespace

@@ -1,11 +1,9 @@
-#include "peer_watch.h"
+#include "client_watch.h"
 
 #include <poll.h>
 #include <sys/socket.h>
 
 #include <cerrno>
-
-#include "socket_table.h"
 
 namespace grasp::server::detail {
 namespace {
@@ -18,20 +16,8 @@ long long now_ns() {
 
 }  // namespace
 
-std::shared_ptr<PeerWatch> PeerWatch::find(const std::string& remote_addr, int remote_port,
-                                           int local_port) {
-  if (remote_addr.empty() || remote_port <= 0) return nullptr;
-  for (const TcpSocket& s : tcp_sockets(local_port)) {
-    if (s.remote_port != remote_port || s.remote_host != remote_addr) continue;
-    if (local_port >= 0 && s.local_port != local_port) continue;
-    const int fd = fd_of_inode(s.inode);
-    if (fd >= 0) return std::make_shared<PeerWatch>(fd);
-  }
-  return nullptr;
-}
-
-bool PeerWatch::gone() const {
-  if (gone_.load(std::memory_order_relaxed)) return true;
+bool ClientWatch::client_closed() const {
+  if (closed_.load(std::memory_order_relaxed)) return true;
   const long long now = now_ns();
   long long due = next_check_ns_.load(std::memory_order_relaxed);
   // One caller per interval does the check; the others take the last answer.
@@ -44,7 +30,7 @@ bool PeerWatch::gone() const {
     const ssize_t n = recv(fd_, &byte, 1, MSG_PEEK | MSG_DONTWAIT);
     closed = n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR);
   }
-  if (closed) gone_.store(true, std::memory_order_relaxed);
+  if (closed) closed_.store(true, std::memory_order_relaxed);
   return closed;
 }
 
