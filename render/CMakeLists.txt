@@ -3,6 +3,7 @@
 find_package(OpenCVParts REQUIRED)
 grasp_add_library(grasp_render ALIAS grasp::render
   SOURCES
+    src/pictures.cpp
     src/render_png.cpp
     src/render_scene.cpp
     src/render_svg.cpp

@@ -11,8 +11,7 @@ namespace grasp::server::detail {
 
 class ClientWatch {
  public:
-  explicit ClientWatch(int fd,
-                       std::chrono::milliseconds interval = std::chrono::milliseconds(20))
+  explicit ClientWatch(int fd, std::chrono::milliseconds interval = std::chrono::milliseconds(20))
       : fd_(fd), interval_ns_(std::chrono::nanoseconds(interval).count()) {}
 
   /// True once the client has closed or reset the connection. Cheap and thread-safe: at most

@@ -8,16 +8,16 @@
 #include <string_view>
 
 #include "content_type.h"
+#include "embedded_assets.h"
 #include "entity_tag.h"
 #include "grasp/api/elapsed.h"
-#include "grasp/vision/image.h"
-#include "grasp/render/render.h"
 #include "grasp/api/response.h"
 #include "grasp/api/service.h"
 #include "grasp/api/similar.h"
 #include "grasp/core/shape_match.h"
+#include "grasp/render/render.h"
+#include "grasp/vision/image.h"
 #include "server_impl.h"
-#include "ui_assets.h"
 
 namespace grasp::server {
 namespace {
@@ -522,7 +522,7 @@ void Server::Impl::handle_result(const Request& req, Response& res) {
 void Server::Impl::handle_render(const Request& req, Response& res) {
   detail::RequestContext& ctx = detail::context();
   const std::string hash = req.matches.size() > 1 ? req.matches[1].str() : std::string();
-  const std::string picture = req.matches.size() > 2 ? req.matches[2].str() : std::string();
+  const std::string picture = req.path.substr(req.path.rfind('/') + 1);
   render::RenderOptions options;
   for (const auto& [name, text] : req.params) {
     if (name != "grasp" && name != "width_px") {
@@ -567,27 +567,20 @@ void Server::Impl::handle_render(const Request& req, Response& res) {
       o != result.end() && o->is_object() && o->contains("polygon")) {
     polygon = api::polygon_from_json((*o)["polygon"]);
   }
-  if (!polygon && picture != "curve.svg" && picture != "wrench.svg") {
+  const render::ResultPicture* kind = render::find_result_picture(picture);
+  if (kind == nullptr) {  // not reached: the route table lists only these pictures
+    return problem(res, api::make_problem(404, "not-found", "no picture " + picture));
+  }
+  if (!polygon && kind->needs_polygon) {
     return problem(res,
                    api::make_problem(500, "internal-error", "the cached result has no polygon"));
   }
-  api::ApiResult<std::string> drawn = api::make_problem(500, "internal-error", "unknown picture");
-  if (picture == "render.svg") {
-    drawn = render::render_grasp_svg(result, *polygon, options);
-  } else if (picture == "render.png") {
-    drawn = render::render_grasp_png(result, *polygon, options);
-  } else if (picture == "curve.svg") {
-    drawn = render::render_curve_svg(result, options);
-  } else if (picture == "sheet.svg") {
-    drawn = render::render_sheet_svg(result, *polygon, options);
-  } else if (picture == "wrench.svg") {
-    drawn = render::render_wrench_svg(result, options);
-  }
+  api::ApiResult<std::string> drawn = kind->draw(result, polygon ? &*polygon : nullptr, options);
   if (!drawn) return problem(res, drawn.error());
   res.set_header("Cache-Control", "no-cache");
   res.set_header("X-Content-Type-Options", "nosniff");
   res.status = 200;
-  res.set_content(*drawn, picture == "render.png" ? "image/png" : "image/svg+xml");
+  res.set_content(*drawn, std::string(kind->content_type).c_str());
   ctx.answered = true;
 }
 
@@ -599,25 +592,11 @@ void Server::Impl::handle_hand(const Request&, Response& res) {
 
 void Server::Impl::handle_root(const Request&, Response& res) {
   res.status = 200;
-  res.set_content(
-      "graspd " GRASPD_VERSION
-      ": plans enveloping grasps of planar objects for a two-fingered hand.\n"
-      "\n"
-      "  POST /v1/grasps                  plan a grasp (application/json REQUEST, or an image)\n"
-      "  POST /v1/grasps/evaluate         score given poses (application/json EVALUATE)\n"
-      "  POST /v1/quality                 form closure and epsilon of explicit contacts "
-      "(application/json)\n"
-      "  GET  /v1/grasps/{contour_hash}   a cached result (canonical frame)\n"
-      "  GET  /v1/grasps/{contour_hash}/render.svg|render.png|curve.svg|sheet.svg|wrench.svg  its "
-      "pictures\n"
-      "  GET  /v1/hand                    the default hand, every constant and limit\n"
-      "  GET  /livez  /readyz  /metrics   health and Prometheus metrics\n"
-      "  GET  /openapi.json               the OpenAPI 3.1 description of all of this\n"
-      "  GET  /ui                         the web viewer: plan and look at grasps in a browser\n"
-      "  GET  /problems/{slug}            what an error's \"type\" means and what to do\n"
-      "\n"
-      "Docs: docs/api.md in the graspd repository.\n",
-      "text/plain; charset=utf-8");
+  res.set_content("graspd " GRASPD_VERSION
+                  ": plans enveloping grasps of planar objects for a two-fingered hand.\n\n" +
+                      detail::endpoint_index() +
+                      "\nDocs: GET /docs, and docs/api.md in the graspd repository.\n",
+                  "text/plain; charset=utf-8");
 }
 
 void Server::Impl::handle_livez(const Request&, Response& res) {
@@ -665,24 +644,48 @@ void Server::Impl::handle_openapi(const Request&, Response& res) {
   res.set_content(detail::kOpenApiJson, "application/json");
 }
 
+namespace {
+
+/// An embedded file with its entity tag (304 when the client has it) and the page's policy.
+void serve_asset(const Request& req, Response& res, const detail::Asset& asset,
+                 const char* content_security_policy) {
+  const std::string etag(asset.etag);
+  if (not_modified(req, res, etag)) return;
+  res.set_header("ETag", etag);
+  res.set_header("Cache-Control", "no-cache");
+  res.set_header("X-Content-Type-Options", "nosniff");
+  res.set_header("Content-Security-Policy", content_security_policy);
+  res.status = 200;
+  res.set_content(asset.body.data(), asset.body.size(), std::string(asset.content_type).c_str());
+}
+
+}  // namespace
+
 void Server::Impl::handle_ui(const Request& req, Response& res) {
   const auto asset = detail::ui_asset(req.path);
   if (!asset) {
     return problem(res, api::make_problem(404, "not-found",
                                           "the web viewer has no file " + req.path + "; open /ui"));
   }
-  const std::string etag(asset->etag);
-  if (not_modified(req, res, etag)) return;
-  res.set_header("ETag", etag);
-  res.set_header("Cache-Control", "no-cache");
-  res.set_header("X-Content-Type-Options", "nosniff");
   // Everything the page loads or calls is graspd itself; images are the user's own (blob:).
-  res.set_header(
-      "Content-Security-Policy",
-      "default-src 'self'; img-src 'self' data: blob:; object-src 'none'; base-uri 'none'; "
-      "frame-ancestors 'none'");
-  res.status = 200;
-  res.set_content(asset->body.data(), asset->body.size(), std::string(asset->content_type).c_str());
+  serve_asset(req, res, *asset,
+              "default-src 'self'; img-src 'self' data: blob:; object-src 'none'; base-uri 'none'; "
+              "frame-ancestors 'none'");
+}
+
+void Server::Impl::handle_docs(const Request& req, Response& res) {
+  const auto asset = detail::docs_asset(req.path);
+  if (!asset) {
+    return problem(res,
+                   api::make_problem(404, "not-found",
+                                     "the API reference has no file " + req.path + "; open /docs"));
+  }
+  // Redoc draws /openapi.json: styles injected at run time, the search index in a worker it
+  // starts from a blob; nothing from elsewhere.
+  serve_asset(req, res, *asset,
+              "default-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data:; "
+              "font-src 'self' data:; worker-src 'self' blob:; object-src 'none'; base-uri 'none'; "
+              "frame-ancestors 'none'");
 }
 
 void Server::Impl::warm_up() {

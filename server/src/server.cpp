@@ -95,49 +95,6 @@ bool body_may_follow(const Request& req) {
 
 namespace detail {
 
-RouteInfo match_route(std::string_view path) {
-  static constexpr std::string_view kResultPrefix = "/v1/grasps/";
-  if (path == "/") return {RouteId::kRoot, "/", "GET, HEAD", false};
-  if (path == "/livez") return {RouteId::kLivez, "/livez", "GET, HEAD", false};
-  if (path == "/readyz") return {RouteId::kReadyz, "/readyz", "GET, HEAD", false};
-  if (path == "/metrics") return {RouteId::kMetrics, "/metrics", "GET, HEAD", false};
-  if (path == "/openapi.json") return {RouteId::kOpenApi, "/openapi.json", "GET, HEAD", false};
-  if (path == "/ui" || path == "/ui/") return {RouteId::kUi, "/ui", "GET, HEAD", false};
-  if (path == "/problems") return {RouteId::kProblems, "/problems", "GET, HEAD", false};
-  if (path.starts_with("/problems/") && path.find('/', 10) == std::string_view::npos) {
-    return {RouteId::kProblems, "/problems/{slug}", "GET, HEAD", false};
-  }
-  if (path.starts_with("/ui/") && path.find('/', 4) == std::string_view::npos) {
-    return {RouteId::kUi, "/ui/{asset}", "GET, HEAD", false};
-  }
-  if (path == "/v1/hand") return {RouteId::kHand, "/v1/hand", "GET, HEAD", true};
-  if (path == "/v1/grasps") return {RouteId::kPlan, "/v1/grasps", "POST", true};
-  if (path == "/v1/grasps/evaluate")
-    return {RouteId::kEvaluate, "/v1/grasps/evaluate", "POST", true};
-  if (path == "/v1/quality") return {RouteId::kQuality, "/v1/quality", "POST", true};
-  if (path.size() > kResultPrefix.size() && path.substr(0, kResultPrefix.size()) == kResultPrefix &&
-      path.find('/', kResultPrefix.size()) == std::string_view::npos) {
-    return {RouteId::kResult, "/v1/grasps/{contour_hash}", "GET, HEAD", true};
-  }
-  if (path.size() > kResultPrefix.size() && path.substr(0, kResultPrefix.size()) == kResultPrefix) {
-    const std::size_t slash = path.find('/', kResultPrefix.size());
-    if (slash != std::string_view::npos && slash > kResultPrefix.size()) {
-      const std::string_view picture = path.substr(slash + 1);
-      if (picture == "render.svg")
-        return {RouteId::kRender, "/v1/grasps/{contour_hash}/render.svg", "GET, HEAD", true};
-      if (picture == "render.png")
-        return {RouteId::kRender, "/v1/grasps/{contour_hash}/render.png", "GET, HEAD", true};
-      if (picture == "curve.svg")
-        return {RouteId::kRender, "/v1/grasps/{contour_hash}/curve.svg", "GET, HEAD", true};
-      if (picture == "sheet.svg")
-        return {RouteId::kRender, "/v1/grasps/{contour_hash}/sheet.svg", "GET, HEAD", true};
-      if (picture == "wrench.svg")
-        return {RouteId::kRender, "/v1/grasps/{contour_hash}/wrench.svg", "GET, HEAD", true};
-    }
-  }
-  return {};
-}
-
 RequestContext& context() {
   thread_local RequestContext ctx;
   return ctx;
@@ -189,6 +146,43 @@ void Server::Impl::on_cut(const std::string& peer, const char* phase) {
   log.warn("connection_cut", {{"remote", peer}, {"phase", phase}});
 }
 
+Server::Impl::Handler Server::Impl::handler_of(detail::RouteId id) {
+  using detail::RouteId;
+  switch (id) {
+    case RouteId::kRoot:
+      return &Impl::handle_root;
+    case RouteId::kLivez:
+      return &Impl::handle_livez;
+    case RouteId::kReadyz:
+      return &Impl::handle_readyz;
+    case RouteId::kMetrics:
+      return &Impl::handle_metrics;
+    case RouteId::kOpenApi:
+      return &Impl::handle_openapi;
+    case RouteId::kDocs:
+      return &Impl::handle_docs;
+    case RouteId::kUi:
+      return &Impl::handle_ui;
+    case RouteId::kProblems:
+      return &Impl::handle_problem;
+    case RouteId::kHand:
+      return &Impl::handle_hand;
+    case RouteId::kPlan:
+      return &Impl::handle_plan;
+    case RouteId::kEvaluate:
+      return &Impl::handle_evaluate;
+    case RouteId::kQuality:
+      return &Impl::handle_quality;
+    case RouteId::kResult:
+      return &Impl::handle_result;
+    case RouteId::kRender:
+      return &Impl::handle_render;
+    case RouteId::kNone:
+      break;
+  }
+  return &Impl::handle_root;  // not reached: every route of the table has a handler
+}
+
 void Server::Impl::install() {
   // The HTTP threads, keep-alive and the connection limits are the FairServer's (fair_server.h);
   // cpp-httplib's accept loop still sets these timeouts on each accepted socket.
@@ -218,20 +212,14 @@ void Server::Impl::install() {
       (this->*handler)(req, res);
     };
   };
-  http.Get("/", route(&Impl::handle_root));
-  http.Get("/livez", route(&Impl::handle_livez));
-  http.Get("/readyz", route(&Impl::handle_readyz));
-  http.Get("/metrics", route(&Impl::handle_metrics));
-  http.Get("/openapi.json", route(&Impl::handle_openapi));
-  http.Get(R"(/ui(/[^/]*)?)", route(&Impl::handle_ui));
-  http.Get(R"(/problems(/[^/]*)?)", route(&Impl::handle_problem));
-  http.Get("/v1/hand", route(&Impl::handle_hand));
-  http.Post("/v1/grasps", route(&Impl::handle_plan));
-  http.Post("/v1/grasps/evaluate", route(&Impl::handle_evaluate));
-  http.Post("/v1/quality", route(&Impl::handle_quality));
-  http.Get(R"(/v1/grasps/([^/]+))", route(&Impl::handle_result));
-  http.Get(R"(/v1/grasps/([^/]+)/(render\.svg|render\.png|curve\.svg|sheet\.svg|wrench\.svg))",
-           route(&Impl::handle_render));
+  for (const detail::Route& r : detail::routes()) {
+    const std::string pattern = detail::route_pattern(r);
+    if (r.method == "POST") {
+      http.Post(pattern, route(handler_of(r.id)));
+    } else {
+      http.Get(pattern, route(handler_of(r.id)));
+    }
+  }
 }
 
 // ------------------------------------------------------------------ Impl: per request

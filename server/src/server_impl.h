@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "connection_watchdog.h"
+#include "route_table.h"
 #include "event_log.h"
 #include "fair_server.h"
 #include "grasp/api/plan_input.h"
@@ -34,31 +35,6 @@ using Clock = std::chrono::steady_clock;
 
 namespace detail {
 
-enum class RouteId {
-  kRoot,
-  kLivez,
-  kReadyz,
-  kMetrics,
-  kOpenApi,
-  kUi,
-  kProblems,
-  kHand,
-  kPlan,
-  kEvaluate,
-  kQuality,
-  kResult,
-  kRender,
-  kNone
-};
-
-struct RouteInfo {
-  RouteId id = RouteId::kNone;
-  const char* name = "unmatched";  ///< route template: the metrics label
-  const char* allow = "";          ///< the Allow header for 405
-  bool v1 = false;                 ///< under /v1 (bearer token when configured)
-};
-
-RouteInfo match_route(std::string_view path);
 
 /// One request, from its headers to its access-log line. Everything cpp-httplib calls for a
 /// request (pre-routing, handler, error handler, logger) runs on one thread, so it lives in a
@@ -85,6 +61,9 @@ struct Server::Impl {
   Impl(Config config, Hooks hooks);
 
   // ---- wiring (server.cpp)
+  using Handler = void (Impl::*)(const httplib::Request&, httplib::Response&);
+  /// The endpoint that answers a route of the table (route_table.h).
+  static Handler handler_of(detail::RouteId id);
   void install();
   httplib::Server::HandlerResponse pre_route(const httplib::Request& req, httplib::Response& res);
   int expect_continue(const httplib::Request& req, httplib::Response& res);
@@ -122,6 +101,8 @@ struct Server::Impl {
   void handle_openapi(const httplib::Request& req, httplib::Response& res);
   void handle_ui(const httplib::Request& req,
                  httplib::Response& res);  ///< the web viewer (docs/ui.md)
+  /// GET /docs: the API reference, Redoc's rendering of openapi.json (docs_assets.h)
+  void handle_docs(const httplib::Request& req, httplib::Response& res);
   /// GET /problems, /problems/{slug}: the problem catalogue as HTML (problem_pages.cpp)
   void handle_problem(const httplib::Request& req, httplib::Response& res);
   void handle_hand(const httplib::Request& req, httplib::Response& res);

@@ -20,11 +20,13 @@ grasp_add_test(grasp_server_test
     redis_cache_test.cpp
     request_id_test.cpp
     result_cache_test.cpp
+    route_table_test.cpp
     token_compare_test.cpp
     worker_pool_test.cpp
   DEPS grasp::server PkgConfig::HTTPLIB PkgConfig::HIREDIS ZLIB::ZLIB spdlog::spdlog
     Threads::Threads)
-target_compile_definitions(grasp_server_test PRIVATE GRASPD_PATH="$<TARGET_FILE:graspd>")
+target_compile_definitions(grasp_server_test PRIVATE GRASPD_PATH="$<TARGET_FILE:graspd>"
+  GRASP_OPENAPI_PATH="${PROJECT_SOURCE_DIR}/server/openapi.json")
 add_dependencies(grasp_server_test graspd)
 # The headers under server/src (redis_cache.h, connection_watchdog.h, ...) are
 # private headers of grasp::server.

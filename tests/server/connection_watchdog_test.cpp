@@ -10,8 +10,8 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <memory>
 #include <condition_variable>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <utility>

@@ -368,6 +368,31 @@ test('every part of a picture: the scene in pick order, obstacles and neighbours
   await page.close();
 });
 
+test('the API reference at /docs: reached from the viewer, rendered by Redoc from graspd alone', { timeout: 60000 }, async () => {
+  const page = await openUi(open);
+  const outside = [];
+  page.on('request', (r) => {
+    if (!r.url().startsWith(open.base) && !r.url().startsWith('blob:') && !r.url().startsWith('data:')) {
+      outside.push(r.url());
+    }
+  });
+  await Promise.all([page.waitForNavigation(), page.click('header nav a[href="/docs"]')]);
+  assert.equal(new URL(page.url()).pathname, '/docs');
+  // Redoc's script ran (it is served from /docs/, not a CDN) and the page lists the operations
+  // of the document graspd serves.
+  await page.waitForFunction(() => typeof window.Redoc !== 'undefined');
+  const spec = await (await fetch(`${open.base}/openapi.json`)).json();
+  const text = await page.textContent('body');
+  for (const path of ['/v1/grasps', '/v1/grasps/evaluate', '/v1/hand']) {
+    const summary = Object.values(spec.paths[path])[0].summary;
+    assert.ok(text.includes(summary), `the reference shows "${summary}" (${path})`);
+  }
+  await page.screenshot({ path: path.join(ARTIFACTS, 'ui-docs.png') });
+  assert.deepEqual(outside, [], 'the reference loads nothing from elsewhere');
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
 test('an API error shows the problem detail', async () => {
   const page = await openUi(open);
   const polygon = [[0, 0], [10, 0]];

@@ -25,6 +25,7 @@
 
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -96,5 +97,19 @@ ApiResult<std::string> render_contact_sheet_png(const std::vector<ContactSheetTi
 /// Text and attribute values for SVG, XML or HTML: &, <, >, " and ' escaped, control characters
 /// dropped.
 std::string escape_markup(std::string_view text);
+
+/// A picture of a cached RESULT, as graspd serves it (GET /v1/grasps/{contour_hash}/<file>).
+struct ResultPicture {
+  std::string_view file;          ///< "render.svg", "render.png", "curve.svg", ...
+  std::string_view content_type;  ///< "image/svg+xml" or "image/png"
+  bool needs_polygon;             ///< drawn over the object's outline (draw's polygon non-null)
+  /// Draws it; polygon may be null when needs_polygon is false.
+  ApiResult<std::string> (*draw)(const nlohmann::json& result, const Polygon* polygon,
+                                 const RenderOptions& options);
+};
+/// Every picture graspd serves of a cached RESULT, in the order GET / lists them.
+std::span<const ResultPicture> result_pictures();
+/// The picture of that file name; nullptr for any other name.
+const ResultPicture* find_result_picture(std::string_view file);
 
 }  // namespace grasp::render

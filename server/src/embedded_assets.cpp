@@ -1,6 +1,6 @@
-// Lookup of the web viewer's embedded files (the table is generated: ui_embed.cpp).
+// Lookup of the embedded files (the tables are generated: ui_embed.cpp, docs_embed.cpp).
 
-#include "ui_assets.h"
+#include "embedded_assets.h"
 
 namespace grasp::server::detail {
 
@@ -20,10 +20,13 @@ std::string_view ui_content_type(std::string_view name) {
   return "application/octet-stream";
 }
 
-std::optional<Asset> ui_asset(std::string_view path) {
-  constexpr std::string_view kRoot = "/ui";
-  if (!path.starts_with(kRoot)) return std::nullopt;
-  std::string_view name = path.substr(kRoot.size());
+namespace {
+
+/// The file of files[0..count) that path names under root ("<root>", "<root>/": index.html).
+std::optional<Asset> asset_under(std::string_view root, const EmbeddedFile* files,
+                                 std::size_t count, std::string_view path) {
+  if (!path.starts_with(root)) return std::nullopt;
+  std::string_view name = path.substr(root.size());
   if (name.empty() || name == "/") {
     name = "index.html";
   } else if (name.front() == '/') {
@@ -31,11 +34,21 @@ std::optional<Asset> ui_asset(std::string_view path) {
   } else {
     return std::nullopt;  // "/uix"
   }
-  for (std::size_t i = 0; i < kUiFileCount; ++i) {
-    const EmbeddedFile& f = kUiFiles[i];
+  for (std::size_t i = 0; i < count; ++i) {
+    const EmbeddedFile& f = files[i];
     if (f.name == name) return Asset{f.body, ui_content_type(f.name), f.etag};
   }
   return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<Asset> ui_asset(std::string_view path) {
+  return asset_under("/ui", kUiFiles, kUiFilesCount, path);
+}
+
+std::optional<Asset> docs_asset(std::string_view path) {
+  return asset_under("/docs", kDocsFiles, kDocsFilesCount, path);
 }
 
 }  // namespace grasp::server::detail

@@ -1,6 +1,7 @@
 #pragma once
-// The web viewer's files (server/ui/), compiled into graspd by server/embed_ui.cmake and served
-// at GET /ui (index.html) and GET /ui/<file>.
+// Files compiled into graspd by server/embed_files.cmake: the web viewer (server/ui/, served at
+// GET /ui and GET /ui/<file>) and the API reference (Redoc's rendering of openapi.json, served at
+// GET /docs and GET /docs/<file>).
 
 #include <cstddef>
 #include <optional>
@@ -8,15 +9,17 @@
 
 namespace grasp::server::detail {
 
-/// One embedded file, as server/embed_ui.cmake writes it.
+/// One embedded file, as server/embed_files.cmake writes it.
 struct EmbeddedFile {
-  std::string_view name;  ///< file name under server/ui/, e.g. "app.js"
+  std::string_view name;  ///< file name, e.g. "app.js"
   std::string_view body;  ///< the file's bytes
   std::string_view etag;  ///< strong entity tag: "\"<32 hex of the file's SHA-256>\""
 };
 
 extern const EmbeddedFile kUiFiles[];
-extern const std::size_t kUiFileCount;
+extern const std::size_t kUiFilesCount;
+extern const EmbeddedFile kDocsFiles[];
+extern const std::size_t kDocsFilesCount;
 
 /// An embedded file ready to serve.
 struct Asset {
@@ -25,9 +28,11 @@ struct Asset {
   std::string_view etag;
 };
 
-/// The file a request path names: "/ui", "/ui/" and "/ui/index.html" are the page, "/ui/<file>"
-/// another embedded file; nullopt for any other path (404).
+/// The viewer's file a request path names: "/ui", "/ui/" and "/ui/index.html" are the page,
+/// "/ui/<file>" another embedded file; nullopt for any other path (404).
 std::optional<Asset> ui_asset(std::string_view path);
+/// The same for the API reference under "/docs".
+std::optional<Asset> docs_asset(std::string_view path);
 
 /// The content type served for a file name, by its extension ("application/octet-stream" when
 /// unknown).
