@@ -123,7 +123,13 @@ int run_graspd(int argc, char** argv, const Hooks& hooks) {
   const detail::EventLog log(config.log_format, logger);
 
   const long open_files = raise_open_file_limit();
-  Server server(config, hooks);
+  Hooks with_ready_line = hooks;
+  with_ready_line.on_ready = [on_ready = hooks.on_ready] {
+    // The second machine-readable line: tests and scripts wait for it instead of polling.
+    std::cout << "graspd ready" << std::endl;
+    if (on_ready) on_ready();
+  };
+  Server server(config, with_ready_line);
   const int port = server.bind();
   if (port <= 0) {
     log.error("bind_failed",

@@ -90,7 +90,9 @@ const std::vector<Option>& options() {
          c.host = v;
          return {};
        }},
-      {"port", "TCP port; 0 picks a free one (printed as \"graspd listening on HOST:PORT\")",
+      {"port",
+       "TCP port; 0 picks a free one (printed as \"graspd listening on HOST:PORT\"; then \"graspd "
+       "ready\" once it is)",
        "8080", [](Config& c, const std::string& v) { return parse_uint(v, 0, 65535, c.port); }},
       {"workers", "sweep worker threads (one request's approach angles are spread over them)",
        "hardware concurrency",

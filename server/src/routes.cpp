@@ -707,6 +707,7 @@ void Server::Impl::warm_up() {
                      {"workers", pool.threads()},
                      {"queue_depth", admission.capacity()},
                      {"http_threads", config.http_threads}});
+  if (hooks.on_ready) hooks.on_ready();
 }
 
 }  // namespace grasp::server

@@ -13,6 +13,7 @@ grasp_add_test(grasp_client_http_test
   DEPS grasp::cli Threads::Threads)
 add_dependencies(grasp_client_http_test graspd)
 target_compile_definitions(grasp_client_http_test PRIVATE GRASPD_PATH="$<TARGET_FILE:graspd>")
+target_include_directories(grasp_client_http_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
 # cmake --install to a scratch prefix, then a consumer project: find_package(graspclient).
 add_test(NAME grasp_client_install

@@ -31,7 +31,7 @@ import zlib
 
 import jsonschema
 
-from graspd_proc import read_listen_port
+from graspd_proc import read_listen_port, wait_ready_line
 
 ARGS = None
 OPENAPI = None  # the OpenApi of the first server started (all serve the same embedded document)
@@ -240,17 +240,11 @@ class Graspd:
             return f.read()[-4000:]
 
     def wait_ready(self, timeout=30):
-        deadline = time.monotonic() + timeout
-        last = None
-        while time.monotonic() < deadline:
-            try:
-                last = self.request("GET", "/readyz")
-                if last.status == 200:
-                    return
-            except OSError as e:
-                last = e
-            time.sleep(0.02)  # polling interval of a readiness wait, not a stand-in for one
-        raise AssertionError(f"graspd not ready in {timeout} s: {last}")
+        """Waits for the process's `graspd ready` line: the warm-up plan has run."""
+        try:
+            wait_ready_line(self.proc, timeout)
+        except AssertionError as e:
+            raise AssertionError(f"{e}; log:\n{self.log_text()}") from None
 
     def request(self, method, path, body=None, headers=None, timeout=60, check=True, auth=True):
         headers = dict(headers or {})

@@ -40,5 +40,7 @@ grasp::api::ApiResult<grasp::server::DecodedImage> decode(const grasp::server::I
 }  // namespace
 
 int main(int argc, char** argv) {
-  return grasp::server::run_graspd(argc, argv, {decode});
+  grasp::server::Hooks hooks;
+  hooks.image_decoder = decode;
+  return grasp::server::run_graspd(argc, argv, hooks);
 }

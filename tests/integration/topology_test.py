@@ -34,7 +34,7 @@ import threading
 import time
 from pathlib import Path
 
-from graspd_proc import read_listen_port
+from graspd_proc import read_listen_port, wait_ready_line
 
 NGINX = "/usr/sbin/nginx"
 REDIS = "/usr/bin/redis-server"
@@ -139,15 +139,11 @@ class Graspd:
         return port
 
     def wait_ready(self, timeout=30):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            try:
-                if request(self.port, "GET", "/readyz", timeout=5)[0] == 200:
-                    return
-            except OSError:
-                pass
-            time.sleep(0.05)  # polling interval of a readiness wait
-        raise RuntimeError(f"graspd on {self.port} not ready in {timeout} s:\n{self.log_text()}")
+        """Waits for the process's `graspd ready` line: the warm-up plan has run."""
+        try:
+            wait_ready_line(self.proc, timeout)
+        except AssertionError as e:
+            raise RuntimeError(f"graspd on {self.port}: {e}:\n{self.log_text()}") from None
 
     def log_text(self):
         return self.log_path.read_text(errors="replace")

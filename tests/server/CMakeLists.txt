@@ -31,8 +31,8 @@ add_dependencies(grasp_server_test graspd)
 # The headers under server/src (redis_cache.h, connection_watchdog.h, ...) are
 # private headers of grasp::server.
 target_include_directories(grasp_server_test PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
-# plan_answer_test starts graspd with tests/client/graspd_process.h (which uses grasp::Client).
-target_include_directories(grasp_server_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/client)
+# plan_answer_test starts graspd and redis-server with tests/support's harness (live_server.h).
+target_include_directories(grasp_server_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_link_libraries(grasp_server_test PRIVATE grasp::cli)
 # GCC 12 with the sanitizers reports std::regex's own std::function members as maybe-uninitialized
 # (a false positive inside <regex>, GCC bug 105562); these two tests match text with std::regex.
@@ -50,4 +50,4 @@ grasp_add_test(grasp_similar_cache_test
 target_compile_definitions(grasp_similar_cache_test PRIVATE GRASPD_PATH="$<TARGET_FILE:graspd>"
                                                             GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(grasp_similar_cache_test graspd)
-target_include_directories(grasp_similar_cache_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/client)
+target_include_directories(grasp_similar_cache_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

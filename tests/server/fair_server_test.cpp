@@ -17,6 +17,7 @@
 #include <string>
 
 #include "idle_connections.h"
+#include "live_server.h"  // tests/support
 #include "served_connection.h"
 #include "socket_stream.h"
 #include "task_queue.h"
@@ -52,15 +53,7 @@ class Gate {
   bool open_ = false;
 };
 
-template <typename F>
-bool eventually(F f, std::chrono::milliseconds timeout = 5000ms) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (f()) return true;
-    std::this_thread::sleep_for(1ms);  // polling interval
-  }
-  return f();
-}
+using grasp::testing::eventually;
 
 TEST(BoundedTaskQueue, ShortAtTheHighWaterMarkUntilHalfOfItWithAReadableEventfd) {
   std::atomic<std::size_t> queued{0}, busy{0}, open{0};

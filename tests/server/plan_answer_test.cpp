@@ -4,7 +4,6 @@
 // through a real Redis answers the same on the replica that did not plan it.
 
 #include <gtest/gtest.h>
-#include <httplib.h>
 
 #include <chrono>
 #include <memory>
@@ -13,7 +12,7 @@
 #include <thread>
 #include <vector>
 
-#include "graspd_process.h"  // tests/client
+#include "live_server.h"  // tests/support
 #include "redis_server.h"
 
 namespace grasp::server {
@@ -22,51 +21,12 @@ namespace {
 using nlohmann::json;
 using std::chrono::milliseconds;
 
-/// The real graspd (GRASPD_PATH) as a child process (tests/client/graspd_process.h) on
-/// 127.0.0.1:<free port>, --workers 1. A process of its own: graspd's connection watchdog scans
-/// its own sockets, which in-process would include this test's client sockets.
-class LiveServer {
- public:
-  explicit LiveServer(const std::string& redis_url = "") : process_(args(redis_url)) {}
-  int port() const { return process_.port(); }
-
-  /// Polls /readyz (bounded).
-  bool wait_ready(milliseconds timeout = milliseconds(30000)) const {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    httplib::Client client("127.0.0.1", port());
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (auto r = client.Get("/readyz"); r && r->status == 200) return true;
-      std::this_thread::sleep_for(milliseconds(10));  // readiness poll interval
-    }
-    return false;
-  }
-
-  json plan(const json& request) const {
-    httplib::Client client("127.0.0.1", port());
-    client.set_read_timeout(60, 0);
-    auto r = client.Post("/v1/grasps", request.dump(), "application/json");
-    if (!r || r->status != 200) {
-      ADD_FAILURE() << "POST /v1/grasps: "
-                    << (r ? std::to_string(r->status) + " " + r->body : "no answer");
-      return json::object();
-    }
-    return json::parse(r->body);
-  }
-
-  json readyz() const {
-    httplib::Client client("127.0.0.1", port());
-    auto r = client.Get("/readyz");
-    return r ? json::parse(r->body) : json();
-  }
-
- private:
-  static std::vector<std::string> args(const std::string& redis_url) {
-    std::vector<std::string> a = {"--workers", "1"};
-    if (!redis_url.empty()) a.insert(a.end(), {"--redis", redis_url});
-    return a;
-  }
-  grasp::testing::GraspdProcess process_;
-};
+/// graspd --workers 1 (with --redis url when given), tests/support/live_server.h.
+grasp::testing::LiveServer live_server(const std::string& redis_url = "") {
+  std::vector<std::string> flags = {"--workers", "1"};
+  if (!redis_url.empty()) flags.insert(flags.end(), {"--redis", redis_url});
+  return grasp::testing::LiveServer(std::move(flags));
+}
 
 json rectangle(double dx, double dy) {
   const json poly =
@@ -83,7 +43,7 @@ json stable_part(json answer) {
 }
 
 TEST(PlanAnswer, AHitFromStoredBytesIsTheMissAnswer) {
-  LiveServer s;
+  auto s = live_server();
   ASSERT_GT(s.port(), 0);
   ASSERT_TRUE(s.wait_ready());
   const json miss = s.plan(rectangle(0, 0));
@@ -101,7 +61,8 @@ TEST(PlanAnswer, AHitFromStoredBytesIsTheMissAnswer) {
 }
 
 TEST(PlanAnswer, AHitOfAMovedCopyIsWhatAFreshPlanOfThatCopySays) {
-  LiveServer warm, fresh;
+  auto warm = live_server();
+  auto fresh = live_server();
   ASSERT_TRUE(warm.wait_ready() && fresh.wait_ready());
   ASSERT_EQ(warm.plan(rectangle(0, 0)).value("cache", ""), "miss");
   // Alternating offsets: each answer is built for its own offset, never a stale one.
@@ -120,17 +81,15 @@ TEST(PlanAnswer, AResultSharedThroughRedisAnswersTheSameOnTheOtherReplica) {
   testing::RedisServer redis;
   if (!redis.available()) GTEST_SKIP() << testing::kRedisServer << " is missing";
   ASSERT_TRUE(redis.running());
-  LiveServer a(redis.url()), b(redis.url());
+  auto a = live_server(redis.url());
+  auto b = live_server(redis.url());
   ASSERT_TRUE(a.wait_ready() && b.wait_ready());
   EXPECT_EQ(a.readyz()["redis"], (json{{"enabled", true}, {"up", true}, {"url", redis.url()}}));
   const json planned = a.plan(rectangle(10, 20));
   ASSERT_EQ(planned.value("cache", ""), "miss");
-  // The write is in the background: poll b (bounded) until the result is there.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (testing::redis_command(redis.port(), {"DBSIZE"}) != "0") break;
-    std::this_thread::sleep_for(milliseconds(5));  // polling interval
-  }
+  // The write is in the background: wait (bounded) until the result is there.
+  ASSERT_TRUE(grasp::testing::eventually(
+      [&] { return testing::redis_command(redis.port(), {"DBSIZE"}) != "0"; }));
   const json shared = b.plan(rectangle(10, 20));
   EXPECT_EQ(shared.value("cache", ""), "hit");
   EXPECT_EQ(stable_part(shared), stable_part(planned));
@@ -143,12 +102,11 @@ TEST(PlanAnswer, AResultSharedThroughRedisAnswersTheSameOnTheOtherReplica) {
   EXPECT_EQ(computed.value("cache", ""), "miss");
   EXPECT_TRUE(computed.contains("best"));
   // Still ready (200), with the outage in the body.
-  json r = b.readyz();
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (r["redis"].value("up", true) && std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(milliseconds(10));  // polling interval
+  json r;
+  EXPECT_TRUE(grasp::testing::eventually([&] {
     r = b.readyz();
-  }
+    return !r["redis"].value("up", true);
+  }));
   EXPECT_EQ(r.value("status", ""), "ready");
   EXPECT_EQ(r["redis"].value("up", true), false);
 }

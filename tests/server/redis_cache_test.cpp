@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "grasp/server/result_cache.h"
+#include "live_server.h"  // tests/support
 #include "redis_server.h"
 
 namespace grasp::server {
@@ -60,16 +61,7 @@ std::unique_ptr<ResultCache> cache_on(const RedisServer& redis, StateLog* log = 
   return std::make_unique<ResultCache>(100, 1 << 20, std::move(level));
 }
 
-/// Polls (bounded) until pred holds.
-template <typename Pred>
-bool eventually(Pred pred, milliseconds timeout = milliseconds(10000)) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(milliseconds(5));  // polling interval
-  }
-  return pred();
-}
+using grasp::testing::eventually;
 
 ResultCache::Compute result_of(int v, std::atomic<int>* calls = nullptr, std::size_t pad = 0) {
   return [v, calls, pad]() -> api::ApiResult<json> {

@@ -1,7 +1,8 @@
 #pragma once
 // A real redis-server (Debian's /usr/bin/redis-server) on a free loopback port, for the tests of
-// the shared cache level: started in the foreground with no persistence, awaited with PING,
-// stopped (or paused, or killed) by pid.
+// the shared cache level: started in the foreground with no persistence, awaited by its
+// "Ready to accept connections" line (tests/support/child_process.h), stopped (or paused, or
+// killed).
 
 #include <fcntl.h>
 #include <hiredis/hiredis.h>
@@ -18,6 +19,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "child_process.h"  // tests/support
 
 namespace grasp::server::testing {
 
@@ -89,37 +92,23 @@ class RedisServer {
  public:
   /// port 0: a free one.
   explicit RedisServer(int port = 0) : port_(port > 0 ? port : free_loopback_port()) { start(); }
-  ~RedisServer() { stop(); }
   RedisServer(const RedisServer&) = delete;
   RedisServer& operator=(const RedisServer&) = delete;
 
   int port() const { return port_; }
   std::string url() const { return "redis://127.0.0.1:" + std::to_string(port_) + "/0"; }
   bool available() const { return access(kRedisServer, X_OK) == 0; }
-  bool running() const { return pid_ > 0; }
+  bool running() const { return child_ != nullptr; }
 
-  /// Starts it (again, on the same port) and waits (at most 10 s) until it answers PING.
+  /// Starts it (again, on the same port) and waits (at most 10 s) for its "Ready to accept
+  /// connections" line.
   bool start() {
-    if (pid_ > 0 || !available()) return pid_ > 0;
-    const std::string port = std::to_string(port_);
-    pid_ = fork();
-    if (pid_ == 0) {
-      const int devnull = open("/dev/null", O_WRONLY);
-      dup2(devnull, STDOUT_FILENO);
-      execl(kRedisServer, kRedisServer, "--port", port.c_str(), "--bind", "127.0.0.1", "--save", "",
-            "--appendonly", "no", "--daemonize", "no", "--protected-mode", "no",
-            static_cast<char*>(nullptr));
-      _exit(127);
-    }
-    return wait_ready(std::chrono::seconds(10));
-  }
-
-  bool wait_ready(std::chrono::milliseconds timeout) const {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (redis_command(port_, {"PING"}) == "PONG") return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));  // readiness poll interval
-    }
+    if (child_ || !available()) return child_ != nullptr;
+    child_ = std::make_unique<grasp::testing::ChildProcess>(std::vector<std::string>{
+        kRedisServer, "--port", std::to_string(port_), "--bind", "127.0.0.1", "--save", "",
+        "--appendonly", "no", "--daemonize", "no", "--protected-mode", "no"});
+    if (child_->wait_for_line("Ready to accept connections", std::chrono::seconds(10))) return true;
+    child_.reset();
     return false;
   }
 
@@ -127,21 +116,17 @@ class RedisServer {
   void kill_now() { signal_and_reap(SIGKILL); }
   void stop() { signal_and_reap(SIGTERM); }
   /// SIGSTOP / SIGCONT: a Redis that accepts connections and never answers.
-  void pause() const { ::kill(pid_, SIGSTOP); }
-  void resume() const { ::kill(pid_, SIGCONT); }
+  void pause() const { child_->pause(); }
+  void resume() const { child_->resume(); }
 
  private:
   void signal_and_reap(int sig) {
-    if (pid_ <= 0) return;
-    ::kill(pid_, SIGCONT);
-    ::kill(pid_, sig);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
+    if (child_) child_->stop(sig);
+    child_.reset();
   }
 
   int port_;
-  pid_t pid_ = -1;
+  std::unique_ptr<grasp::testing::ChildProcess> child_;
 };
 
 }  // namespace grasp::server::testing

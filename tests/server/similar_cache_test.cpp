@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "camera_capture.h"  // tests/support
-#include "graspd_process.h"  // tests/client
+#include "live_server.h"     // tests/support
 #include "redis_server.h"
 
 namespace grasp::server {
@@ -34,72 +34,18 @@ fs::path mpeg7_dir() {
   return fs::path(GRASP_SOURCE_DIR) / ".." / "shared" / "data" / "mpeg7";
 }
 
-std::string base64(const std::string& bytes) {
-  static constexpr char kAlphabet[] =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  std::size_t k = 0;
-  for (; k + 2 < bytes.size(); k += 3) {
-    const auto v = (static_cast<unsigned>(static_cast<unsigned char>(bytes[k])) << 16) |
-                   (static_cast<unsigned>(static_cast<unsigned char>(bytes[k + 1])) << 8) |
-                   static_cast<unsigned>(static_cast<unsigned char>(bytes[k + 2]));
-    for (int s = 18; s >= 0; s -= 6) out += kAlphabet[(v >> s) & 63];
-  }
-  if (k < bytes.size()) {
-    auto v = static_cast<unsigned>(static_cast<unsigned char>(bytes[k])) << 16;
-    if (k + 1 < bytes.size())
-      v |= static_cast<unsigned>(static_cast<unsigned char>(bytes[k + 1])) << 8;
-    out += kAlphabet[(v >> 18) & 63];
-    out += kAlphabet[(v >> 12) & 63];
-    out += k + 1 < bytes.size() ? kAlphabet[(v >> 6) & 63] : '=';
-    out += '=';
-  }
-  return out;
-}
-
-/// graspd (GRASPD_PATH, tests/client/graspd_process.h) with --workers 2 and extra flags.
-class LiveServer {
+/// graspd --workers 2 and extra flags (tests/support/live_server.h).
+class LiveServer : public grasp::testing::LiveServer {
  public:
-  explicit LiveServer(std::vector<std::string> extra = {}) : process_(args(std::move(extra))) {}
-
-  bool wait_ready(milliseconds timeout = milliseconds(30000)) const {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    httplib::Client client("127.0.0.1", process_.port());
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (auto r = client.Get("/readyz"); r && r->status == 200) return true;
-      std::this_thread::sleep_for(milliseconds(10));  // readiness poll interval
-    }
-    return false;
-  }
-
-  /// POST path with body; the answer's status and JSON body (null when none).
-  std::pair<int, json> post(const std::string& path, const json& body) const {
-    httplib::Client client("127.0.0.1", process_.port());
-    client.set_read_timeout(60, 0);
-    auto r = client.Post(path, body.dump(), "application/json");
-    if (!r) return {0, nullptr};
-    return {r->status, json::parse(r->body, nullptr, false)};
-  }
-
-  json plan(const json& request) const {
-    auto [status, body] = post("/v1/grasps", request);
-    EXPECT_EQ(status, 200) << body.dump();
-    return status == 200 ? body : json::object();
-  }
-
-  std::string metrics() const {
-    httplib::Client client("127.0.0.1", process_.port());
-    auto r = client.Get("/metrics");
-    return r ? r->body : std::string();
-  }
+  explicit LiveServer(std::vector<std::string> extra = {})
+      : grasp::testing::LiveServer(flags(std::move(extra))) {}
 
  private:
-  static std::vector<std::string> args(std::vector<std::string> extra) {
+  static std::vector<std::string> flags(std::vector<std::string> extra) {
     std::vector<std::string> a = {"--workers", "2"};
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
   }
-  grasp::testing::GraspdProcess process_;
 };
 
 /// A counter's value in a /metrics text (-1 when absent).
@@ -123,7 +69,7 @@ std::string capture_png(const cv::Mat& picture, const grasp::testing::CaptureMot
 /// A plan REQUEST of an image: scale by fit_mm (the first capture) or pixels_per_mm.
 json image_request(const std::string& png, const json& scale, bool similar = true) {
   json object = scale;
-  object["image"] = base64(png);
+  object["image"] = grasp::testing::base64_encode(png);
   json r = {{"object", object}};
   if (!similar) r["cache"] = {{"similar", false}};
   return r;
@@ -278,12 +224,9 @@ TEST_F(SimilarCache, TheSharedIndexInRedisServesTheOtherReplica) {
   ASSERT_FALSE(picture.empty());
   const json planned = a.plan(image_request(capture_png(picture, {10, 0, 0}), {{"fit_mm", 60}}));
   ASSERT_EQ(planned.value("cache", ""), "miss");
-  // The writes are in the background: poll (bounded) until the result and its index entry are in.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (std::chrono::steady_clock::now() < deadline &&
-         testing::redis_command(redis.port(), {"DBSIZE"}) != "2") {
-    std::this_thread::sleep_for(milliseconds(5));  // polling interval
-  }
+  // The writes are in the background: wait (bounded) until the result and its index entry are in.
+  grasp::testing::eventually(
+      [&] { return testing::redis_command(redis.port(), {"DBSIZE"}) == "2"; });
   ASSERT_EQ(testing::redis_command(redis.port(), {"DBSIZE"}), "2");
   const double ppmm = planned["image"]["pixels_per_mm"].get<double>();
   const std::string png = capture_png(picture, {137, 0.3, -0.2});

@@ -35,6 +35,9 @@ struct Hooks {
   /// into the object's outline. Empty: the Server installs graspd's own, vision::image_decoder
   /// (Config::max_image_pixels); tests plug in a decoder of their own.
   ImageDecoder image_decoder;
+  /// Called once, on a worker, when the warm-up plan has run and /readyz first answers 200
+  /// (graspd prints "graspd ready" on stdout here). Empty: nothing.
+  std::function<void()> on_ready;
 };
 
 class Server {
