@@ -4,9 +4,9 @@
 //
 // glibc's malloc keeps freed memory inside its arenas (one per busy thread, up to 8 per core) and
 // returns only the top of each heap. A graspd that plans thousands of distinct contours frees a
-// sweep's images and maps and evicts cached texts all the time, in many threads: measured with
-// bench/rss_plans.py, resident memory rose to 263 MB after 4 000 plans with a 64 MB cache, and a
-// malloc_trim(0) brought it back to 153 MB (docs/operations.md, memory). MemoryReturn calls
+// sweep's images and maps and evicts cached texts all the time, in many threads: with a 64 MB
+// cache, 4 000 plans leave 263 MB resident without a trim and 153 MB after malloc_trim(0)
+// (bench/rss_plans.py; docs/operations.md, memory). MemoryReturn calls
 // malloc_trim(0) after enough was freed, from the thread that finished a sweep, one thread at a
 // time.
 

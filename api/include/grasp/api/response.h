@@ -15,12 +15,10 @@
 
 namespace grasp::api {
 
-/// Version of the algorithm behind the answers; part of contour_hash.
-inline constexpr std::string_view kAlgorithmVersion =
-    "graspd-core/7";  // 3: contacts and closure measured on the exact outline; 4: ranked by
-                      // q_robust; 5: the chosen grasps refined (search.refine); 6: q_robust
-                      // takes replans on perturbed copies of the object; 7: a replan's better
-                      // grasp is settled on the outline as a start ("start": "replan")
+/// Version of the algorithm behind the answers; part of contour_hash. Raised whenever the answer
+/// to the same request may change, so that no cache (in memory or shared through Redis) serves a
+/// result an older algorithm planned.
+inline constexpr std::string_view kAlgorithmVersion = "graspd-core/7";
 
 /// Default Coulomb friction coefficient of the wrench-space metrics ("closure": {"mu": ...}).
 inline constexpr double kDefaultClosureMu = 0.5;

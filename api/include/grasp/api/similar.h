@@ -38,12 +38,12 @@ inline constexpr double kSimilarMinQRatio = 0.97;
 /// outline moved onto a nearly equal one, so a small first step (mm of hand travel, as
 /// RefineParams::step_mm) and a small budget of scored poses find the new outline's nearby
 /// optimum (docs/method.md, "Similar parts"). Never more than the request's own budget.
-/// (0.2 mm and 150 poses found nothing on a near-copy whose fresh plan was 3.4 % better.)
 inline constexpr double kSimilarRefineStepMm = 0.5;
 inline constexpr int kSimilarRefineEvaluations = 300;
 /// The long way (when the short falls short of kSimilarMinQRatio): the cached best run through
 /// Algorithm 1 again and refined from the generator's answer, with the request's first step and
-/// at most this many poses (200 lost 4 of 93 similar hits in bench/similar_hits, 400 none).
+/// at most this many poses: with 400, bench/similar_hits keeps every similar hit of its 93
+/// (200 loses 4).
 inline constexpr int kSimilarLongWayEvaluations = 400;
 /// Relative width of an area bucket of the shared index (log scale).
 inline constexpr double kSimilarBucketWidth = 0.05;
