@@ -82,8 +82,9 @@ std::string parse_bytes(const std::string& text, std::size_t lo, std::size_t hi,
   return {};
 }
 
-const std::vector<Option>& options() {
-  static const std::vector<Option> table = {
+/// Where graspd listens and how many threads and sweeps it runs.
+std::vector<Option> listen_options() {
+  return {
       {"host", "address to listen on (IPv4 or IPv6 literal, or a host name)", "127.0.0.1",
        [](Config& c, const std::string& v) -> std::string {
          if (v.empty()) return "must not be empty";
@@ -116,6 +117,12 @@ const std::vector<Option>& options() {
        [](Config& c, const std::string& v) {
          return parse_uint(v, 0u, 1000000u, c.client_connections);
        }},
+  };
+}
+
+/// The results cache.
+std::vector<Option> cache_options() {
+  return {
       {"cache-entries", "results kept in the cache (LRU)", "1024",
        [](Config& c, const std::string& v) {
          return parse_uint<std::size_t>(v, 0, std::size_t{1} << 32, c.cache_entries);
@@ -141,6 +148,12 @@ const std::vector<Option>& options() {
          }
          return {};
        }},
+  };
+}
+
+/// Limits of one request, authentication and logs.
+std::vector<Option> limit_options() {
+  return {
       {"max-body-bytes", "largest request body; larger ones get 413 before they are read", "8M",
        [](Config& c, const std::string& v) {
          return parse_bytes(v, 1024, std::size_t{1} << 31, c.max_body_bytes);
@@ -181,6 +194,12 @@ const std::vector<Option>& options() {
          }
          return {};
        }},
+  };
+}
+
+/// The shared second cache level.
+std::vector<Option> redis_options() {
+  return {
       {"redis",
        "redis://host[:port][/db]: share results with other replicas through Redis, a second "
        "level behind the local cache",
@@ -205,6 +224,18 @@ const std::vector<Option>& options() {
        "50",
        [](Config& c, const std::string& v) { return parse_uint(v, 1L, 50L, c.redis_timeout_ms); }},
   };
+}
+
+const std::vector<Option>& options() {
+  static const std::vector<Option> table = [] {
+    std::vector<Option> all;
+    for (auto group : {listen_options, cache_options, limit_options, redis_options}) {
+      std::vector<Option> some = group();
+      all.insert(all.end(), std::make_move_iterator(some.begin()),
+                 std::make_move_iterator(some.end()));
+    }
+    return all;
+  }();
   return table;
 }
 
