@@ -3,7 +3,14 @@
 // 60 mm). Per mode: generator iterations per approach angle (a machine-independent cost) and the
 // best Q; per object, the warm best Q minus the cold best Q.
 //
-//   search_modes [MPEG7_DIR] [--chunk N] [--threads N] [--set NAME=VALUE ...] [--refine]
+//   search_modes [MPEG7_DIR] [--chunk N] [--threads N] [--every K] [--set NAME=VALUE ...]
+//                [--refine | --modes]
+//
+// --every K takes every K-th MPEG-7 silhouette (default 28; 14 with --modes).
+//
+// With --modes: search.mode "fast" (the default search) against "exhaustive", both with the
+// default robust ranking, replans and refinement; per object the best q_robust and Q of both,
+// then the quality rule's table (docs/method.md, "Search modes"). Exits 1 when the rule fails.
 //
 // Both searches run without the refinement stage (search.refine false), so they compare the
 // generator alone. With --refine the variant is the default search with refinement against the
@@ -30,8 +37,8 @@
 #include <vector>
 
 #include "camera_capture.h"  // tests/support
-#include "grasp/vision/image.h"
 #include "grasp/core/search.h"
+#include "grasp/vision/image.h"
 #include "shapes.h"  // tests/core: fixtures, thread_executor
 
 namespace fs = std::filesystem;
@@ -79,17 +86,89 @@ bool apply_sets(const std::vector<std::pair<std::string, double>>& sets,
   return true;
 }
 
+/// --modes: search.mode "fast" (the default) against "exhaustive" on the same requests, default
+/// search otherwise (robust ranking, replans, refinement). Prints each object's best q_robust and
+/// Q in both modes and the quality rule (docs/method.md, "Search modes"); returns whether it holds.
+bool compare_modes(const std::vector<std::pair<std::string, grasp::Polygon>>& shapes,
+                   const grasp::Executor& exec) {
+  using Clock = std::chrono::steady_clock;
+  int n = 0, close_r = 0, close_q = 0;
+  double worst_r = 0, worst_q = 0, sum_re = 0, sum_rf = 0, sum_qe = 0, sum_qf = 0;
+  double s_ex = 0, s_fast = 0, it_ex = 0, it_fast = 0;
+  std::vector<double> times_ex, times_fast;
+  for (const auto& [name, poly] : shapes) {
+    grasp::PlanParams ex, fast;
+    ex.search.mode = grasp::SearchMode::kExhaustive;
+    fast.search.mode = grasp::SearchMode::kFast;
+    auto pe = grasp::Planner::create(poly, ex);
+    auto pf = grasp::Planner::create(poly, fast);
+    if (!pe || !pf) {
+      std::printf("%s: %s\n", name.c_str(), (pe ? pf : pe).error().message.c_str());
+      continue;
+    }
+    const auto t0 = Clock::now();
+    auto re = pe->search(exec);
+    const auto t1 = Clock::now();
+    auto rf = pf->search(exec);
+    const auto t2 = Clock::now();
+    if (!re || !rf) return false;
+    const double te = std::chrono::duration<double>(t1 - t0).count();
+    const double tf = std::chrono::duration<double>(t2 - t1).count();
+    s_ex += te, s_fast += tf;
+    for (const auto& c : re->curve) it_ex += c.iterations;
+    for (const auto& c : rf->curve) it_fast += c.iterations;
+    const double dr = rf->best.q_robust - re->best.q_robust;
+    const double dq = rf->best.quality.q - re->best.quality.q;
+    close_r += dr >= -0.02, close_q += dq >= -0.02;
+    worst_r = std::min(worst_r, dr), worst_q = std::min(worst_q, dq);
+    sum_re += re->best.q_robust, sum_rf += rf->best.q_robust;
+    sum_qe += re->best.quality.q, sum_qf += rf->best.quality.q;
+    ++n;
+    std::printf(
+        "%-22s q_robust %.4f -> %.4f (%+.4f)  Q %.4f -> %.4f (%+.4f)  approaches %zu  s %.3f "
+        "%.3f\n",
+        name.c_str(), re->best.q_robust, rf->best.q_robust, dr, re->best.quality.q,
+        rf->best.quality.q, dq, rf->curve.size(), te, tf);
+  }
+  if (n == 0) return false;
+  const double share_r = 100.0 * close_r / n, share_q = 100.0 * close_q / n;
+  const double mean_dr = (sum_rf - sum_re) / n, mean_dq = (sum_qf - sum_qe) / n;
+  const bool holds = share_r >= 97 && share_q >= 97 && worst_r >= -0.05 && worst_q >= -0.05 &&
+                     mean_dr >= -0.005 && mean_dq >= -0.005;
+  std::printf("\n| %d objects | exhaustive | fast | rule |\n|---|---:|---:|---|\n", n);
+  std::printf("| mean best q_robust | %.4f | %.4f (%+.4f) | >= exhaustive - 0.005 |\n", sum_re / n,
+              sum_rf / n, mean_dr);
+  std::printf("| mean best Q | %.4f | %.4f (%+.4f) | >= exhaustive - 0.005 |\n", sum_qe / n,
+              sum_qf / n, mean_dq);
+  std::printf("| objects with best q_robust >= exhaustive - 0.02 | | %.1f %% | >= 97 %% |\n",
+              share_r);
+  std::printf("| objects with best Q >= exhaustive - 0.02 | | %.1f %% | >= 97 %% |\n", share_q);
+  std::printf("| worst best q_robust / Q change | | %+.4f / %+.4f | >= -0.05 |\n", worst_r,
+              worst_q);
+  std::printf("| generator iterations per search | %.0f | %.0f (%.2fx fewer) | |\n", it_ex / n,
+              it_fast / n, it_ex / std::max(it_fast, 1.0));
+  std::printf("| wall time per search | %.1f ms | %.1f ms (%.2fx) | |\n", 1e3 * s_ex / n,
+              1e3 * s_fast / n, s_fast / std::max(s_ex, 1e-12));
+  std::printf("\nquality rule %s\n", holds ? "holds" : "FAILS");
+  return holds;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string dir = "../shared/data/mpeg7";
   int chunk = 15, threads = 2;
   std::vector<std::pair<std::string, double>> sets;
-  bool refine = false;
+  bool refine = false, modes = false;
+  int every = 0;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--refine") {
       refine = true;
+    } else if (a == "--modes") {
+      modes = true;
+    } else if (a == "--every" && k + 1 < argc) {
+      every = std::max(1, std::atoi(argv[++k]));
     } else if (a == "--set" && k + 1 < argc) {
       const std::string kv = argv[++k];
       const auto eq = kv.find('=');
@@ -115,7 +194,8 @@ int main(int argc, char** argv) {
   const std::vector<fs::path> files = grasp::testing::list_silhouettes(dir);
   if (!fs::is_directory(dir))
     std::printf("search_modes: %s not found: fixtures only\n", dir.c_str());
-  for (std::size_t k = 0; k < files.size(); k += 28) {
+  if (every == 0) every = modes ? 14 : 28;
+  for (std::size_t k = 0; k < files.size(); k += static_cast<std::size_t>(every)) {
     std::ifstream in(files[k], std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     grasp::vision::ImageOptions o;
@@ -124,6 +204,7 @@ int main(int argc, char** argv) {
     if (obj.ok()) shapes.emplace_back(files[k].filename().string(), obj->polygon_mm);
   }
   const grasp::Executor exec = t::thread_executor(threads);
+  if (modes) return compare_modes(shapes, exec) ? 0 : 1;
   const char* base_name = "cold";
   const char* variant_name = refine ? "refined" : sets.empty() ? "warm" : "variant";
   if (refine) base_name = "generator";

@@ -24,6 +24,10 @@ const char* rank_name(Rank rank) {
   return rank == Rank::kQ ? "q" : "q_robust";
 }
 
+const char* search_mode_name(SearchMode mode) {
+  return mode == SearchMode::kExhaustive ? "exhaustive" : "fast";
+}
+
 MaybeError RefineParams::validate() const {
   if (max_evaluations < 0 || max_evaluations > 100000) {
     return Error{ErrorCode::kInvalidArgument,
@@ -112,6 +116,11 @@ MaybeError SearchParams::validate() const {
     return Error{ErrorCode::kInvalidArgument,
                  "search.robust_replan_turn_deg must be within [0, 10] degrees, got " +
                      num(robust_replan_turn_deg)};
+  }
+  if (!std::isfinite(coarse_step_deg) || coarse_step_deg < 0 || coarse_step_deg > 90) {
+    return Error{
+        ErrorCode::kInvalidArgument,
+        "search.coarse_step_deg must be within [0, 90] degrees, got " + num(coarse_step_deg)};
   }
   if (auto p = refine.validate()) return p;
   return std::nullopt;
@@ -336,23 +345,34 @@ size_t window_half(const SearchParams& sp, size_t n) {
   return std::min(half, n - 1);
 }
 
+/// Calls f(j) for each neighbour j of approach k within q_robust's window (a sweep over the full
+/// circle wraps around).
+template <typename F>
+void for_window(size_t k, size_t n, const SearchParams& sp, F&& f) {
+  const size_t half = window_half(sp, n);
+  const bool circular = std::abs(static_cast<double>(n) * sp.step_deg - 360.0) < 1e-6;
+  for (size_t d = 1; d <= half; ++d) {
+    for (const bool up : {false, true}) {
+      if (!circular && (up ? k + d >= n : d > k)) continue;
+      const size_t j = up ? (k + d) % n : (k + n - d % n) % n;
+      if (j != k) f(j);
+    }
+  }
+}
+
 /// The part of each grasp's q_robust its neighbours on the curve give: the lowest of their robust
-/// terms (their Q, not their q_robust) within the window; infinity without neighbours. A sweep
-/// over the full circle wraps around. Serial, in index order.
-std::vector<double> window_caps(const std::vector<Grasp>& all, const SearchParams& sp) {
+/// terms (their Q, not their q_robust) within the window; infinity without neighbours. ran, when
+/// given, marks the approaches run (the others are no neighbours). Serial, in index order.
+std::vector<double> window_caps(const std::vector<Grasp>& all, const SearchParams& sp,
+                                const std::vector<char>* ran = nullptr) {
   const size_t n = all.size();
   std::vector<double> cap(n, detail::kNoCap);
-  const size_t half = window_half(sp, n);
-  if (half == 0) return cap;
-  const bool circular = std::abs(static_cast<double>(n) * sp.step_deg - 360.0) < 1e-6;
+  if (window_half(sp, n) == 0) return cap;
   for (size_t k = 0; k < n; ++k) {
-    for (size_t d = 1; d <= half; ++d) {
-      for (const bool up : {false, true}) {
-        if (!circular && (up ? k + d >= n : d > k)) continue;
-        const size_t j = up ? (k + d) % n : (k + n - d % n) % n;
-        if (j != k) cap[k] = std::min(cap[k], robust_term(all[k], all[j]));
-      }
-    }
+    if (ran && !(*ran)[k]) continue;
+    for_window(k, n, sp, [&](size_t j) {
+      if (!ran || (*ran)[j]) cap[k] = std::min(cap[k], robust_term(all[k], all[j]));
+    });
   }
   return cap;
 }
@@ -453,10 +473,124 @@ std::vector<size_t> choose(const std::vector<Grasp>& all, const SearchParams& sp
   return out;
 }
 
+/// Fast mode's first pass: every this many approaches of the grid.
+size_t coarse_stride(const SearchParams& sp) {
+  return static_cast<size_t>(std::max(1.0, std::round(sp.coarse_step_deg / sp.step_deg)));
+}
+
+/// Fast mode: the approaches not yet run in the windows of the grasps the ranking may still
+/// choose or check (the best run, the top `need` feasible ones, the top `need` feasible enveloping
+/// ones: the replans' and the refinement's candidates, and those choose() takes), ascending.
+std::vector<size_t> missing_neighbours(const std::vector<Grasp>& all, const std::vector<char>& ran,
+                                       const SearchParams& sp, size_t need) {
+  const size_t n = all.size();
+  std::vector<char> want(n, 0);
+  size_t feasible = 0, wrapping = 0;
+  bool first = true;
+  for (size_t k : ranked(all, sp.rank)) {
+    if (!ran[k]) continue;
+    if (first) want[k] = 1, first = false;
+    if (!all[k].feasible || (feasible >= need && wrapping >= need)) break;
+    if (feasible++ < need) want[k] = 1;
+    if (all[k].enveloping && wrapping++ < need) want[k] = 1;
+  }
+  for (size_t k : choose(all, sp)) want[k] = ran[k];
+  std::vector<char> missing(n, 0);
+  for (size_t k = 0; k < n; ++k) {
+    if (want[k]) for_window(k, n, sp, [&](size_t j) { missing[j] = !ran[j]; });
+  }
+  std::vector<size_t> out;
+  for (size_t k = 0; k < n; ++k) {
+    if (missing[k]) out.push_back(k);
+  }
+  return out;
+}
+
+/// Whether every neighbour in approach k's window has run.
+bool window_complete(size_t k, const std::vector<char>& ran, const SearchParams& sp) {
+  bool complete = true;
+  for_window(k, ran.size(), sp, [&](size_t j) { complete = complete && ran[j]; });
+  return complete;
+}
+
 }  // namespace
+
+bool Planner::run_approaches(const std::vector<size_t>& which, std::vector<Grasp>& all,
+                             std::vector<double>& offset, std::vector<char>& ran,
+                             const Executor& exec, const StopPredicate& stop) const {
+  const SearchParams& sp = params_.search;
+  std::atomic<bool> cancelled{false};
+  exec(which.size(), [&](size_t i) {
+    if (cancelled.load(std::memory_order_relaxed)) return;
+    if (stop && stop()) {
+      cancelled.store(true);
+      return;
+    }
+    const size_t k = which[i];
+    all[k] = generator_->run(sp.angle(static_cast<int>(k)));
+    offset[k] = detail::offset_min(*generator_, all[k], sp.robust_offset_mm);
+    all[k].q_robust = offset[k];
+  });
+  if (cancelled.load()) return false;
+  for (size_t k : which) ran[k] = 1;
+  return true;
+}
+
+Result<SearchResult> Planner::search_fast(const Executor& exec, const StopPredicate& stop) const {
+  const SearchParams& sp = params_.search;
+  const auto n = static_cast<size_t>(sp.angle_count());
+  const size_t need = static_cast<size_t>(std::max(sp.refine.max_grasps, sp.alternatives + 1));
+  std::vector<Grasp> all(n), sweep(n);  // sweep: each approach's run (replans may replace all[k])
+  std::vector<double> offset(n, 0.0), sweep_offset(n, 0.0), replan_cap(n, detail::kNoCap);
+  std::vector<char> ran(n, 0), checked(n, 0);
+  std::vector<size_t> which;
+  for (size_t k = 0; k < n; k += coarse_stride(sp)) which.push_back(k);
+  while (!which.empty()) {
+    if (!run_approaches(which, all, offset, ran, exec, stop)) {
+      return Error{ErrorCode::kCancelled, "search stopped before all approach angles were tried"};
+    }
+    for (size_t k : which) sweep[k] = all[k], sweep_offset[k] = offset[k];
+    const std::vector<double> window = window_caps(all, sp, &ran);
+    for (size_t k = 0; k < n; ++k) {
+      all[k].q_robust = std::min({offset[k], window[k], replan_cap[k]});
+    }
+    which = missing_neighbours(all, ran, sp, need);
+    if (!which.empty()) continue;
+    if (!check_replans(all, offset, replan_cap, checked, &ran, exec, stop)) {
+      return Error{ErrorCode::kCancelled, "search stopped while replanning the chosen approaches"};
+    }
+    which = missing_neighbours(all, ran, sp, need);
+  }
+  SearchResult out;
+  const std::vector<double> sweep_window = window_caps(sweep, sp, &ran);
+  const std::vector<double> window = window_caps(all, sp, &ran);
+  std::vector<Grasp> kept;  // the approaches whose window ran whole: those a fast search chooses
+  std::vector<double> cap;
+  for (size_t k = 0; k < n; ++k) {
+    if (!ran[k]) continue;
+    const Grasp& g = sweep[k];
+    out.curve.push_back({g.approach_deg, g.quality.q,
+                         std::min({sweep_offset[k], sweep_window[k], replan_cap[k]}), g.feasible,
+                         g.enveloping, g.iterations});
+    if (!window_complete(k, ran, sp)) continue;
+    cap.push_back(std::min(window[k], replan_cap[k]));
+    kept.push_back(all[k]);
+    kept.back().q_robust = std::min(offset[k], cap.back());
+  }
+  if (sp.refine.enabled && !refine_chosen(kept, cap, exec, stop)) {
+    return Error{ErrorCode::kCancelled, "search stopped while refining the chosen grasps"};
+  }
+  const std::vector<size_t> chosen = choose(kept, sp);
+  out.best = to_caller(kept[chosen.front()]);
+  for (size_t k = 1; k < chosen.size(); ++k) out.alternatives.push_back(to_caller(kept[chosen[k]]));
+  return out;
+}
 
 Result<SearchResult> Planner::search(const Executor& exec, const StopPredicate& stop) const {
   const SearchParams& sp = params_.search;
+  if (sp.mode == SearchMode::kFast && !sp.warm_start && coarse_stride(sp) > 1) {
+    return search_fast(exec, stop);
+  }
   const auto n = static_cast<size_t>(sp.angle_count());
   std::vector<Grasp> all(n);
   std::atomic<bool> cancelled{false};
@@ -500,7 +634,8 @@ Result<SearchResult> Planner::search(const Executor& exec, const StopPredicate& 
         {g.approach_deg, g.quality.q, g.q_robust, g.feasible, g.enveloping, g.iterations});
   }
   std::vector<double> replan_cap(n, detail::kNoCap);
-  if (!check_replans(all, offset, replan_cap, exec, stop)) {
+  std::vector<char> checked(n, 0);
+  if (!check_replans(all, offset, replan_cap, checked, nullptr, exec, stop)) {
     return Error{ErrorCode::kCancelled, "search stopped while replanning the chosen approaches"};
   }
   const std::vector<double> window = window_caps(all, sp);  // a better start changes a Q
@@ -519,7 +654,8 @@ Result<SearchResult> Planner::search(const Executor& exec, const StopPredicate& 
 }
 
 bool Planner::check_replans(std::vector<Grasp>& all, std::vector<double>& offset,
-                            std::vector<double>& replan_cap, const Executor& exec,
+                            std::vector<double>& replan_cap, std::vector<char>& checked,
+                            const std::vector<char>* ran, const Executor& exec,
                             const StopPredicate& stop) const {
   const SearchParams& sp = params_.search;
   if (sp.robust_replans == 0 || sp.rank != Rank::kQRobust) return true;
@@ -527,8 +663,7 @@ bool Planner::check_replans(std::vector<Grasp>& all, std::vector<double>& offset
   const size_t reps = replicas.size();
   if (reps == 0) return true;
   const size_t need = static_cast<size_t>(std::max(sp.refine.max_grasps, sp.alternatives + 1));
-  std::vector<char> checked(all.size(), 0);
-  size_t used = 0;
+  size_t used = static_cast<size_t>(std::count(checked.begin(), checked.end(), char{1}));
   std::atomic<bool> cancelled{false};
   const auto stopped = [&] {
     if (cancelled.load(std::memory_order_relaxed)) return true;
@@ -600,7 +735,7 @@ bool Planner::check_replans(std::vector<Grasp>& all, std::vector<double>& offset
       checked[k] = 1;
     }
     used += batch.size();
-    const std::vector<double> window = window_caps(all, sp);
+    const std::vector<double> window = window_caps(all, sp, ran);
     for (size_t k = 0; k < all.size(); ++k) {
       all[k].q_robust = std::min({offset[k], window[k], replan_cap[k]});
     }

@@ -20,6 +20,16 @@ enum class Rank {
 };
 const char* rank_name(Rank rank);
 
+/// Which approaches a search runs (docs/method.md, "Search modes").
+enum class SearchMode {
+  /// Every approach of the grid coarsely, then every approach the ranking needs: the windows of
+  /// the grasps that can still be chosen, again until they are complete.
+  kFast,
+  /// Every approach of from_deg..to_deg by step_deg (Algorithm 2 as the paper runs it).
+  kExhaustive,
+};
+const char* search_mode_name(SearchMode mode);
+
 /// The refinement stage after the generator (our addition, docs/method.md): a deterministic
 /// pattern search of the rank score over the palm pose and the joint angles, which keeps only
 /// poses that are feasible, enveloping, no deeper in the object than the start, within the joint
@@ -42,6 +52,10 @@ struct RefineParams {
 
 /// Approach angles θp = from, from + step, ... <= to (degrees).
 struct SearchParams {
+  SearchMode mode = SearchMode::kFast;  ///< search.mode
+  /// Fast mode's first pass runs every approach this far apart (rounded to a multiple of
+  /// step_deg); 1 step or under, or a warm start, runs every approach as kExhaustive does.
+  double coarse_step_deg = 5;
   double from_deg = 0;
   double to_deg = 359;
   double step_deg = 1;
@@ -176,9 +190,19 @@ class Planner {
   /// The replans of the top-ranked grasps on the perturbed copies: lowers replan_cap by their
   /// terms, replaces a grasp (and its offset score) by one settled here from a replan's better
   /// pose, and sets q_robust = min(offset, window, replan_cap); false if stopped.
+  /// checked marks the approaches already replanned (at most robust_replan_candidates in all);
+  /// ran, when given, the approaches the search has run (the others are no neighbours).
   bool check_replans(std::vector<Grasp>& all, std::vector<double>& offset,
-                     std::vector<double>& replan_cap, const Executor& exec,
+                     std::vector<double>& replan_cap, std::vector<char>& checked,
+                     const std::vector<char>* ran, const Executor& exec,
                      const StopPredicate& stop) const;
+  /// SearchMode::kFast (search() otherwise sweeps every approach).
+  Result<SearchResult> search_fast(const Executor& exec, const StopPredicate& stop) const;
+  /// Runs the generator from the open hand at the approaches of which (indices of the grid),
+  /// setting all[k], ran[k] and the palm-offset score offset[k]; false if stopped.
+  bool run_approaches(const std::vector<std::size_t>& which, std::vector<Grasp>& all,
+                      std::vector<double>& offset, std::vector<char>& ran, const Executor& exec,
+                      const StopPredicate& stop) const;
   /// A perturbed copy of the object for the replans: its raster, outline, obstacles, generator.
   struct Replica {
     double turn_deg = 0;
