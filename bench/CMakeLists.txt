@@ -30,6 +30,11 @@ add_executable(search_modes search_modes.cpp)
 target_include_directories(search_modes PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
 target_link_libraries(search_modes PRIVATE grasp::api grasp::vision grasp::render grasp_camera_capture Threads::Threads)
 grasp_warnings(search_modes)
+# The default search.mode "fast" against "exhaustive": the quality rule on the fixtures and every
+# 140th MPEG-7 silhouette (fixtures only without the folder).
+add_test(NAME search_modes_rule
+  COMMAND search_modes --modes --every 140 ${PROJECT_SOURCE_DIR}/../shared/data/mpeg7)
+set_tests_properties(search_modes_rule PROPERTIES TIMEOUT 300)
 
 # mpeg7_validate: every MPEG-7 silhouette through plan_image (docs/validation.md); not a test.
 add_executable(mpeg7_validate mpeg7_validate.cpp)

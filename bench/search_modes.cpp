@@ -6,7 +6,8 @@
 //   search_modes [MPEG7_DIR] [--chunk N] [--threads N] [--every K] [--set NAME=VALUE ...]
 //                [--refine | --modes]
 //
-// --every K takes every K-th MPEG-7 silhouette (default 28; 14 with --modes).
+// --every K takes every K-th MPEG-7 silhouette (default 28; 14 with --modes); --coarse DEG sets
+// the fast search's search.coarse_step_deg (default 5).
 //
 // With --modes: search.mode "fast" (the default search) against "exhaustive", both with the
 // default robust ranking, replans and refinement; per object the best q_robust and Q of both,
@@ -90,7 +91,7 @@ bool apply_sets(const std::vector<std::pair<std::string, double>>& sets,
 /// search otherwise (robust ranking, replans, refinement). Prints each object's best q_robust and
 /// Q in both modes and the quality rule (docs/method.md, "Search modes"); returns whether it holds.
 bool compare_modes(const std::vector<std::pair<std::string, grasp::Polygon>>& shapes,
-                   const grasp::Executor& exec) {
+                   const grasp::Executor& exec, double coarse_deg) {
   using Clock = std::chrono::steady_clock;
   int n = 0, close_r = 0, close_q = 0;
   double worst_r = 0, worst_q = 0, sum_re = 0, sum_rf = 0, sum_qe = 0, sum_qf = 0;
@@ -100,6 +101,7 @@ bool compare_modes(const std::vector<std::pair<std::string, grasp::Polygon>>& sh
     grasp::PlanParams ex, fast;
     ex.search.mode = grasp::SearchMode::kExhaustive;
     fast.search.mode = grasp::SearchMode::kFast;
+    if (coarse_deg > 0) fast.search.coarse_step_deg = coarse_deg;
     auto pe = grasp::Planner::create(poly, ex);
     auto pf = grasp::Planner::create(poly, fast);
     if (!pe || !pf) {
@@ -161,12 +163,15 @@ int main(int argc, char** argv) {
   std::vector<std::pair<std::string, double>> sets;
   bool refine = false, modes = false;
   int every = 0;
+  double coarse_deg = 0;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--refine") {
       refine = true;
     } else if (a == "--modes") {
       modes = true;
+    } else if (a == "--coarse" && k + 1 < argc) {
+      coarse_deg = std::atof(argv[++k]);
     } else if (a == "--every" && k + 1 < argc) {
       every = std::max(1, std::atoi(argv[++k]));
     } else if (a == "--set" && k + 1 < argc) {
@@ -204,7 +209,7 @@ int main(int argc, char** argv) {
     if (obj.ok()) shapes.emplace_back(files[k].filename().string(), obj->polygon_mm);
   }
   const grasp::Executor exec = t::thread_executor(threads);
-  if (modes) return compare_modes(shapes, exec) ? 0 : 1;
+  if (modes) return compare_modes(shapes, exec, coarse_deg) ? 0 : 1;
   const char* base_name = "cold";
   const char* variant_name = refine ? "refined" : sets.empty() ? "warm" : "variant";
   if (refine) base_name = "generator";

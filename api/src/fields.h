@@ -68,6 +68,7 @@ inline constexpr std::array<IntField<SearchParams>, 3> kSearchInts = {{
     {"robust_replans", &SearchParams::robust_replans},
     {"robust_replan_candidates", &SearchParams::robust_replan_candidates},
 }};
-/// "warm_start" (a bool) and "rank" ("q_robust" or "q") are read and written next to these.
+/// "mode" ("fast" or "exhaustive"), "warm_start" (a bool) and "rank" ("q_robust" or "q") are read
+/// and written next to these.
 
 }  // namespace grasp::api::detail

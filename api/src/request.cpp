@@ -75,8 +75,8 @@ std::vector<std::string_view> generator_names() {
 }
 
 std::vector<std::string_view> search_names() {
-  std::vector<std::string_view> out = {"alternatives", "warm_start", "rank", "refine",
-                                       "refine_evaluations"};
+  std::vector<std::string_view> out = {"mode", "alternatives", "warm_start",
+                                       "rank", "refine",       "refine_evaluations"};
   for (const auto& f : detail::kSearchDoubles) out.push_back(f.name);
   for (const auto& f : detail::kSearchInts) out.push_back(f.name);
   return out;
@@ -271,6 +271,10 @@ void read_search(const ObjectReader& root, SearchParams& search) {
   s.boolean("warm_start", search.warm_start);
   s.boolean("refine", search.refine.enabled);
   s.integer("refine_evaluations", search.refine.max_evaluations);
+  std::string mode;
+  if (s.choice("mode", {"fast", "exhaustive"}, mode)) {
+    search.mode = mode == "exhaustive" ? SearchMode::kExhaustive : SearchMode::kFast;
+  }
   std::string rank;
   if (s.choice("rank", {"q_robust", "q"}, rank)) {
     search.rank = rank == "q" ? Rank::kQ : Rank::kQRobust;

@@ -212,7 +212,8 @@ json params_json(const PlanParams& params) {
     generator[std::string(f.name)] = params.generator.*f.member;
   for (const auto& f : detail::kGeneratorInts)
     generator[std::string(f.name)] = params.generator.*f.member;
-  json search = {{"alternatives", params.search.alternatives}};
+  json search = {{"mode", search_mode_name(params.search.mode)},
+                 {"alternatives", params.search.alternatives}};
   for (const auto& f : detail::kSearchDoubles)
     search[std::string(f.name)] = params.search.*f.member;
   for (const auto& f : detail::kSearchInts) search[std::string(f.name)] = params.search.*f.member;

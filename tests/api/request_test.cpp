@@ -222,6 +222,27 @@ TEST(ParsePlanRequest, RobustRankingOptionsAreReadValidatedAndHashed) {
   EXPECT_TRUE(mentions(p.detail, "within [0, 5] mm")) << p.detail;
 }
 
+TEST(ParsePlanRequest, SearchModeIsReadEchoedAndHashed) {
+  json request = coarse_request();
+  request["search"]["mode"] = "exhaustive";
+  auto r = parse_plan_request(request);
+  ASSERT_TRUE(r.ok()) << r.error().detail;
+  EXPECT_EQ(r->params.search.mode, SearchMode::kExhaustive);
+  EXPECT_EQ(params_json(r->params)["search"]["mode"], "exhaustive");
+  auto plain = parse_plan_request(coarse_request());
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(plain->params.search.mode, SearchMode::kFast);
+  EXPECT_EQ(params_json(plain->params)["search"]["mode"], "fast");
+  EXPECT_NE(contour_hash(r->polygon, r->params), contour_hash(plain->polygon, plain->params));
+
+  json wrong = coarse_request();
+  wrong["search"]["mode"] = "quick";
+  const Problem p = plan_problem(wrong);
+  EXPECT_EQ(p.status, 400);
+  EXPECT_EQ(p.pointer, "/search/mode");
+  EXPECT_TRUE(mentions(p.detail, "exhaustive")) << p.detail;
+}
+
 TEST(ParsePlanRequest, WarmStartOptionsAreReadValidatedAndHashed) {
   json request = coarse_request();
   request["search"]["warm_start"] = true;

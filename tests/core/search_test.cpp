@@ -29,7 +29,9 @@ double mean_q(const SearchResult& r) {
 // Fig. 9: a circle gives the same Q at every approach angle.
 class DiscCurve : public ::testing::TestWithParam<double> {};
 TEST_P(DiscCurve, IsFlatFeasibleAndScoresLikeThePaper) {
-  const SearchResult r = plan(testing::disc(GetParam()));
+  PlanParams pp;
+  pp.search.mode = SearchMode::kExhaustive;  // the curve at every approach
+  const SearchResult r = plan(testing::disc(GetParam()), pp);
   ASSERT_EQ(r.curve.size(), 360u);
   const double mean = mean_q(r);
   EXPECT_GE(mean, 0.55);  // 0.58 with the calibrated constants (docs/method.md)
@@ -304,6 +306,7 @@ TEST(SearchWarmStart, IsBitIdenticalForAnyThreadCountAndCheaperThanColdStarts) {
   warm.search.robust_replans = 0;  // the curves as the sweeps left them
   PlanParams cold = warm;
   cold.search.warm_start = false;
+  cold.search.mode = SearchMode::kExhaustive;  // every approach, as the warm chains run
   const Polygon p = testing::ellipse(70, 60);
   const SearchResult w1 = plan(p, warm, 1), w2 = plan(p, warm, 2), w8 = plan(p, warm, 8);
   const SearchResult c2 = plan(p, cold, 2);
@@ -356,7 +359,8 @@ TEST(SearchRobust, WithoutPalmOffsetsQRobustIsTheWindowMinimumOfTheCurve) {
   pp.search.step_deg = 2;
   pp.search.robust_window_deg = 5;  // two neighbours on each side
   pp.search.robust_offset_mm = 0;
-  pp.search.robust_replans = 0;  // replans: ReplansLowerTheTopApproachesOnly
+  pp.search.robust_replans = 0;              // replans: ReplansLowerTheTopApproachesOnly
+  pp.search.mode = SearchMode::kExhaustive;  // every neighbour on the curve
   const SearchResult r = plan(testing::rectangle(80, 70), pp);
   ASSERT_EQ(r.curve.size(), 180u);
   const std::vector<double> want = window_min_of(r.curve, 2);
@@ -429,8 +433,9 @@ TEST(SearchRobust, RankQKeepsThePapersBestAndRankQRobustTakesTheMostRobust) {
   PlanParams by_q;
   by_q.search.step_deg = 3;
   by_q.search.rank = Rank::kQ;
-  by_q.search.refine.enabled = false;  // the choice among the generator's grasps
-  by_q.search.robust_replans = 0;      // replans lower the top of one ranking only
+  by_q.search.refine.enabled = false;          // the choice among the generator's grasps
+  by_q.search.robust_replans = 0;              // replans lower the top of one ranking only
+  by_q.search.mode = SearchMode::kExhaustive;  // both rankings over the same, whole curve
   PlanParams by_robust = by_q;
   by_robust.search.rank = Rank::kQRobust;
   int differ = 0;
@@ -458,6 +463,7 @@ TEST(SearchRobust, ReplansLowerTheTopApproachesOnlyAndMayGiveThemABetterStart) {
   without.search.step_deg = 3;
   without.search.refine.enabled = false;
   without.search.robust_replans = 0;
+  without.search.mode = SearchMode::kExhaustive;  // the same curve with and without replans
   PlanParams with = without;
   with.search.robust_replans = 4;
   with.search.robust_replan_candidates = 12;
@@ -522,6 +528,78 @@ TEST(SearchRobust, BadWindowOrOffsetSaysWhatToFix) {
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("robust_offset_mm must be within [0, 5] mm"), std::string::npos)
       << r.error().message;
+}
+
+}  // namespace
+}  // namespace grasp
+
+namespace grasp {
+namespace {
+
+/// The curve point at approach deg, or null.
+const CurvePoint* point_at(const SearchResult& r, double deg) {
+  for (const CurvePoint& c : r.curve) {
+    if (std::abs(c.approach_deg - deg) < 1e-9) return &c;
+  }
+  return nullptr;
+}
+
+TEST(SearchModes, FastRunsTheExhaustiveGraspsAtFewerApproachesAndTheChosenWindowsWhole) {
+  PlanParams exhaustive;
+  exhaustive.search.mode = SearchMode::kExhaustive;
+  PlanParams fast;  // the default
+  ASSERT_EQ(fast.search.mode, SearchMode::kFast);
+  for (const Polygon& p : {testing::rectangle(80, 70), testing::half_disc(65)}) {
+    const SearchResult e = plan(p, exhaustive, 2), f = plan(p, fast, 2);
+    ASSERT_EQ(e.curve.size(), 360u);
+    EXPECT_LT(f.curve.size() * 2, e.curve.size());  // fewer than half the approaches run
+    for (const CurvePoint& c : f.curve) {
+      const CurvePoint& x = e.curve[static_cast<size_t>(std::lround(c.approach_deg))];
+      EXPECT_EQ(c.q, x.q) << c.approach_deg;  // the same cold run at the same approach
+      EXPECT_EQ(c.feasible, x.feasible);
+      EXPECT_EQ(c.enveloping, x.enveloping);
+      EXPECT_EQ(c.iterations, x.iterations);
+    }
+    std::vector<const Grasp*> chosen = {&f.best};
+    for (const Grasp& a : f.alternatives) chosen.push_back(&a);
+    for (const Grasp* g : chosen) {  // every neighbour of q_robust's window ran
+      for (int d = -3; d <= 3; ++d) {
+        EXPECT_NE(point_at(f, std::fmod(g->approach_deg + d + 360.0, 360.0)), nullptr)
+            << g->approach_deg << " " << d;
+      }
+    }
+    EXPECT_GE(f.best.q_robust, e.best.q_robust - 0.02);
+    EXPECT_GE(f.best.quality.q, e.best.quality.q - 0.02);
+  }
+}
+
+TEST(SearchModes, ACoarseStepOrAWarmStartRunsEveryApproachInBothModes) {
+  for (const bool warm : {false, true}) {
+    PlanParams fast;
+    fast.search.step_deg = warm ? 2 : 5;
+    fast.search.warm_start = warm;
+    fast.search.refine.enabled = false;
+    PlanParams exhaustive = fast;
+    exhaustive.search.mode = SearchMode::kExhaustive;
+    const SearchResult f = plan(testing::ellipse(70, 60), fast),
+                       e = plan(testing::ellipse(70, 60), exhaustive);
+    ASSERT_EQ(f.curve.size(), e.curve.size());
+    for (size_t k = 0; k < f.curve.size(); ++k) EXPECT_EQ(f.curve[k].q_robust, e.curve[k].q_robust);
+    EXPECT_EQ(f.best.pose.palm, e.best.pose.palm);
+    EXPECT_EQ(f.best.q_robust, e.best.q_robust);
+  }
+}
+
+TEST(SearchModes, BadCoarseStepSaysWhatToFix) {
+  PlanParams pp;
+  pp.search.coarse_step_deg = -1;
+  auto r = plan_grasp(testing::disc(60), pp);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("search.coarse_step_deg must be within [0, 90]"),
+            std::string::npos)
+      << r.error().message;
+  EXPECT_STREQ(search_mode_name(SearchMode::kFast), "fast");
+  EXPECT_STREQ(search_mode_name(SearchMode::kExhaustive), "exhaustive");
 }
 
 }  // namespace

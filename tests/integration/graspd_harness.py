@@ -54,8 +54,10 @@ def plan_request(polygon, step=10.0, **extra):
 
 
 def long_request(step=0.125, deadline_ms=60000):
-    """A sweep of seconds on one worker: a 150 mm disc at a fine step."""
-    return plan_request(disc(150, n=128), step=step, deadline_ms=deadline_ms)
+    """A sweep of seconds on one worker: a 150 mm disc at a fine step, every approach."""
+    r = plan_request(disc(150, n=128), step=step, deadline_ms=deadline_ms)
+    r["search"]["mode"] = "exhaustive"
+    return r
 
 
 # ----------------------------------------------------------------------------- OpenAPI checks
