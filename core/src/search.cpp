@@ -506,6 +506,23 @@ std::vector<size_t> missing_neighbours(const std::vector<Grasp>& all, const std:
   return out;
 }
 
+/// Fast mode's last resort: every approach not yet run when the best run scores q_robust 0 (or
+/// less), where the ranking falls to Q alone, whose narrow peaks the coarse pass can miss; else
+/// none.
+std::vector<size_t> rest_when_flat(const std::vector<Grasp>& all, const std::vector<char>& ran,
+                                   Rank rank) {
+  std::vector<size_t> out;
+  for (size_t k : ranked(all, rank)) {
+    if (!ran[k]) continue;
+    if (all[k].q_robust > 0) return out;
+    break;
+  }
+  for (size_t k = 0; k < all.size(); ++k) {
+    if (!ran[k]) out.push_back(k);
+  }
+  return out;
+}
+
 /// Whether every neighbour in approach k's window has run.
 bool window_complete(size_t k, const std::vector<char>& ran, const SearchParams& sp) {
   bool complete = true;
@@ -560,6 +577,7 @@ Result<SearchResult> Planner::search_fast(const Executor& exec, const StopPredic
       return Error{ErrorCode::kCancelled, "search stopped while replanning the chosen approaches"};
     }
     which = missing_neighbours(all, ran, sp, need);
+    if (which.empty()) which = rest_when_flat(all, ran, sp.rank);
   }
   SearchResult out;
   const std::vector<double> sweep_window = window_caps(sweep, sp, &ran);
@@ -588,7 +606,8 @@ Result<SearchResult> Planner::search_fast(const Executor& exec, const StopPredic
 
 Result<SearchResult> Planner::search(const Executor& exec, const StopPredicate& stop) const {
   const SearchParams& sp = params_.search;
-  if (sp.mode == SearchMode::kFast && !sp.warm_start && coarse_stride(sp) > 1) {
+  if (sp.mode == SearchMode::kFast && sp.rank == Rank::kQRobust && !sp.warm_start &&
+      coarse_stride(sp) > 1) {
     return search_fast(exec, stop);
   }
   const auto n = static_cast<size_t>(sp.angle_count());
