@@ -20,12 +20,12 @@
 #include <utility>
 #include <vector>
 
-#include "grasp/vision/image.h"
 #include "grasp/api/similar.h"
 #include "grasp/core/generator.h"
 #include "grasp/core/hand.h"
 #include "grasp/core/raster.h"
 #include "grasp/core/search.h"
+#include "grasp/vision/image.h"
 #include "shapes.h"  // tests/core: disc, half_disc, thread_executor
 
 namespace {
@@ -73,9 +73,12 @@ std::optional<double> median_seconds(const std::string& name) {
 
 // ---- fixtures -----------------------------------------------------------------------------------
 
+/// Every approach (search.mode "exhaustive"): the sweeps here compare counters and constants per
+/// angle; BM_Sweep/default and BM_Sweep/mpeg7_median/default run the default search.
 grasp::PlanParams params_for(Implementation impl) {
   grasp::PlanParams p;
   p.generator.implementation = impl;
+  p.search.mode = grasp::SearchMode::kExhaustive;
   return p;
 }
 
@@ -214,6 +217,7 @@ void BM_Sweep(benchmark::State& state, const std::string& name, const grasp::Pol
   const grasp::Executor exec = grasp::testing::thread_executor(threads);
   double best_q = 0, generator_q = 0;
   int64_t iterations = 0, refine_evaluations = 0;
+  std::size_t ran = 0;
   bool ok = true;
   timed_loop(state, name, [&] {
     auto r = planner.search(exec);
@@ -223,13 +227,14 @@ void BM_Sweep(benchmark::State& state, const std::string& name, const grasp::Pol
       best_q = r->best.quality.q;
       generator_q = r->best.refinement.refined ? r->best.refinement.q_before : best_q;
       iterations = 0;
+      ran = r->curve.size();  // the approaches run (fewer than the grid's in fast mode)
       for (const auto& c : r->curve) iterations += c.iterations;
       refine_evaluations = r->best.refinement.evaluations;
       for (const auto& a : r->alternatives) refine_evaluations += a.refinement.evaluations;
     }
   });
   if (!ok) state.SkipWithError("search failed");
-  const double angles = params.search.angle_count();
+  const auto angles = static_cast<double>(ran);
   state.counters["angles"] = angles;
   state.counters["angles/s"] = benchmark::Counter(angles, benchmark::Counter::kIsRate);
   state.counters["best_q"] = best_q;
@@ -322,6 +327,12 @@ SweepNames register_all() {
       ->Unit(benchmark::kMillisecond)
       ->UseRealTime();
 
+  const grasp::PlanParams defaults;  // search.mode "fast"
+  add("BM_Sweep/default/threads:2",
+      [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, disc, defaults, 2); })
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
+
   const grasp::Polygon half = grasp::testing::half_disc(kHalfDiscMm);
   add("BM_Sweep/half_disc70/fast/threads:2",
       [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, half, fast, 2); })
@@ -345,6 +356,10 @@ SweepNames register_all() {
     })->Unit(benchmark::kMillisecond);
     add("BM_Sweep/mpeg7_median/fast/threads:2",
         [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, shape, fast, 2); })
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    add("BM_Sweep/mpeg7_median/default/threads:2",
+        [=](benchmark::State& st, const std::string& nm) { BM_Sweep(st, nm, shape, defaults, 2); })
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     names.median_plain = "BM_Sweep/mpeg7_median/fast_norefine/threads:2";
