@@ -590,6 +590,25 @@ TEST(SearchModes, ACoarseStepOrAWarmStartRunsEveryApproachInBothModes) {
   }
 }
 
+TEST(SearchModes, FastRunsEveryApproachWhenTheBestKeepsNoRobustScore) {
+  PlanParams fast;
+  fast.search.robust_offset_mm = 5;  // a palm 5 mm off lets go of the disc: q_robust 0 everywhere
+  fast.search.refine.enabled = false;
+  fast.search.robust_replans = 0;
+  PlanParams exhaustive = fast;
+  exhaustive.search.mode = SearchMode::kExhaustive;
+  const SearchResult f = plan(testing::disc(60), fast), e = plan(testing::disc(60), exhaustive);
+  ASSERT_EQ(e.best.q_robust, 0.0);
+  EXPECT_EQ(f.curve.size(), 360u);  // the ranking falls to Q: every approach is run
+  EXPECT_EQ(f.best.approach_deg, e.best.approach_deg);
+  EXPECT_EQ(f.best.quality.q, e.best.quality.q);
+  // With rank q the fast search runs every approach from the start.
+  fast.search.robust_offset_mm = 0.5;
+  fast.search.rank = Rank::kQ;
+  fast.search.step_deg = 2;
+  EXPECT_EQ(plan(testing::ellipse(70, 60), fast).curve.size(), 180u);
+}
+
 TEST(SearchModes, BadCoarseStepSaysWhatToFix) {
   PlanParams pp;
   pp.search.coarse_step_deg = -1;
