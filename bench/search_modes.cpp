@@ -13,10 +13,10 @@
 // default robust ranking, replans and refinement; per object the best q_robust and Q of both,
 // then the quality rule's table (docs/method.md, "Search modes"). Exits 1 when the rule fails.
 //
-// Both searches run without the refinement stage (search.refine false), so they compare the
-// generator alone. With --refine the variant is the default search with refinement against the
-// same search without it: its best Q and rank score against the generator's, and the wall time
-// of both (the cost of refinement per sweep).
+// Both searches run every approach (search.mode "exhaustive") without the refinement stage
+// (search.refine false), so they compare the generator alone. With --refine the variant is the
+// exhaustive search with refinement against the same search without it: its best Q and rank score
+// against the generator's, and the wall time of both (the cost of refinement per sweep).
 //
 // With --set, the variant is the cold search with those generator constants changed (NAME is a
 // GeneratorParams field: alpha, beta, lambda, mu, gamma, max_step_fraction,
@@ -218,6 +218,8 @@ int main(int argc, char** argv) {
   int worse = 0, better = 0, n = 0;
   for (const auto& [name, poly] : shapes) {
     grasp::PlanParams cold;
+    cold.search.mode =
+        grasp::SearchMode::kExhaustive;  // every approach, as these compare per angle
     cold.search.refine.enabled = false;
     grasp::PlanParams warm = cold;
     if (refine) {
