@@ -7,7 +7,7 @@ PRESET ?= release
 FUZZ_SMOKE_SECONDS ?= 10
 FUZZ_SECONDS ?= 600
 
-.PHONY: run test suite deps build bench load fuzz-build fuzz-smoke fuzz asan tsan sanitize clean
+.PHONY: run test suite deps build bench load tidy fuzz-build fuzz-smoke fuzz asan tsan sanitize clean
 
 deps:
 	@scripts/install-deps
@@ -25,6 +25,17 @@ suite: build
 
 test: suite
 	$(MAKE) fuzz-smoke
+
+# clang-tidy with the project's checks (.clang-tidy) over every source of the libraries, the
+# programs, the benches and the shared test support; any finding fails. Needs only the configured
+# compile database, not a build.
+TIDY_SOURCES = '$(CURDIR)/(core|api|vision|render|server|client|bench|tests/support)/.*\.cpp$$'
+tidy: deps
+	cmake --preset $(PRESET) >/dev/null
+	run-clang-tidy -quiet -p build/$(PRESET) -j $(JOBS) $(TIDY_SOURCES) >build/$(PRESET)/tidy.log 2>&1; \
+	  status=$$?; grep -E '(warning|error):' build/$(PRESET)/tidy.log | sort -u; \
+	  if [ $$status -eq 0 ]; then echo "tidy: clean"; else echo "tidy: findings (build/$(PRESET)/tidy.log)"; fi; \
+	  exit $$status
 
 # Benchmarks with the measured table in bench/README.md.
 bench: build

@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <sstream>
+#include <ranges>
 #include <string>
 #include <vector>
 
@@ -361,9 +362,9 @@ void report(const std::vector<Row>& rows) {
   }
   std::cout << "\nhighest Q without form closure:";
   shown = 0;
-  for (auto it = sorted.rbegin(); it != sorted.rend(); ++it) {
-    if (!it->form_closure && shown++ < 5)
-      std::cout << " " << it->name << " (Q " << fixed(it->q, 3) << ", e " << fixed(it->eps, 3)
+  for (const auto& row : std::views::reverse(sorted)) {
+    if (!row.form_closure && shown++ < 5)
+      std::cout << " " << row.name << " (Q " << fixed(row.q, 3) << ", e " << fixed(row.eps, 3)
                 << ")";
   }
   std::cout << "\n";

@@ -56,7 +56,7 @@ std::string robust_text(const json& g, const char* before, const char* after) {
 /// "  refined    Q 0.60 -> 0.78, q_robust ... (1000 poses, 18 kept)\n" for a refined grasp;
 /// nothing for one the refinement did not run on (or an older server's answer).
 std::string refinement_text(const json& g) {
-  const std::string start = g.value("start", "") == "replan"
+  std::string start = g.value("start", "") == "replan"
                                 ? "  start      a replan's grasp, settled on this outline\n"
                                 : "";
   const auto r = g.find("refinement");

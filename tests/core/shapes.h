@@ -61,6 +61,7 @@ inline Executor thread_executor(int threads) {
   return [threads](std::size_t n, const std::function<void(std::size_t)>& body) {
     std::atomic<std::size_t> next{0};
     std::vector<std::thread> pool;
+    pool.reserve(static_cast<std::size_t>(threads));
     for (int t = 0; t < threads; ++t) {
       pool.emplace_back([&] {
         for (std::size_t k; (k = next.fetch_add(1)) < n;) body(k);
