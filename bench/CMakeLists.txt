@@ -1,3 +1,10 @@
+# grasp_bench_support: what the bench programs share (support/bench_support.h: command lines,
+# files, fixed-point text, percentiles).
+add_library(grasp_bench_support STATIC support/bench_support.cpp)
+target_include_directories(grasp_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_features(grasp_bench_support PUBLIC cxx_std_20)
+grasp_warnings(grasp_bench_support)
+
 # grasp_bench: Google Benchmark timings of the core (see bench/README.md).
 add_executable(grasp_bench core_bench.cpp)
 # shapes.h (disc, half_disc, thread_executor) is shared with the core tests.
@@ -28,7 +35,7 @@ set_tests_properties(api_bench_smoke PROPERTIES ENVIRONMENT GRASP_BENCH_SMOKE=1 
 # search_modes: warm-started against cold searches, quality and iterations (bench/README.md).
 add_executable(search_modes search_modes.cpp)
 target_include_directories(search_modes PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
-target_link_libraries(search_modes PRIVATE grasp::api grasp::vision grasp::render grasp_camera_capture Threads::Threads)
+target_link_libraries(search_modes PRIVATE grasp_bench_support grasp::api grasp::vision grasp::render grasp_camera_capture Threads::Threads)
 grasp_warnings(search_modes)
 # The default search.mode "fast" against "exhaustive": the quality rule on the fixtures and every
 # 140th MPEG-7 silhouette (fixtures only without the folder).
@@ -38,20 +45,20 @@ set_tests_properties(search_modes_rule PROPERTIES TIMEOUT 300)
 
 # mpeg7_validate: every MPEG-7 silhouette through plan_image (docs/validation.md); not a test.
 add_executable(mpeg7_validate mpeg7_validate.cpp)
-target_link_libraries(mpeg7_validate PRIVATE grasp::api grasp::vision grasp::render grasp::cli grasp_camera_capture)
+target_link_libraries(mpeg7_validate PRIVATE grasp_bench_support grasp::api grasp::vision grasp::render grasp::cli grasp_camera_capture)
 grasp_warnings(mpeg7_validate)
 
 # robust_carry: the chosen approach carried over to moved captures of MPEG-7 silhouettes, ranked by
 # Q and by q_robust (docs/validation.md); not a test.
 add_executable(robust_carry robust_carry.cpp)
-target_link_libraries(robust_carry PRIVATE grasp::api grasp::vision grasp::render grasp::cli grasp_camera_capture opencv::core
+target_link_libraries(robust_carry PRIVATE grasp_bench_support grasp::api grasp::vision grasp::render grasp::cli grasp_camera_capture opencv::core
   opencv::imgcodecs)
 grasp_warnings(robust_carry)
 
 # q_vs_epsilon: Q against the Ferrari-Canny epsilon over the MPEG-7 set (docs/method.md); not a
 # test.
 add_executable(q_vs_epsilon q_vs_epsilon.cpp)
-target_link_libraries(q_vs_epsilon PRIVATE grasp::api grasp::vision grasp::render grasp::cli grasp_camera_capture)
+target_link_libraries(q_vs_epsilon PRIVATE grasp_bench_support grasp::api grasp::vision grasp::render grasp::cli grasp_camera_capture)
 grasp_warnings(q_vs_epsilon)
 
 # httplib_floor: cpp-httplib with graspd's connection settings and an empty handler, the floor
@@ -65,15 +72,14 @@ grasp_warnings(httplib_floor)
 # similar_match: the similar-part key's matches and false matches over MPEG-7 (bench/README.md,
 # docs/method.md); not a test.
 add_executable(similar_match similar_match.cpp)
-target_link_libraries(similar_match PRIVATE grasp::api grasp::vision grasp::render grasp_camera_capture opencv::core
+target_link_libraries(similar_match PRIVATE grasp_bench_support grasp::api grasp::vision grasp::render grasp_camera_capture opencv::core
   opencv::imgcodecs)
 grasp_warnings(similar_match)
 
 # similar_hits: latency and graspd CPU of a similar hit against an exact hit and a cold plan, over
 # loopback against a fresh graspd (bench/README.md); not a test.
 add_executable(similar_hits similar_hits.cpp)
-target_include_directories(similar_hits PRIVATE ${PROJECT_SOURCE_DIR}/tests/client)
-target_link_libraries(similar_hits PRIVATE grasp::api grasp::vision grasp::render grasp::cli grasp_camera_capture opencv::core
+target_link_libraries(similar_hits PRIVATE grasp_bench_support grasp::api grasp::vision grasp::render grasp::cli grasp_camera_capture opencv::core
   opencv::imgcodecs PkgConfig::HTTPLIB Threads::Threads)
 target_compile_definitions(similar_hits PRIVATE GRASPD_PATH="$<TARGET_FILE:graspd>")
 add_dependencies(similar_hits graspd)

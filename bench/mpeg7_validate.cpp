@@ -24,13 +24,17 @@
 #include <string>
 #include <vector>
 
+#include "bench_support.h"
 #include "camera_capture.h"  // tests/support
 #include "grasp/api/response.h"
-#include "grasp/vision/image.h"
-#include "grasp/render/render.h"
 #include "grasp/client/executor.h"
+#include "grasp/render/render.h"
+#include "grasp/vision/image.h"
 
 namespace {
+
+using grasp::bench::fixed;
+using grasp::bench::read_file;
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -93,11 +97,6 @@ bool parse_args(int argc, char** argv, Args& a) {
   return true;
 }
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 std::string class_of(const std::string& stem) {
   const auto dash = stem.rfind('-');
   return dash == std::string::npos ? stem : stem.substr(0, dash);
@@ -140,7 +139,7 @@ Outcome plan_one(const fs::path& file, const Args& args, const grasp::Executor& 
   const auto t0 = Clock::now();
   const auto deadline = t0 + std::chrono::duration<double>(kDeadlineSeconds);
   auto r = grasp::vision::plan_image(bytes, "image/png", options, exec,
-                                  [&] { return Clock::now() > deadline; });
+                                     [&] { return Clock::now() > deadline; });
   o.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   if (!r) {
     o.error = true;
@@ -169,12 +168,6 @@ Outcome plan_one(const fs::path& file, const Args& args, const grasp::Executor& 
   }
   if (keep) o.result = std::move(r).value();
   return o;
-}
-
-std::string fixed(double v, int d) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", d, v);
-  return buf;
 }
 
 struct Summary {
@@ -246,6 +239,47 @@ void write_sheet(const std::vector<Outcome>& outcomes, const Args& args) {
             << tiles.size() << " tiles)\n";
 }
 
+/// Best Q over the set: median, 10th and 90th percentiles, the share at Q >= 0.95, and what the
+/// refinement added to the generator's answers.
+void print_q_distribution(const Summary& total, const std::vector<Outcome>& outcomes) {
+  std::vector<double> q = total.q;
+  std::sort(q.begin(), q.end());
+  const auto high = std::count_if(q.begin(), q.end(), [](double v) { return v >= 0.95; });
+  std::cout << "best Q: median " << fixed(Summary::median(q), 3) << ", 10th percentile "
+            << fixed(q.empty() ? 0 : q[q.size() / 10], 3) << ", 90th percentile "
+            << fixed(q.empty() ? 0 : q[q.size() * 9 / 10], 3) << ", >= 0.95: " << high << " of "
+            << q.size() << " ("
+            << fixed(q.empty() ? 0
+                               : 100.0 * static_cast<double>(high) / static_cast<double>(q.size()),
+                     1)
+            << " %)\n";
+  double before = 0, after = 0;
+  std::size_t counted = 0, refined = 0;
+  for (const Outcome& o : outcomes) {
+    if (o.error) continue;
+    before += o.q_generator;
+    after += o.q;
+    ++counted;
+    refined += o.refined ? 1 : 0;
+  }
+  const double n = static_cast<double>(std::max<std::size_t>(1, counted));
+  std::cout << "mean best Q: generator " << fixed(before / n, 3) << ", refined "
+            << fixed(after / n, 3) << " ("
+            << fixed(100.0 * (after / std::max(before, 1e-12) - 1), 1)
+            << " %); best grasp refined in " << refined << " of " << counted << "\n";
+}
+
+/// One row per object: file, class, ok, Q, seconds, warnings, the reason's first clause.
+void write_csv(const std::vector<Outcome>& outcomes, const std::string& path) {
+  std::ofstream csv(path);
+  csv << "file,class,ok,q,seconds,warnings,reason\n";
+  for (const Outcome& o : outcomes) {
+    csv << o.file << "," << o.klass << "," << (o.ok ? 1 : 0) << "," << fixed(o.q, 4) << ","
+        << fixed(o.seconds, 3) << "," << o.warnings << ",\""
+        << o.reason.substr(0, o.reason.find(':')) << "\"\n";
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -294,47 +328,12 @@ int main(int argc, char** argv) {
             << files.size() << " objects in " << fixed(wall, 1) << " s on " << args.threads
             << " threads; fit_mm " << args.fit_mm << "; " << total.slow << " over " << kFloorSeconds
             << " s; " << total.errors << " errors\n";
-  {
-    std::vector<double> q = total.q;
-    std::sort(q.begin(), q.end());
-    const auto high = std::count_if(q.begin(), q.end(), [](double v) { return v >= 0.95; });
-    std::cout << "best Q: median " << fixed(Summary::median(q), 3) << ", 10th percentile "
-              << fixed(q.empty() ? 0 : q[q.size() / 10], 3) << ", 90th percentile "
-              << fixed(q.empty() ? 0 : q[q.size() * 9 / 10], 3) << ", >= 0.95: " << high << " of "
-              << q.size() << " ("
-              << fixed(q.empty()
-                           ? 0
-                           : 100.0 * static_cast<double>(high) / static_cast<double>(q.size()),
-                       1)
-              << " %)\n";
-    double before = 0, after = 0;
-    std::size_t counted = 0, refined = 0;
-    for (const Outcome& o : outcomes) {
-      if (o.error) continue;
-      before += o.q_generator;
-      after += o.q;
-      ++counted;
-      refined += o.refined ? 1 : 0;
-    }
-    const double n = static_cast<double>(std::max<std::size_t>(1, counted));
-    std::cout << "mean best Q: generator " << fixed(before / n, 3) << ", refined "
-              << fixed(after / n, 3) << " ("
-              << fixed(100.0 * (after / std::max(before, 1e-12) - 1), 1)
-              << " %); best grasp refined in " << refined << " of " << counted << "\n";
-  }
+  print_q_distribution(total, outcomes);
   for (const Outcome& o : outcomes) {
     if (!o.ok)
       std::cout << "not ok: " << o.file << " Q " << fixed(o.q, 3) << " " << o.reason << "\n";
   }
-  if (!args.csv.empty()) {
-    std::ofstream csv(args.csv);
-    csv << "file,class,ok,q,seconds,warnings,reason\n";
-    for (const Outcome& o : outcomes) {
-      csv << o.file << "," << o.klass << "," << (o.ok ? 1 : 0) << "," << fixed(o.q, 4) << ","
-          << fixed(o.seconds, 3) << "," << o.warnings << ",\""
-          << o.reason.substr(0, o.reason.find(':')) << "\"\n";
-    }
-  }
+  if (!args.csv.empty()) write_csv(outcomes, args.csv);
   if (!args.sheet.empty()) write_sheet(outcomes, args);
   const bool floor = total.n > 0 &&
                      static_cast<double>(total.ok) >= kFloorShare * static_cast<double>(total.n) &&

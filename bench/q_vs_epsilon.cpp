@@ -24,16 +24,17 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <numeric>
-#include <sstream>
 #include <ranges>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "bench_support.h"
 #include "camera_capture.h"  // tests/support
 #include "grasp/api/response.h"
-#include "grasp/vision/image.h"
-#include "grasp/render/render.h"
 #include "grasp/client/executor.h"
+#include "grasp/render/render.h"
+#include "grasp/vision/image.h"
 
 namespace {
 
@@ -99,23 +100,15 @@ bool parse_args(int argc, char** argv, Args& a) {
   return true;
 }
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-std::string fixed(double v, int d) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", d, v);
-  return buf;
-}
+using grasp::bench::fixed;
+using grasp::bench::read_file;
 
 grasp::api::ApiResult<json> plan(const fs::path& file, const Args& args,
                                  const grasp::Executor& exec) {
   const json options = {{"image", {{"fit_mm", args.fit_mm}}}};
   const auto deadline = Clock::now() + std::chrono::duration<double>(kDeadlineSeconds);
   return grasp::vision::plan_image(read_file(file), "image/png", options, exec,
-                                [&] { return Clock::now() > deadline; });
+                                   [&] { return Clock::now() > deadline; });
 }
 
 Row row_of(const std::string& name, const json& result) {

@@ -26,10 +26,11 @@
 #include <string>
 #include <vector>
 
+#include "bench_support.h"
 #include "camera_capture.h"  // tests/support
-#include "grasp/vision/image.h"
 #include "grasp/api/response.h"
 #include "grasp/api/similar.h"
+#include "grasp/vision/image.h"
 
 namespace {
 
@@ -47,7 +48,8 @@ struct Part {
 
 std::optional<Polygon> trace(const cv::Mat& picture, const grasp::vision::ImageOptions& options,
                              double* ppmm) {
-  auto obj = grasp::vision::extract_object(grasp::testing::png_bytes(picture), "image/png", options);
+  auto obj =
+      grasp::vision::extract_object(grasp::testing::png_bytes(picture), "image/png", options);
   if (!obj) return std::nullopt;
   if (ppmm) *ppmm = obj->pixels_per_mm;
   auto c = grasp::api::canonical_contour(obj->polygon_mm);
@@ -61,31 +63,8 @@ double pct(std::vector<double> v, double p) {
   return v[static_cast<std::size_t>(std::lround(p * static_cast<double>(v.size() - 1)))];
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  std::string dir = "../shared/data/mpeg7";
-  std::size_t every = 7;
-  int captures = 4;
-  bool list = false;
-  for (int k = 1; k < argc; ++k) {
-    const std::string a = argv[k];
-    if (a == "--every" && k + 1 < argc) {
-      every = std::max(1ul, std::stoul(argv[++k]));
-    } else if (a == "--captures" && k + 1 < argc) {
-      captures = std::max(1, std::stoi(argv[++k]));
-    } else if (a == "--list") {
-      list = true;
-    } else {
-      dir = a;
-    }
-  }
-  if (!fs::is_directory(dir)) {
-    std::printf("similar_match: %s not found; nothing to measure\n", dir.c_str());
-    return 0;
-  }
-  const std::vector<fs::path> files = grasp::testing::list_silhouettes(dir);
-  const auto t0 = std::chrono::steady_clock::now();
+/// Every silhouette of files traced at 60 mm, with its class, padded picture and signature.
+std::vector<Part> trace_parts(const std::vector<fs::path>& files) {
   std::vector<Part> parts;
   for (const fs::path& f : files) {
     const cv::Mat img = cv::imread(f.string(), cv::IMREAD_GRAYSCALE);
@@ -102,14 +81,20 @@ int main(int argc, char** argv) {
     p.signature = grasp::shape_signature(p.contour);
     parts.push_back(std::move(p));
   }
-  std::printf("similar_match: %zu silhouettes traced in %.1f s\n", parts.size(),
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  return parts;
+}
 
-  // Same part, seen again.
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> turn(0, 360), shift(-0.5, 0.5);
+/// The same part seen again: every `every`-th part captured anew `captures` times and compared
+/// with its first capture.
+struct SeenAgain {
   int tried = 0, candidates = 0, same = 0, refused = 0;
   std::vector<double> rms, mx, sig;
+};
+SeenAgain seen_again(const std::vector<Part>& parts, std::size_t every, int captures) {
+  SeenAgain out;
+  auto& [tried, candidates, same, refused, rms, mx, sig] = out;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> turn(0, 360), shift(-0.5, 0.5);
   for (std::size_t i = 0; i < parts.size(); i += every) {
     const Part& p = parts[i];
     grasp::vision::ImageOptions o;
@@ -143,9 +128,16 @@ int main(int argc, char** argv) {
     }
   }
 
-  // Different parts.
+  return out;
+}
+
+/// Different parts, every pair: how many the key takes for the same part, by kinship.
+struct Different {
   long pairs[2] = {0, 0}, cand[2] = {0, 0}, wrong[2] = {0, 0};
-  std::vector<double> wrong_rms;
+};
+Different different_parts(const std::vector<Part>& parts, bool list) {
+  Different out;
+  auto& [pairs, cand, wrong] = out;
   for (std::size_t i = 0; i < parts.size(); ++i) {
     for (std::size_t j = i + 1; j < parts.size(); ++j) {
       const int kin = parts[i].cls == parts[j].cls ? 1 : 0;
@@ -165,6 +157,12 @@ int main(int argc, char** argv) {
       }
     }
   }
+  return out;
+}
+
+void report(const SeenAgain& seen, const Different& other) {
+  const auto& [tried, candidates, same, refused, rms, mx, sig] = seen;
+  const auto& [pairs, cand, wrong] = other;
   std::printf("\n| | pairs | candidates | same part | rate |\n|---|---:|---:|---:|---:|\n");
   std::printf("| same part, seen again | %d | %d | %d | %.1f %% |\n", tried, candidates, same,
               tried > 0 ? 100.0 * same / tried : 0.0);
@@ -179,5 +177,38 @@ int main(int argc, char** argv) {
       "%.3f max %.3f mm, max distance p50 %.3f p95 %.3f max %.3f mm; %d captures refused\n",
       pct(sig, 0.5), pct(sig, 0.95), pct(sig, 1), pct(rms, 0.5), pct(rms, 0.95), pct(rms, 1),
       pct(mx, 0.5), pct(mx, 0.95), pct(mx, 1), refused);
+}
+
+bool parse(int argc, char** argv, std::string* dir, std::size_t* every, int* captures, bool* list) {
+  std::vector<std::string> dirs;
+  const bool ok = grasp::bench::Flags("similar_match")
+                      .option("--every", "every K-th part seen again (default 7)", every)
+                      .option("--captures", "new captures of each (default 4)", captures)
+                      .flag("--list", "print every false match", list)
+                      .positional("[DIR]")
+                      .parse(argc, argv, &dirs);
+  if (!dirs.empty()) *dir = dirs.back();
+  *every = std::max<std::size_t>(1, *every);
+  *captures = std::max(1, *captures);
+  return ok;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string dir = "../shared/data/mpeg7";
+  std::size_t every = 7;
+  int captures = 4;
+  bool list = false;
+  if (!parse(argc, argv, &dir, &every, &captures, &list)) return 2;
+  if (!fs::is_directory(dir)) {
+    std::printf("similar_match: %s not found; nothing to measure\n", dir.c_str());
+    return 0;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<Part> parts = trace_parts(grasp::testing::list_silhouettes(dir));
+  std::printf("similar_match: %zu silhouettes traced in %.1f s\n", parts.size(),
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  report(seen_again(parts, every, captures), different_parts(parts, list));
   return 0;
 }
