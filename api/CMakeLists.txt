@@ -17,6 +17,7 @@ grasp_add_library(grasp_api ALIAS grasp::api
     src/plan_input.cpp
     src/request.cpp
     src/response.cpp
+    src/scene.cpp
     src/service.cpp
     src/sha256.cpp
     src/similar.cpp

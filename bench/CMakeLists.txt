@@ -73,3 +73,10 @@ target_link_libraries(similar_hits PRIVATE grasp::api grasp::vision grasp::rende
 target_compile_definitions(similar_hits PRIVATE GRASPD_PATH="$<TARGET_FILE:graspd>")
 add_dependencies(similar_hits graspd)
 grasp_warnings(similar_hits)
+
+# scene_bench: a tray of 8 MPEG-7 parts planned alone, as a scene and in the clearing order
+# (bench/README.md; --svg writes docs/scene.svg); not a test.
+add_executable(scene_bench scene_bench.cpp)
+target_link_libraries(scene_bench PRIVATE grasp::api grasp::vision grasp::render opencv::core
+  opencv::imgcodecs opencv::imgproc)
+grasp_warnings(scene_bench)

@@ -12,16 +12,21 @@ namespace {
 using nlohmann::json;
 
 /// Where each shorthand name goes (plan_input.h).
-constexpr std::array<std::string_view, 8> kShorthands = {"pixels_per_mm", "fit_mm", "alternatives",
-                                                         "from_deg",      "to_deg", "step_deg",
-                                                         "deadline_ms",   "objects"};
+constexpr std::array<std::string_view, 9> kShorthands = {"pixels_per_mm", "fit_mm",  "alternatives",
+                                                         "from_deg",      "to_deg",  "step_deg",
+                                                         "deadline_ms",   "objects", "order"};
+
+/// The shorthand names whose values are words, not numbers.
+bool text_shorthand(std::string_view name) {
+  return name == "objects" || name == "order";
+}
 
 /// Puts one shorthand option where it belongs: image options, the request's top level, or
 /// request.search. A name given both ways (e.g. step_deg and search.step_deg) is a 400.
 std::optional<Problem> apply_shorthand(std::string_view name, json value, json& request,
                                        json& image_options, std::string_view where) {
   json* target = &request;
-  if (name == "pixels_per_mm" || name == "fit_mm" || name == "objects") {
+  if (name == "pixels_per_mm" || name == "fit_mm" || text_shorthand(name)) {
     target = &image_options;
   } else if (name == "from_deg" || name == "to_deg" || name == "step_deg") {
     json& search = request["search"];
@@ -171,9 +176,9 @@ ApiResult<PlanBody> read_raw_image_body(
       return make_problem(400, "invalid-request",
                           "query parameter " + name + " is given more than once");
     }
-    // objects=all|largest is the one text parameter; every other is a number.
-    const json value = name == "objects" ? json(text) : json::parse(text, nullptr, false);
-    if (name != "objects" && !value.is_number()) {
+    // objects=all|largest and order=q|clearing are words; every other parameter is a number.
+    const json value = text_shorthand(name) ? json(text) : json::parse(text, nullptr, false);
+    if (!text_shorthand(name) && !value.is_number()) {
       return make_problem(400, "invalid-request",
                           "query parameter " + name + " must be a number, got \"" + text + "\"");
     }
@@ -227,6 +232,7 @@ ApiResult<PlanInput> plan_input(const PlanBody& body, const ImageDecoder& decode
     return out;
   }
   const std::vector<DecodedImage>& parts = decoded->objects;
+  out.order = decoded->order;
   for (std::size_t k = 0; k < parts.size(); ++k) {
     std::vector<Polygon> others;
     for (std::size_t j = 0; j < parts.size(); ++j) {

@@ -78,6 +78,9 @@ Image input (PNG, JPEG, BMP, TIFF, PBM/PGM/PPM; the object is the largest outlin
   --objects all         plan every part of the picture (a scene), each with all the others as
                         obstacles, printed in pick order (best Q first); largest (the default)
                         plans the largest part alone and warns of the others
+  --order clearing      with --objects all: pick the parts one after another, each planned with
+                        only the parts not yet picked as obstacles ("pick", "assumed_gone");
+                        q (the default) plans every part against all the others
 Results are then in mm in the image frame (origin top-left, x right, y down, angles from +x toward
 +y, i.e. clockwise on the screen); the RESULT adds "image", "warnings" and "palm_px". A scene's
 JSON is {"objects": [RESULT, ...], "warnings", "timing_ms"}.
@@ -158,7 +161,8 @@ draws the result:
   --threads N      worker threads, as for plan
   --image FILE, --pixels-per-mm, --fit-mm, --polarity, --threshold, --min-speck-px: as for plan
   --objects all    a scene: one picture of every part with its best grasp (scene.svg with --out,
-                   or --svg FILE), and result.json with --out
+                   or --svg FILE), and result.json with --out; --order clearing numbers the
+                   parts in pick order and marks the parts each assumed gone
 Prints the files written, one per line.
 )";
 

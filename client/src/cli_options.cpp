@@ -66,7 +66,7 @@ void add_image_options(CLI::App& sub, Options& o) {
         ->check(kFiniteNumber);
   }
   for (const auto& [flag, field] :
-       {std::pair{"--polarity", "polarity"}, {"--objects", "objects"}}) {
+       {std::pair{"--polarity", "polarity"}, {"--objects", "objects"}, {"--order", "order"}}) {
     sub.add_option_function<std::string>(
         flag, [&o, name = std::string(field)](const std::string& v) { o.image_options[name] = v; });
   }

@@ -12,11 +12,12 @@ namespace grasp::client::cli {
 int run_request(const Options& o, std::istream& in, std::ostream& out, std::ostream& err) {
   const bool image = !o.image.empty();
   if (!image && !o.image_options.empty()) {
-    return usage_error(
-        err,
-        "--pixels-per-mm, --fit-mm, --polarity, --threshold, --min-speck-px and --objects go with "
-        "--image",
-        o.command);
+    return usage_error(err,
+                       "--pixels-per-mm, --fit-mm, --polarity, --threshold, --min-speck-px, "
+                       "--objects and --order go "
+                       "with "
+                       "--image",
+                       o.command);
   }
   if (image && o.positional.size() > 1)
     return usage_error(err, "with --image, give at most one request file", o.command);

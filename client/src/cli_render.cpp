@@ -8,10 +8,10 @@
 #include "cli_commands.h"
 #include "cli_io.h"
 #include "cli_outcome.h"
-#include "grasp/render/render.h"
 #include "grasp/api/request.h"
 #include "grasp/api/response.h"
 #include "grasp/api/service.h"
+#include "grasp/render/render.h"
 
 namespace grasp::client::cli {
 namespace {
@@ -75,11 +75,12 @@ int render_scene(const Options& o, std::istream& in, std::ostream& out, std::ost
 
 int run_render(const Options& o, std::istream& in, std::ostream& out, std::ostream& err) {
   if (!o.image_options.empty() && o.image.empty()) {
-    return usage_error(
-        err,
-        "--pixels-per-mm, --fit-mm, --polarity, --threshold, --min-speck-px and --objects go with "
-        "--image",
-        o.command);
+    return usage_error(err,
+                       "--pixels-per-mm, --fit-mm, --polarity, --threshold, --min-speck-px, "
+                       "--objects and --order go "
+                       "with "
+                       "--image",
+                       o.command);
   }
   if (o.image.empty() ? o.positional.size() != 1 : o.positional.size() > 1) {
     return usage_error(err,

@@ -189,6 +189,17 @@ void print_scene_text(const json& scene, std::ostream& out) {
     out << "part " << ++k << " of " << parts.size() << "  centroid (" << c[0].get<double>() << ", "
         << c[1].get<double>() << ") mm, " << r.value("obstacles", json::array()).size()
         << " obstacles near\n";
+    if (const auto gone = r.find("assumed_gone"); gone != r.end()) {  // the clearing order
+      out << "pick       "
+          << (r.contains("pick") ? std::to_string(r.at("pick").get<int>() + 1)
+                                 : std::string("none (no grasp)"));
+      if (!gone->empty()) {
+        out << ", assumes picks";
+        for (const json& p : *gone) out << " " << p.get<int>() + 1;
+        out << " gone";
+      }
+      out << "\n";
+    }
     print_image_text(r, out);
     print_plan_text(r, out);
     out << "\n";

@@ -5,14 +5,13 @@
 #include <string_view>
 #include <vector>
 
-#include "grasp/render/render.h"
 #include "grasp/core/closure.h"
+#include "grasp/render/render.h"
 #include "render_scene.h"
 
 namespace grasp::render {
 
 using namespace api;  // NOLINT(google-build-using-namespace): the contract this library implements
-
 
 std::string escape_markup(std::string_view text) {
   std::string out;
@@ -466,6 +465,40 @@ ApiResult<std::string> render_grasp_svg(const json& result, const Polygon& polyg
   });
 }
 
+namespace {
+
+/// A scene part's label: its pick number (1 first) and the picks it assumes gone ("1, 3"). In
+/// the "q" order the answer's position; in the "clearing" order "pick" + 1, or "-" unpicked.
+struct PickMark {
+  std::string number;
+  std::string after;
+};
+
+PickMark pick_mark(const json& part, std::size_t position) {
+  const auto gone = part.find("assumed_gone");
+  if (gone == part.end()) return {std::to_string(position + 1), {}};
+  PickMark out;
+  out.number = part.contains("pick") ? std::to_string(part.at("pick").get<int>() + 1) : "-";
+  for (const json& p : *gone) {
+    out.after += (out.after.empty() ? "" : ", ") + std::to_string(p.get<int>() + 1);
+  }
+  return out;
+}
+
+/// data-pick (0 first) and data-assumed-gone (picks, space separated) of a clearing order's part.
+std::string pick_attributes(const json& part) {
+  const auto gone = part.find("assumed_gone");
+  if (gone == part.end()) return {};
+  std::string list;
+  for (const json& p : *gone) list += (list.empty() ? "" : " ") + std::to_string(p.get<int>());
+  return (part.contains("pick")
+              ? " data-pick=\"" + std::to_string(part.at("pick").get<int>()) + "\""
+              : std::string()) +
+         " data-assumed-gone=\"" + list + "\"";
+}
+
+}  // namespace
+
 ApiResult<std::string> render_scene_svg(const json& scene, const RenderOptions& options) {
   if (auto p = check_options(options)) return *p;
   return detail::guard_result([&]() -> ApiResult<std::string> {
@@ -506,9 +539,10 @@ ApiResult<std::string> render_scene_svg(const json& scene, const RenderOptions& 
       std::vector<Vec2> outline;
       for (const json& v : r.at("image").at("polygon")) outline.push_back(m(point(v)));
       out += "<g id=\"part-" + std::to_string(k + 1) + "\" class=\"part\"" +
-             (feasible ? "" : " opacity=\"0.45\"") + ">\n<polygon class=\"object\" points=\"" +
-             points_attr(outline) + "\" fill=\"" + detail::kObjectFill.hex() + "\" stroke=\"" +
-             detail::kObjectStroke.hex() + "\" stroke-width=\"1.2\"/>\n";
+             (feasible ? "" : " opacity=\"0.45\"") + pick_attributes(r) +
+             ">\n<polygon class=\"object\" points=\"" + points_attr(outline) + "\" fill=\"" +
+             detail::kObjectFill.hex() + "\" stroke=\"" + detail::kObjectStroke.hex() +
+             "\" stroke-width=\"1.2\"/>\n";
       for (const json& l : best.at("links")) {
         const auto c = detail::link_colours(l.at("id").get<int>());
         for (const char* strip : {"inner", "outer"}) {
@@ -527,16 +561,25 @@ ApiResult<std::string> render_scene_svg(const json& scene, const RenderOptions& 
         }
       }
       const Vec2 c = m(point(r.at("object").at("centroid")));
-      out += text({c.x - 1.2 * font, c.y - 0.2 * font}, 1.3 * font, std::to_string(k + 1),
-                  detail::kText, "font-weight=\"bold\"");
+      const PickMark mark = pick_mark(r, k);
+      out += text({c.x - 1.2 * font, c.y - 0.2 * font}, 1.3 * font, mark.number, detail::kText,
+                  "font-weight=\"bold\"");
       out += text({c.x - 1.2 * font, c.y + 1.1 * font}, 0.9 * font,
                   (feasible ? "Q " : "infeasible, Q ") + fixed(best.at("q").get<double>(), 2),
                   detail::kText);
+      if (!mark.after.empty()) {
+        out += text({c.x - 1.2 * font, c.y + 2.2 * font}, 0.8 * font, "after " + mark.after,
+                    detail::kMuted, "class=\"assumed-gone\"");
+      }
       out += "</g>\n";
     }
+    const bool clearing = parts.front().contains("assumed_gone");
     out += text({margin, h - 0.5 * font}, 0.9 * font,
                 std::to_string(parts.size()) +
-                    " parts in pick order (1 first), each planned with the others as obstacles",
+                    (clearing ? " parts in pick order (1 first), each planned with only the parts "
+                                "not yet picked as obstacles; \"after\": the picks it assumes gone"
+                              : " parts in pick order (1 first), each planned with the others as "
+                                "obstacles"),
                 detail::kMuted);
     return out + "</svg>\n";
   });

@@ -10,12 +10,13 @@
 #include "content_type.h"
 #include "entity_tag.h"
 #include "grasp/api/elapsed.h"
-#include "grasp/vision/image.h"
-#include "grasp/render/render.h"
 #include "grasp/api/response.h"
+#include "grasp/api/scene.h"
 #include "grasp/api/service.h"
 #include "grasp/api/similar.h"
 #include "grasp/core/shape_match.h"
+#include "grasp/render/render.h"
+#include "grasp/vision/image.h"
 #include "server_impl.h"
 #include "ui_assets.h"
 
@@ -327,79 +328,43 @@ void Server::Impl::answer_plan(Response& res, const ResultCache::Outcome& outcom
                "application/json");
 }
 
-namespace {
-
-/// The scene's warning for a part left out (it still counts as an obstacle for the others).
-std::string part_not_planned(std::size_t k, const api::Problem& why) {
-  return "part " + std::to_string(k) + " (by area, largest 0) was not planned: " + why.detail;
-}
-
-}  // namespace
-
 void Server::Impl::handle_scene(const Request& req, Response& res, const PlanInput& input) {
   detail::RequestContext& ctx = detail::context();
   const std::vector<api::ScenePart>& scene = input.plan.scene;
-  const std::size_t n = scene.size();
-  std::vector<std::optional<api::PreparedPlan>> plans(n);
-  json warnings = json::array();
-  if (auto p = prepare_scene(scene, plans, warnings)) return problem(res, *p);
+  auto prepared = api::prepare_scene(scene);  // a bad scene costs no sweep slot
+  if (!prepared) return problem(res, prepared.error());
   Admission::Ticket ticket;  // one sweep slot for the whole scene
   if (auto p = admit(req.remote_addr, ticket)) return problem(res, *p);
   const auto deadline = ctx.start + std::chrono::milliseconds(input.deadline_ms);
-  std::vector<ResultCache::Outcome> outcomes(n);
-  // One part per worker, each swept serially; the scene's deadline stops them all.
-  pool.executor()(n, [&](std::size_t k) {
-    if (!plans[k]) return;
-    const api::PreparedPlan& plan = *plans[k];
-    outcomes[k] = cache.get_or_compute(
-        plan.contour_hash, [&] { return run_sweep(plan, deadline, nullptr, serial_executor()); },
-        deadline);
-  });
-  std::vector<json> parts;
-  std::string source = "hit";
+  // Each step's parts one per worker, each swept serially; the scene's deadline stops them all.
+  auto answer = api::plan_scene(
+      *prepared, input.plan.order, pool.executor(),
+      [&](std::size_t k, const api::PreparedPlan& plan) -> api::ApiResult<json> {
+        const ResultCache::Outcome o = cache.get_or_compute(
+            plan.contour_hash,
+            [&] { return run_sweep(plan, deadline, nullptr, serial_executor()); }, deadline);
+        if (!o.value) return *o.problem;
+        const bool hit = o.source == ResultCache::Source::kHit;
+        json part = api::plan_answer(o.value->result(), plan.canonical.offset, &scene[k].image);
+        part["timing_ms"] = {{"sweep", hit ? 0.0 : o.value->sweep_ms}};
+        part["cache"] = hit ? "hit" : "miss";
+        part["request_id"] = ctx.id;
+        return part;
+      });
+  if (!answer) return problem(res, answer.error());
   const double total_ms = ms_since(ctx.start);
-  for (std::size_t k = 0; k < n; ++k) {
-    if (!plans[k]) continue;
-    const ResultCache::Outcome& o = outcomes[k];
-    if (!o.value && o.problem->status >= 500) return problem(res, *o.problem);  // cancelled
-    if (!o.value) {  // the hand cannot plan it (too small, too large): the others still are
-      warnings.push_back(part_not_planned(k, *o.problem));
-      continue;
-    }
-    const bool hit = o.source == ResultCache::Source::kHit;
-    if (!hit) source = "miss";
-    json part = api::plan_answer(o.value->result(), plans[k]->canonical.offset, &scene[k].image);
-    part["timing_ms"] = {{"total", total_ms}, {"sweep", hit ? 0.0 : o.value->sweep_ms}};
-    part["cache"] = hit ? "hit" : "miss";
-    part["request_id"] = ctx.id;
-    parts.push_back(std::move(part));
+  std::string source = "hit";
+  for (json& part : answer->objects) {
+    part["timing_ms"]["total"] = total_ms;
+    if (part["cache"] == "miss") source = "miss";
   }
   if (source == "miss") memory_return.after_sweep(cache.stats().evicted_bytes);
   ctx.cache = source;
-  vision::sort_by_best_q(parts);
-  json out = {{"objects", std::move(parts)},
-              {"warnings", std::move(warnings)},
+  json out = {{"objects", std::move(answer->objects)},
+              {"warnings", std::move(answer->warnings)},
               {"timing_ms", {{"total", ms_since(ctx.start)}}},
               {"request_id", ctx.id}};
   json_answer(res, 200, out);
-}
-
-std::optional<api::Problem> Server::Impl::prepare_scene(
-    const std::vector<api::ScenePart>& scene, std::vector<std::optional<api::PreparedPlan>>& plans,
-    json& warnings) const {
-  for (std::size_t k = 0; k < scene.size(); ++k) {
-    const api::ApiResult<api::PlanRequest>& request = scene[k].request;
-    auto made =
-        request ? api::prepare_plan(*request) : api::ApiResult<api::PreparedPlan>(request.error());
-    if (made) {
-      plans[k] = std::move(made).value();
-      continue;
-    }
-    // The scene's own fields are wrong, or its largest part cannot be planned: say so.
-    if (made.error().status == 400 || k == 0) return made.error();
-    warnings.push_back(part_not_planned(k, made.error()));
-  }
-  return std::nullopt;
 }
 
 bool Server::Impl::answer_similar(Response& res, const api::PreparedPlan& plan,

@@ -167,13 +167,9 @@ struct Server::Impl {
   /// member), an image's built by api::plan_answer.
   void answer_plan(httplib::Response& res, const ResultCache::Outcome& outcome, Vec2 offset,
                    const api::DecodedImage* image, bool gzip);
-  /// A scene: every part planned with the others as obstacles, one part per worker.
+  /// A scene (api::plan_scene in the request's order): each part through the results cache, one
+  /// part per worker; answers the parts planned before the deadline.
   void handle_scene(const httplib::Request& req, httplib::Response& res, const PlanInput& input);
-  /// Each part's prepared plan; a part that cannot be prepared is a warning, or the scene's
-  /// problem (a 400, or the largest part).
-  std::optional<api::Problem> prepare_scene(const std::vector<api::ScenePart>& scene,
-                                            std::vector<std::optional<api::PreparedPlan>>& plans,
-                                            nlohmann::json& warnings) const;
   api::ApiResult<long> take_deadline(nlohmann::json& request) const;
   /// The request's connection, watched for its client going away (null: not found).
   std::shared_ptr<const detail::PeerWatch> peer_of(const httplib::Request& req) const;

@@ -187,7 +187,11 @@ function buildRequest(searchOverride, alternativesOverride) {
     if (scale.value !== undefined) query.set(scale.kind, String(scale.value));
     for (const [k, v] of Object.entries(search)) query.set(k, String(v));
     if (alternatives !== undefined) query.set('alternatives', String(alternatives));
-    if ($('all-objects').checked) query.set('objects', 'all');
+    if ($('all-objects').checked) {
+      query.set('objects', 'all');
+      // The default order (q) is not sent: the same request as before the selector existed.
+      if ($('scene-order').value === 'clearing') query.set('order', 'clearing');
+    }
     const ext = (state.image.name.split('.').pop() || '').toLowerCase();
     const contentType = IMAGE_TYPES[ext] || state.image.type || 'application/octet-stream';
     return { kind: 'image', file: state.image, query: query.toString(), contentType, frame: 'y-down' };
@@ -275,8 +279,13 @@ function showScene() {
   if (!state.scene) return;
   html('span', {}, `${state.scene.objects.length} parts in pick order: `, box);
   state.scene.objects.forEach((part, i) => {
+    // The clearing order: "pick" (absent: no grasp at any step) and the picks it assumes gone.
+    const clearing = Array.isArray(part.assumed_gone);
+    const label = clearing && part.pick === undefined ? '-' : String(i + 1);
+    const after = clearing && part.assumed_gone.length
+      ? ` after ${part.assumed_gone.map((p) => p + 1).join(', ')}` : '';
     const b = html('button', { type: 'button', 'data-part': i + 1, 'aria-pressed': String(part === state.result) },
-      `${i + 1}: Q ${fmt(part.best.q, 3)}${part.best.feasible ? '' : ' (infeasible)'}`, box);
+      `${label}: Q ${fmt(part.best.q, 3)}${part.best.feasible ? '' : ' (infeasible)'}${after}`, box);
     b.addEventListener('click', () => {
       state.result = part;
       state.atAngle = new Map();

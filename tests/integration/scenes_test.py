@@ -2,12 +2,14 @@
 """Scenes over HTTP: a picture of three parts 12 mm apart planned with ?objects=all (raw body),
 "objects": "all" in a JSON object.image and in a multipart options part; the answer's parts in
 pick order, each with its neighbours as obstacles and its own cache entry; the largest-only
-default unchanged; objects=bogus a 400. The real graspd and image decoder (graspd_harness:
+default unchanged; objects=bogus a 400; the clearing order (order=clearing) and its checks; a scene
+past its deadline answering the parts planned in time. The real graspd and image decoder (graspd_harness:
 every answer validated against the served OpenAPI document).
 """
 
 import base64
 import json
+import re
 import struct
 import sys
 import unittest
@@ -48,6 +50,25 @@ def rectangles(parts, width_mm, height_mm):
         cx, cy = (x + 0.5) / PPM, (y + 0.5) / PPM
         return 0 if any(px <= cx <= px + w and py <= cy <= py + h for px, py, w, h in parts) else 255
     return png(int(width_mm * PPM), int(height_mm * PPM), pixel)
+
+
+def rectangles_fast(parts, width_mm, height_mm):
+    """The same picture as rectangles(), filled row by row (for pictures of many parts)."""
+    w, h = int(width_mm * PPM), int(height_mm * PPM)
+    rows = [bytearray(b"\xff" * w) for _ in range(h)]
+    for px, py, pw, ph in parts:
+        x0, x1 = int(px * PPM), int((px + pw) * PPM)
+        for y in range(int(py * PPM), int((py + ph) * PPM)):
+            rows[y][x0:x1] = b"\x00" * (x1 - x0)
+    raw = b"".join(b"\x00" + bytes(r) for r in rows)
+
+    def chunk(kind, data):
+        return (struct.pack(">I", len(data)) + kind + data
+                + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
+
+    ihdr = struct.pack(">IIBBBBB", w, h, 8, 0, 0, 0, 0)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(raw))
+            + chunk(b"IEND", b""))
 
 
 def inside(poly, p):
@@ -165,8 +186,116 @@ class Scenes(gt.ServerCase):
         self.assertTrue(out["warnings"][1].startswith("no enveloping grasp"), out["warnings"][1])
 
 
+    def test_clearing_order(self):
+        path = "/v1/grasps?pixels_per_mm=2&step_deg=15&objects=all"
+        plain = self.g.request("POST", path, self.IMAGE, headers={"Content-Type": "image/png"})
+        by_q = self.g.request("POST", path + "&order=q", self.IMAGE,
+                              headers={"Content-Type": "image/png"})
+        self.assertEqual(plain.status, 200, plain)
+        self.assertEqual(by_q.status, 200, by_q)
+
+        def same(body):
+            return [{k: v for k, v in p.items() if k not in ("timing_ms", "cache", "request_id")}
+                    for p in body["objects"]]
+        self.assertEqual(same(by_q.json()), same(plain.json()), "order=q is the default")
+        r = self.g.request("POST", path + "&order=clearing", self.IMAGE,
+                           headers={"Content-Type": "image/png"})
+        self.assertEqual(r.status, 200, r)
+        parts = r.json()["objects"]
+        self.assertEqual(len(parts), 3)
+        self.assertEqual(sorted(p["part"] for p in parts), [0, 1, 2])
+        for k, part in enumerate(parts):
+            if "pick" not in part:
+                continue
+            self.assertEqual(part["pick"], k)
+            self.assertTrue(all(0 <= g < k for g in part["assumed_gone"]), part["assumed_gone"])
+            # Planned with only the parts not yet picked: clear of those, the others not obstacles.
+            self.assertEqual(len(part.get("obstacles", [])), 2 - len(part["assumed_gone"]))
+            for j in range(k + 1, len(parts)):
+                for link in part["best"]["links"]:
+                    self.assertFalse(link_meets(link, parts[j]["image"]["polygon"]),
+                                     f"pick {k} link {link['name']} meets part {j}")
+        self.assertIn("pick", parts[0])
+        self.assertEqual(parts[0]["assumed_gone"], [])
+        # The JSON and multipart options take it too.
+        body = {"object": {"image": base64.b64encode(self.IMAGE).decode(), "pixels_per_mm": PPM,
+                           "objects": "all", "order": "clearing"}, "search": {"step_deg": 15}}
+        j = self.g.request("POST", "/v1/grasps", body)
+        self.assertEqual(j.status, 200, j)
+        self.assertEqual([p["contour_hash"] for p in j.json()["objects"]],
+                         [p["contour_hash"] for p in parts])
+        mp = gt.multipart_body(self.IMAGE, {"image": {"pixels_per_mm": PPM, "objects": "all"},
+                                            "order": "clearing", "search": {"step_deg": 15}})
+        m = self.g.request("POST", "/v1/grasps", mp[0], headers=mp[1])
+        self.assertEqual(m.status, 200, m)
+        self.assertEqual([p.get("pick") for p in m.json()["objects"]],
+                         [p.get("pick") for p in parts])
+
+    def test_order_is_checked(self):
+        r = self.g.request("POST", "/v1/grasps?pixels_per_mm=2&objects=all&order=first",
+                           self.IMAGE, headers={"Content-Type": "image/png"})
+        self.assertEqual(r.status, 400, r)
+        self.assertEqual(r.json()["pointer"], "/object/order")
+        r = self.g.request("POST", "/v1/grasps?pixels_per_mm=2&order=clearing", self.IMAGE,
+                           headers={"Content-Type": "image/png"})
+        self.assertEqual(r.status, 422, r)
+        self.assertEqual(r.json()["pointer"], "/object/order")
+        self.assertIn("objects", r.json()["detail"])
+
+
+# Many parts of distinct sizes (so no two share a contour_hash), 10 mm apart: a grid of N.
+COLUMNS, ROWS = 8, 6
+
+
+def many_parts():
+    parts = []
+    for k in range(COLUMNS * ROWS):
+        w, h = 20 + (k % 7), 14 + (k % 5) + 0.5 * (k // 7)
+        parts.append((10 + (k % COLUMNS) * 38, 10 + (k // COLUMNS) * 32, w, h))
+    return parts, 10 + COLUMNS * 38, 10 + ROWS * 32
+
+
+class SceneDeadline(gt.ServerCase):
+    """A scene past its deadline answers the parts planned in time and names the others."""
+    FLAGS = ("--workers", "2")
+
+    def test_a_scene_past_its_deadline_answers_what_it_planned(self):
+        parts, w, h = many_parts()
+        image = rectangles_fast(parts, w, h)
+        n = len(parts)
+        two = rectangles_fast(parts[:2], w, h)
+        # Each order with its own step, so that the second finds none of the first's plans cached.
+        for order, step in (("q", 10), ("clearing", 12)):
+            query = f"/v1/grasps?pixels_per_mm=2&step_deg={step}&objects=all"
+            # The longest sweep of two of these parts alone sets the scale: n parts on 2 workers
+            # need at least n / 2 such sweeps; the deadline allows 8 (a third of what all need).
+            r = self.g.request("POST", query, two, headers={"Content-Type": "image/png"})
+            self.assertEqual(r.status, 200, r)
+            sweep = max(p["timing_ms"]["sweep"] for p in r.json()["objects"])
+            deadline = max(50, int(8 * sweep))
+            r = self.g.request("POST", f"{query}&order={order}&deadline_ms={deadline}", image,
+                               headers={"Content-Type": "image/png"})
+            self.assertEqual(r.status, 200, f"{order}: {r}")
+            body = r.json()
+            planned = len(body["objects"])
+            self.assertGreater(planned, 0, order)
+            self.assertLess(planned, n, f"{order}: all {n} parts fit in {deadline} ms")
+            print(f"{order}: {planned} of {n} parts in {deadline} ms", file=sys.stderr)
+            missed = [w for w in body["warnings"] if "parts were not planned" in w]
+            self.assertEqual(len(missed), 1, body["warnings"])
+            self.assertTrue(missed[0].startswith(f"{n - planned} of {n} parts were not planned"),
+                            missed[0])
+            self.assertIn("deadline", missed[0])
+            named = [int(x) for x in re.findall(r"part (\d+) at \(", missed[0])]
+            self.assertEqual(len(named), n - planned, missed[0])
+            if order == "clearing":
+                answered = {p["part"] for p in body["objects"]}
+                self.assertEqual(sorted(answered | set(named)), list(range(n)))
+                self.assertFalse(answered & set(named))
+
+
 def main():
-    return gt.run_cases(__doc__, Scenes)
+    return gt.run_cases(__doc__, Scenes, SceneDeadline)
 
 
 if __name__ == "__main__":

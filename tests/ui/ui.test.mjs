@@ -364,6 +364,12 @@ test('every part of a picture: the scene in pick order, obstacles and neighbours
   assert.ok(await page.locator('#grasp-svg .scene-hand').count() >= 1, 'the neighbour\'s grasp is drawn');
   await page.click('#scene-parts button[data-part="2"]');
   assert.equal(await page.getAttribute('#scene-parts button[data-part="2"]', 'aria-pressed'), 'true');
+  assert.equal(new URL(sent[0].url).searchParams.get('order'), null, 'the default order is not sent');
+  // The clearing order: asked for, and the parts in pick order.
+  await page.selectOption('#scene-order', 'clearing');
+  await planOnPage(page);
+  assert.equal(new URL(sent[sent.length - 1].url).searchParams.get('order'), 'clearing');
+  assert.equal(await page.locator('#scene-parts button').count(), 2);
   await page.screenshot({ path: path.join(ARTIFACTS, 'ui-scene.png'), fullPage: true });
   await page.close();
 });

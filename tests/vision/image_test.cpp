@@ -836,6 +836,105 @@ TEST(PlanScene, ThreePartsTwelveMillimetresApartGiveThreeResultsInQOrderClearOfE
   EXPECT_NE(one->at("warnings")[0].get<std::string>().find("3 objects found"), std::string::npos);
 }
 
+/// Runs body(0..n-1) on `threads` threads, each index once.
+Executor threads_executor(int threads) {
+  return [threads](std::size_t n, const std::function<void(std::size_t)>& body) {
+    std::atomic<std::size_t> next{0};
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) {
+      pool.emplace_back([&] {
+        for (std::size_t k = next++; k < n; k = next++) body(k);
+      });
+    }
+    for (std::thread& t : pool) t.join();
+  };
+}
+
+/// The scene's parts without what varies per run (timings).
+json without_timing(json scene) {
+  scene.erase("timing_ms");
+  for (json& r : scene["objects"]) r.erase("timing_ms");
+  return scene;
+}
+
+// Four parts in a row, 12 mm apart (a rectangle, an ellipse, a turned square, a rectangle on
+// end): each near its neighbours. The clearing order picks one part after another, each planned
+// with only the parts still in place, and says so.
+TEST(PlanScene, ClearingOrderPlansEachPartWithOnlyThePartsNotYetPicked) {
+  const double ppm = 3;
+  cv::Mat img = canvas(static_cast<int>(ppm * 260), static_cast<int>(ppm * 100));
+  fill(img, rect_mm({40, 50}, 50, 30), ppm, 0);
+  fill(img, ellipse_mm({65 + 12 + 22, 50}, 44, 34), ppm, 0);
+  const double half = 20 * (std::cos(20 * kPi / 180) + std::sin(20 * kPi / 180));  // 25.6
+  fill(img, rect_mm({121 + 12 + half, 50}, 40, 40, 20), ppm, 0);
+  fill(img, rect_mm({121 + 12 + 2 * half + 12 + 15, 50}, 30, 50), ppm, 0);
+  json options = {{"image", {{"pixels_per_mm", ppm}, {"objects", "all"}}},
+                  {"search", {{"step_deg", 5}}}};
+  auto by_q = plan_image(encode(img), "image/png", options, threads_executor(2));
+  ASSERT_TRUE(by_q.ok()) << to_json(by_q.error()).dump();
+  options["image"]["order"] = "q";  // the default, spelled out: the same answer
+  auto q_again = plan_image(encode(img), "image/png", options, threads_executor(2));
+  ASSERT_TRUE(q_again.ok());
+  EXPECT_EQ(without_timing(*q_again), without_timing(*by_q));
+  options["image"]["order"] = "clearing";
+  auto out = plan_image(encode(img), "image/png", options, threads_executor(2));
+  ASSERT_TRUE(out.ok()) << to_json(out.error()).dump();
+  auto serial = plan_image(encode(img), "image/png", options, serial_executor());
+  ASSERT_TRUE(serial.ok());
+  EXPECT_EQ(without_timing(*serial), without_timing(*out)) << "deterministic for 1 and 2 threads";
+  const json& objects = out->at("objects");
+  ASSERT_EQ(objects.size(), 4u) << out->at("warnings").dump();
+  std::set<int> ids;
+  std::size_t replanned = 0;  // picks planned without a neighbour picked before them
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    const json& r = objects[k];
+    ids.insert(r.at("part").get<int>());
+    replanned += !r["assumed_gone"].empty();
+    if (!r.contains("pick")) continue;
+    EXPECT_EQ(r["pick"].get<std::size_t>(), k) << "picked parts come first, in pick order";
+    // Its plan's obstacles: the near parts of the all-in-place plan minus those assumed gone.
+    const json* same = nullptr;
+    for (const json& q : by_q->at("objects"))
+      if (q["image"]["polygon"] == r["image"]["polygon"]) same = &q;
+    ASSERT_NE(same, nullptr);
+    for (const json& p : r["assumed_gone"]) EXPECT_LT(p.get<std::size_t>(), k);
+    EXPECT_EQ(r.value("obstacles", json::array()).size() + r["assumed_gone"].size(),
+              same->value("obstacles", json::array()).size());
+    if (k == 0) {
+      EXPECT_EQ(r["contour_hash"], by_q->at("objects")[0]["contour_hash"]);
+    }
+    // Clear of every part still in place when it is picked.
+    for (std::size_t j = k + 1; j < objects.size(); ++j) {
+      const Polygon other = polygon_of(objects[j].at("image").at("polygon"));
+      for (const json* g : grasps_of(r)) {
+        if (!g->at("feasible").get<bool>()) continue;
+        for (const json& link : g->at("links"))
+          EXPECT_FALSE(link_meets(link, other)) << "pick " << k << " meets part " << j;
+      }
+    }
+  }
+  EXPECT_EQ(ids, (std::set<int>{0, 1, 2, 3}));
+  EXPECT_GE(replanned, 1u) << "the row's neighbours are near: some pick assumes one gone";
+  ASSERT_TRUE(objects[0].contains("pick")) << out->dump().substr(0, 2000);
+  EXPECT_TRUE(objects[0]["assumed_gone"].empty());
+}
+
+TEST(PlanScene, OrderIsCheckedWithItsPointer) {
+  cv::Mat img = canvas(400, 200);
+  fill(img, rect_mm({30, 25}, 40, 30), 4, 0);
+  json options = {{"image", {{"pixels_per_mm", 4}, {"order", "clearing"}}}};
+  auto alone = plan_image(encode(img), "image/png", options, serial_executor());
+  ASSERT_FALSE(alone.ok());
+  EXPECT_EQ(alone.error().status, 422);
+  EXPECT_EQ(alone.error().pointer, "/image/order");
+  options["image"]["objects"] = "all";
+  options["image"]["order"] = "pick";
+  auto bogus = plan_image(encode(img), "image/png", options, serial_executor());
+  ASSERT_FALSE(bogus.ok());
+  EXPECT_EQ(bogus.error().status, 400);
+  EXPECT_EQ(bogus.error().pointer, "/image/order");
+}
+
 TEST(PlanScene, BadObjectsOptionAndTooManyPartsAreProblems) {
   cv::Mat img = canvas(400, 200);
   for (int k = 0; k < 4; ++k) fill(img, rect_mm({10.0 + 22 * k, 20}, 12, 12), 4, 0);
@@ -870,20 +969,6 @@ TEST(PlanScene, CancelledSceneIsACancelledProblem) {
 namespace grasp::vision {
 using namespace api;  // NOLINT(google-build-using-namespace)
 namespace {
-
-/// Runs body(0..n-1) on `threads` threads, each index once.
-Executor threads_executor(int threads) {
-  return [threads](std::size_t n, const std::function<void(std::size_t)>& body) {
-    std::atomic<std::size_t> next{0};
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) {
-      pool.emplace_back([&] {
-        for (std::size_t k = next++; k < n; k = next++) body(k);
-      });
-    }
-    for (std::thread& t : pool) t.join();
-  };
-}
 
 // Eight MPEG-7 silhouettes (../shared/data/mpeg7, skipped when absent), each scaled into a 45 mm
 // box, in a 4 x 2 grid of 60 mm cells: planned as one scene within graspd's largest deadline

@@ -14,11 +14,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "grasp/api/elapsed.h"
+#include "grasp/api/json_reader.h"
 #include "grasp/api/response.h"
 #include "grasp/api/service.h"
-#include "image_problems.h"
-#include "grasp/api/json_reader.h"
 #include "grasp/api/simple_polygon.h"
+#include "image_problems.h"
 #include "subpixel_outline.h"
 
 namespace grasp::vision {
@@ -363,6 +363,9 @@ std::optional<Problem> ImageOptions::validate() const {
     bad("min_speck_px",
         "/image/min_speck_px must be 0 to 1e9 pixels, got " + std::to_string(min_speck_px));
   }
+  if (order != SceneOrder::kQ && !all_objects) {
+    bad("order", "/image/order orders the parts of a scene: add \"objects\": \"all\" or drop it");
+  }
   if (max_pixels < 1 || max_pixels > kMaxPixelsCeiling) {
     bad("max_pixels", "/image/max_pixels must be 1 to 2^31 - 1, got " + std::to_string(max_pixels));
   }
@@ -374,8 +377,8 @@ ApiResult<ImageOptions> image_options_from_json(const json& j, const ImageOption
                                                 const std::string& pointer) {
   api::detail::Errors errors;
   const api::detail::ObjectReader r(&j, pointer, errors,
-                               {"pixels_per_mm", "fit_mm", "polarity", "threshold", "min_speck_px",
-                                "max_pixels", "objects"});
+                                    {"pixels_per_mm", "fit_mm", "polarity", "threshold",
+                                     "min_speck_px", "max_pixels", "objects", "order"});
   ImageOptions out = defaults;
   double v = 0;
   if (r.number("pixels_per_mm", v)) out.pixels_per_mm = v;
@@ -388,6 +391,9 @@ ApiResult<ImageOptions> image_options_from_json(const json& j, const ImageOption
   }
   std::string objects;
   if (r.choice("objects", {"largest", "all"}, objects)) out.all_objects = objects == "all";
+  std::string order;
+  if (r.choice("order", {"q", "clearing"}, order))
+    out.order = order == "clearing" ? SceneOrder::kClearing : SceneOrder::kQ;
   int t = 0;
   if (r.integer("threshold", t)) out.threshold = t;
   r.integer("min_speck_px", out.min_speck_px);
@@ -520,15 +526,6 @@ ApiResult<std::vector<ImageObject>> extract_objects(std::string_view bytes,
   return out;
 }
 
-void sort_by_best_q(std::vector<json>& results) {
-  auto key = [](const json& r) {
-    const json& best = r.at("best");
-    return std::pair{best.at("feasible").get<bool>(), best.at("q").get<double>()};
-  };
-  std::stable_sort(results.begin(), results.end(),
-                   [&](const json& a, const json& b) { return key(a) > key(b); });
-}
-
 json image_info_json(const ImageObject& o) {
   return {{"format", image_format_name(o.header.format)},
           {"width_px", o.header.width_px},
@@ -547,6 +544,20 @@ DecodedImage decoded_image(const ImageObject& object) {
 }
 
 namespace {
+
+/// A problem with the outline found in an image: pointed at /image, with the object's size.
+Problem image_problem(Problem p, const ImageObject& object) {
+  if (p.pointer != kPolygonPointer) return p;
+  const Box box = bounding_box(object.polygon_mm);
+  p.pointer = "/image";
+  p.detail += " (the object found in the image is " + fixed1(box.max.x - box.min.x) + " x " +
+              fixed1(box.max.y - box.min.y) + " mm at " + num(object.pixels_per_mm) +
+              " px/mm: check /image/pixels_per_mm or /image/fit_mm)";
+  for (FieldError& e : p.errors) {
+    if (e.pointer == kPolygonPointer) e.pointer = "/image";
+  }
+  return p;
+}
 
 /// The plan of an outline with the image plan's fields, in the canonical frame, and its offset.
 ApiResult<json> plan_outline(const Polygon& outline, const json& fields,
@@ -567,30 +578,38 @@ ApiResult<json> plan_object(const ImageObject& object, const json& fields,
   const auto t0 = Clock::now();
   Vec2 offset;
   auto result = plan_outline(object.polygon_mm, fields, others, exec, stop, limits, offset);
-  if (!result) {
-    Problem p = result.error();
-    if (p.pointer == kPolygonPointer) {
-      const Box box = bounding_box(object.polygon_mm);
-      p.pointer = "/image";
-      p.detail += " (the object found in the image is " + fixed1(box.max.x - box.min.x) + " x " +
-                  fixed1(box.max.y - box.min.y) + " mm at " + num(object.pixels_per_mm) +
-                  " px/mm: check /image/pixels_per_mm or /image/fit_mm)";
-      for (FieldError& e : p.errors) {
-        if (e.pointer == kPolygonPointer) e.pointer = "/image";
-      }
-    }
-    return p;
-  }
+  if (!result) return image_problem(result.error(), object);
   const DecodedImage image = decoded_image(object);
   json out = plan_answer(*result, offset, &image);
   out["timing_ms"] = {{"total", ms_since(t0)}, {"sweep", (*result)["timing_ms"]["sweep"]}};
   return out;
 }
 
-std::string where_text(const ImageObject& o) {
-  const Box b = bounding_box(o.polygon_mm);
-  return "the object of " + fixed1(o.area_px / (o.pixels_per_mm * o.pixels_per_mm)) + " mm^2 at (" +
-         fixed1(0.5 * (b.min.x + b.max.x)) + ", " + fixed1(0.5 * (b.min.y + b.max.y)) + ") mm";
+/// A scene's regions planned by api::plan_scene, each part's plan swept serially on its worker.
+ApiResult<api::SceneAnswer> plan_parts(const std::vector<ImageObject>& objects, const json& fields,
+                                       SceneOrder order, const Executor& exec,
+                                       const StopPredicate& stop, const RequestLimits& limits) {
+  std::vector<ScenePart> parts;
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    std::vector<Polygon> others;
+    for (std::size_t j = 0; j < objects.size(); ++j) {
+      if (j != k) others.push_back(objects[j].polygon_mm);
+    }
+    auto request = parse_plan_request(fields, objects[k].polygon_mm, others, limits);
+    if (!request) request = image_problem(request.error(), objects[k]);
+    parts.push_back({std::move(request), decoded_image(objects[k])});
+  }
+  auto prepared = api::prepare_scene(parts);
+  if (!prepared) return prepared.error();
+  return api::plan_scene(
+      *prepared, order, exec, [&](std::size_t k, const PreparedPlan& plan) -> ApiResult<json> {
+        const auto t0 = Clock::now();
+        auto result = plan_prepared(plan, serial_executor(), stop);
+        if (!result) return result.error();
+        json out = plan_answer(*result, plan.canonical.offset, &parts[k].image);
+        out["timing_ms"] = {{"total", ms_since(t0)}, {"sweep", (*result)["timing_ms"]["sweep"]}};
+        return out;
+      });
 }
 
 }  // namespace
@@ -620,29 +639,10 @@ ApiResult<json> plan_image(std::string_view bytes, std::string_view declared_typ
     auto objects = extract_objects(bytes, declared_type, image, room + 1);
     if (!objects) return objects.error();
     const double image_ms = ms_since(t0);
-    const std::size_t n = objects->size();
-    std::vector<std::optional<ApiResult<json>>> each(n);
-    exec(n, [&](std::size_t k) {
-      std::vector<Polygon> others;
-      for (std::size_t j = 0; j < n; ++j) {
-        if (j != k) others.push_back((*objects)[j].polygon_mm);
-      }
-      each[k] = plan_object((*objects)[k], *fields, others, serial_executor(), stop, limits);
-    });
-    std::vector<json> results;
-    json warnings = json::array();
-    for (std::size_t k = 0; k < n; ++k) {
-      const ApiResult<json>& r = *each[k];
-      if (r) {
-        results.push_back(*r);
-        continue;
-      }
-      if (r.error().status >= 500) return r.error();  // cancelled: the deadline covers all
-      warnings.push_back(where_text((*objects)[k]) + " was not planned: " + r.error().detail);
-    }
-    sort_by_best_q(results);
-    return json{{"objects", std::move(results)},
-                {"warnings", std::move(warnings)},
+    auto scene = plan_parts(*objects, *fields, image.order, exec, stop, limits);
+    if (!scene) return scene.error();
+    return json{{"objects", std::move(scene->objects)},
+                {"warnings", std::move(scene->warnings)},
                 {"timing_ms", {{"image", image_ms}, {"total", ms_since(t0)}}}};
   } catch (const std::exception& e) {
     return make_problem(500, "internal-error", std::string("internal error: ") + e.what());
@@ -661,6 +661,7 @@ ImageDecoder image_decoder(std::int64_t max_pixels, std::size_t max_objects) {
       if (!all) return all.error();
       DecodedImage out = decoded_image(all->front());
       for (const ImageObject& part : *all) out.objects.push_back(decoded_image(part));
+      out.order = o->order;
       return out;
     }
     auto object = extract_object(in.bytes, in.media_type, *o);

@@ -44,6 +44,10 @@ struct ImageInput {
   nlohmann::json options;
 };
 
+/// The order of a scene's parts (scene.h): "q" (each against all the others, by best Q) or
+/// "clearing" (picked one after another, each planned with the parts not yet picked).
+enum class SceneOrder { kQ, kClearing };
+
 /// What an image decoder found: the outline planned and what the answer says about the image.
 struct DecodedImage {
   Polygon polygon_mm;   ///< the object's outline, mm, the image's frame: what is planned
@@ -54,6 +58,7 @@ struct DecodedImage {
   /// A scene (image options "objects": "all"): every part, largest first, each planned with the
   /// others as obstacles; empty for a single-part request.
   std::vector<DecodedImage> objects;
+  SceneOrder order = SceneOrder::kQ;  ///< a scene's image option "order"
 };
 
 /// Image bytes -> the object's outline, or a Problem (400/413/415/422). May be called
@@ -119,6 +124,7 @@ struct PlanInput {
   PlanRequest request;                ///< a polygon's or a single image's (unused for a scene)
   std::optional<DecodedImage> image;  ///< what the image gave (its outline is request.polygon)
   std::vector<ScenePart> scene;       ///< a scene's parts, largest first; empty otherwise
+  SceneOrder order = SceneOrder::kQ;  ///< a scene's order (scene.h)
 };
 
 /// A read body -> what to plan. A polygon: parse_plan_request(body.request). An image:

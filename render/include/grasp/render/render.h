@@ -38,7 +38,6 @@ namespace grasp::render {
 using api::ApiResult;
 using api::Problem;
 
-
 struct RenderOptions {
   int width_px = 640;  ///< picture width (a sheet: the whole sheet), [64, 8192]; height follows
   bool y_down = true;  ///< +y drawn downward, as in the image frame; false draws +y up
@@ -78,7 +77,9 @@ ApiResult<std::string> render_closure_svg(const nlohmann::json& closure,
 
 /// A whole scene (the {"objects": [RESULT...]} of a plan with objects=all): every part's outline
 /// (its image.polygon), its best grasp's strips and contacts, and its pick number and Q at its
-/// centroid (<g id="part-K"> in pick order, K from 1). Infeasible best grasps are drawn faded.
+/// centroid (<g id="part-K"> in answer order, K from 1). Infeasible best grasps are drawn faded.
+/// A "clearing" order's parts are numbered by "pick" + 1 ("-" unpicked), with "after 1, 3" under
+/// a part whose plan assumed those picks gone, and data-pick / data-assumed-gone on its group.
 /// options.grasp is ignored. 422 for JSON that is not a scene.
 ApiResult<std::string> render_scene_svg(const nlohmann::json& scene,
                                         const RenderOptions& options = {});

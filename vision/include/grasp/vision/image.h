@@ -43,6 +43,7 @@
 #include "grasp/api/plan_input.h"
 #include "grasp/api/problem.h"
 #include "grasp/api/request.h"
+#include "grasp/api/scene.h"
 #include "grasp/core/geometry.h"
 #include "grasp/core/search.h"
 
@@ -55,7 +56,8 @@ using api::ImageDecoder;
 using api::ImageFormat;
 using api::Problem;
 using api::RequestLimits;
-
+using api::SceneOrder;
+using api::sort_by_best_q;  // the pick order of a scene's "q" order (api/scene.h)
 
 /// "png", "jpeg", "bmp", "tiff", "pnm" (ImageFormat and the media type table: media_type.h).
 const char* image_format_name(ImageFormat f);
@@ -84,14 +86,18 @@ struct ImageOptions {
   /// the others) or "all" (true: a scene, every region above min_speck_px planned with the
   /// others as obstacles).
   bool all_objects = false;
+  /// A scene's "order": "q" (the default: every part against all the others, by best Q) or
+  /// "clearing" (each part planned with only the parts not yet picked); api/scene.h. Only with
+  /// "objects": "all" (422 at /image/order otherwise).
+  SceneOrder order = SceneOrder::kQ;
   /// 422 invalid-argument with a pointer under "/image" when a value is out of range.
   std::optional<Problem> validate() const;
 };
 
 /// Reads image options from JSON: {"pixels_per_mm" | "fit_mm", "polarity", "threshold",
-/// "min_speck_px", "max_pixels"}. Strict like every request: unknown fields and wrong types are
-/// 400, out-of-range values 422, pointers below `pointer`. Fields absent keep the values of
-/// `defaults`; max_pixels may only lower defaults.max_pixels (the server's limit).
+/// "min_speck_px", "max_pixels", "objects", "order"}. Strict like every request: unknown fields and
+/// wrong types are 400, out-of-range values 422, pointers below `pointer`. Fields absent keep the
+/// values of `defaults`; max_pixels may only lower defaults.max_pixels (the server's limit).
 ApiResult<ImageOptions> image_options_from_json(const nlohmann::json& j,
                                                 const ImageOptions& defaults = {},
                                                 const std::string& pointer = "/image");
@@ -138,10 +144,6 @@ ApiResult<std::vector<ImageObject>> extract_objects(std::string_view bytes,
                                                     const ImageOptions& options,
                                                     std::size_t max_objects);
 
-/// The pick order of a scene: feasible best grasps first, then higher best Q, then the order
-/// given (stable). results: RESULTs.
-void sort_by_best_q(std::vector<nlohmann::json>& results);
-
 /// The "image" member of an image plan's RESULT: {"format", "width_px", "height_px",
 /// "pixels_per_mm", "polarity", "threshold", "area_px", "specks_removed", "warnings",
 /// "polygon": [[x, y], ...] (mm, image frame, the contour planned)}.
@@ -162,11 +164,12 @@ DecodedImage decoded_image(const ImageObject& object);
 ///   "palm_px": [x, y] in best and every alternative (pixel units, image frame),
 ///   "timing_ms": {"image": decode + extraction, "total" including it, "sweep"}.
 /// defaults: the image options' defaults and limits (the server's max_pixels).
-/// With "image": {"objects": "all"} a scene: {"objects": [RESULT, ...] (sort_by_best_q), each the
-/// RESULT of one region with every other region as an obstacle (beside the request's own
-/// "obstacles") and its own "image" (polygon, warnings), "timing_ms": {"image", "total"}}. One
-/// region per exec index (each planned serially), the stop predicate shared: a deadline covers
-/// the scene. At most 1 + limits.max_obstacles regions.
+/// With "image": {"objects": "all"} a scene (api::plan_scene, in the image's "order"):
+/// {"objects": [RESULT, ...], "warnings", "timing_ms": {"image", "total"}}, each RESULT that of
+/// one region with the other regions still in place as obstacles (beside the request's own
+/// "obstacles") and its own "image" (polygon, warnings). One region per exec index (each planned
+/// serially), the stop predicate shared: a deadline covers the scene, and the parts planned
+/// before it are answered. At most 1 + limits.max_obstacles regions.
 ApiResult<nlohmann::json> plan_image(std::string_view bytes, std::string_view declared_type,
                                      const nlohmann::json& options, const Executor& exec,
                                      const StopPredicate& stop = {},
