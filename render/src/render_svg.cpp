@@ -574,13 +574,14 @@ ApiResult<std::string> render_scene_svg(const json& scene, const RenderOptions& 
       out += "</g>\n";
     }
     const bool clearing = parts.front().contains("assumed_gone");
-    out += text({margin, h - 0.5 * font}, 0.9 * font,
-                std::to_string(parts.size()) +
-                    (clearing ? " parts in pick order (1 first), each planned with only the parts "
-                                "not yet picked as obstacles; \"after\": the picks it assumes gone"
-                              : " parts in pick order (1 first), each planned with the others as "
-                                "obstacles"),
-                detail::kMuted);
+    out +=
+        text({margin, h - 0.5 * font}, 0.9 * font,
+             std::to_string(parts.size()) +
+                 (clearing ? " parts picked in order (1 first), each planned with the parts still "
+                             "in place; after: the picks it assumes gone"
+                           : " parts in pick order (1 first), each planned with the others as "
+                             "obstacles"),
+             detail::kMuted);
     return out + "</svg>\n";
   });
 }

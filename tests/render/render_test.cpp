@@ -15,8 +15,8 @@
 #include <string_view>
 #include <vector>
 
-#include "grasp/vision/image.h"
 #include "grasp/api/service.h"
+#include "grasp/vision/image.h"
 
 namespace grasp::render {
 using namespace api;     // NOLINT(google-build-using-namespace)
@@ -591,6 +591,25 @@ TEST(RenderObstacles, AResultsObstaclesAreDrawnClippedAndTheSceneShowsEveryPart)
   EXPECT_EQ(count_of(*picture, "class=\"object\""), 2u);
   EXPECT_FALSE(render_scene_svg(json{{"objects", json::array()}}).ok());
   EXPECT_FALSE(render_scene_svg(*plain).ok());
+  EXPECT_EQ(picture->find("data-pick"), std::string::npos) << "the q order has no picks";
+
+  // The clearing order: pick numbers, the picks assumed gone, an unpicked part marked "-".
+  first["pick"] = 0;
+  first["assumed_gone"] = json::array();
+  second["pick"] = 1;
+  second["assumed_gone"] = {0};
+  json third = second;
+  third.erase("pick");
+  third["assumed_gone"] = {0, 1};
+  const json cleared = {{"objects", {first, second, third}}, {"warnings", json::array()}};
+  auto marked = render_scene_svg(cleared);
+  ASSERT_TRUE(marked.ok()) << to_json(marked.error()).dump();
+  EXPECT_NE(marked->find("data-pick=\"1\" data-assumed-gone=\"0\""), std::string::npos);
+  EXPECT_NE(marked->find("id=\"part-3\" class=\"part\" data-assumed-gone=\"0 1\""),
+            std::string::npos);
+  EXPECT_EQ(count_of(*marked, "class=\"assumed-gone\""), 2u);
+  EXPECT_NE(marked->find(">after 1, 2<"), std::string::npos);
+  EXPECT_NE(marked->find(">-<"), std::string::npos);
 }
 
 }  // namespace
