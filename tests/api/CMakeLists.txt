@@ -7,6 +7,7 @@ grasp_add_test(grasp_api_test
     refine_mpeg7_test.cpp
     request_test.cpp
     response_test.cpp
+    scene_test.cpp
     service_test.cpp
     sha256_test.cpp
   DEPS grasp::api grasp::vision grasp_camera_capture Threads::Threads)

@@ -99,15 +99,19 @@ TEST(PlanInput, JsonBodyRefusesAnImageItCannotRead) {
 }
 
 TEST(PlanInput, RawBodyQueryNamesGoWhereTheyBelong) {
-  auto body = read_raw_image_body(
-      "bytes", "image/png",
-      {{"alternatives", "2"}, {"fit_mm", "60"}, {"objects", "all"}, {"step_deg", "5"}});
+  auto body = read_raw_image_body("bytes", "image/png",
+                                  {{"alternatives", "2"},
+                                   {"fit_mm", "60"},
+                                   {"objects", "all"},
+                                   {"order", "clearing"},
+                                   {"step_deg", "5"}});
   ASSERT_TRUE(body.ok()) << body.error().detail;
   EXPECT_EQ(body->request, (json{{"alternatives", 2}, {"search", {{"step_deg", 5}}}}));
   ASSERT_TRUE(body->image);
   EXPECT_EQ(body->image->bytes, "bytes");
   EXPECT_EQ(body->image->media_type, "image/png");
-  EXPECT_EQ(body->image->options, (json{{"fit_mm", 60}, {"objects", "all"}}));
+  EXPECT_EQ(body->image->options,
+            (json{{"fit_mm", 60}, {"objects", "all"}, {"order", "clearing"}}));
 }
 
 TEST(PlanInput, RawBodyRefusesUnknownRepeatedAndTextParameters) {
