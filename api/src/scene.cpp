@@ -68,8 +68,9 @@ class Scene {
   /// Clearing: picks the best graspable part and re-plans its neighbours, until none is left.
   void clear();
   SceneAnswer answer(SceneOrder order, json warnings);
-  /// The first cancellation when no part was planned at all.
+  /// A fault (500), or the first cancellation when no part was planned at all.
   std::optional<Problem> nothing_planned() const;
+  const std::optional<Problem>& fault() const { return fault_; }
 
  private:
   ApiResult<PreparedPlan> prepare(std::size_t k) const;
@@ -86,6 +87,7 @@ class Scene {
   std::vector<std::size_t> picked_;  ///< part indices in pick order
   std::vector<std::size_t> cancelled_;
   std::optional<Problem> first_cancel_;
+  std::optional<Problem> fault_;        ///< a part's plan failed with 500: the scene's answer
   json plan_warnings_ = json::array();  ///< parts the hand cannot plan, by part index
   std::size_t sent_ = 0;                ///< obstacles the request sent itself
 };
@@ -147,6 +149,10 @@ void Scene::run(const std::vector<std::pair<std::size_t, PreparedPlan>>& which) 
       if (!s.answer) cancelled_.push_back(k);
       continue;
     }
+    if (r.error().status >= 500) {  // a fault, not the part: the scene's problem
+      if (!fault_) fault_ = r.error();
+      continue;
+    }
     if (!s.answer) {  // the hand cannot plan it (too small, too large): the others still are
       plan_warnings_.push_back(part_name(k) + " was not planned: " + r.error().detail);
       s.request.reset();
@@ -165,7 +171,7 @@ std::optional<std::size_t> Scene::best_graspable() const {
 }
 
 void Scene::clear() {
-  while (const std::optional<std::size_t> k = best_graspable()) {
+  for (std::optional<std::size_t> k = best_graspable(); k && !fault_; k = best_graspable()) {
     state_[*k].pick = picked_.size();
     picked_.push_back(*k);
     in_place_[*k] = 0;
@@ -234,6 +240,7 @@ SceneAnswer Scene::answer(SceneOrder order, json warnings) {
 }
 
 std::optional<Problem> Scene::nothing_planned() const {
+  if (fault_) return fault_;
   for (const PartState& s : state_)
     if (s.answer) return std::nullopt;
   return first_cancel_;
@@ -278,6 +285,7 @@ ApiResult<SceneAnswer> plan_scene(const PreparedScene& prepared, SceneOrder orde
   scene.start(prepared);
   if (auto p = scene.nothing_planned()) return *p;
   if (order == SceneOrder::kClearing) scene.clear();
+  if (scene.fault()) return *scene.fault();
   return scene.answer(order, prepared.warnings);
 }
 

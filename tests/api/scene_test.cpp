@@ -38,6 +38,7 @@ std::vector<ScenePart> scene_of(const std::vector<Polygon>& outlines) {
 struct StandIn {
   std::vector<double> base;
   std::set<std::size_t> cancelled;  ///< parts answered 503
+  std::set<std::size_t> faulty;     ///< parts answered 500
   std::map<std::size_t, int> calls;
   std::mutex m;
   ScenePartPlanner planner() {
@@ -47,6 +48,7 @@ struct StandIn {
         ++calls[k];
       }
       if (cancelled.count(k)) return make_problem(503, "cancelled", "the deadline passed");
+      if (faulty.count(k)) return make_problem(500, "internal-error", "internal error");
       const double q = std::max(0.0, base[k] - 0.2 * static_cast<double>(plan.obstacles.size()));
       return json{{"contour_hash", plan.contour_hash},
                   {"obstacles", plan.obstacles.size()},
@@ -64,7 +66,7 @@ TEST(PlanScene, TheQOrderPlansEachPartOnceAndSortsByBestQ) {
   ASSERT_TRUE(prepared.ok()) << to_json(prepared.error()).dump();
   EXPECT_EQ(prepared->near[0], (std::vector<std::size_t>{1, 2}));
   EXPECT_TRUE(prepared->near[3].empty());
-  StandIn stand_in{{0.5, 0.9, 0.6, 0.3}, {}, {}, {}};
+  StandIn stand_in{{0.5, 0.9, 0.6, 0.3}, {}, {}, {}, {}};
   auto out = plan_scene(*prepared, SceneOrder::kQ, serial_executor(), stand_in.planner());
   ASSERT_TRUE(out.ok());
   ASSERT_EQ(out->objects.size(), 4u);
@@ -82,7 +84,7 @@ TEST(PlanScene, ClearingReplansOnlyTheNeighboursOfEachPick) {
   auto prepared = prepare_scene(parts);
   ASSERT_TRUE(prepared.ok());
   // With all in place: part 0 Q 0.5, part 1 0.5, part 2 0.6, part 3 (far, no obstacles) 0.3.
-  StandIn stand_in{{0.9, 0.9, 1.0, 0.3}, {}, {}, {}};
+  StandIn stand_in{{0.9, 0.9, 1.0, 0.3}, {}, {}, {}, {}};
   auto out = plan_scene(*prepared, SceneOrder::kClearing, serial_executor(), stand_in.planner());
   ASSERT_TRUE(out.ok());
   ASSERT_EQ(out->objects.size(), 4u);
@@ -111,7 +113,7 @@ TEST(PlanScene, PartsWithNoGraspComeLastUnpickedAndNamed) {
   const auto parts = scene_of(kRow);
   auto prepared = prepare_scene(parts);
   ASSERT_TRUE(prepared.ok());
-  StandIn stand_in{{0.9, 0.0, 1.0, 0.0}, {}, {}, {}};  // parts 1 and 3 stay at Q 0
+  StandIn stand_in{{0.9, 0.0, 1.0, 0.0}, {}, {}, {}, {}};  // parts 1 and 3 stay at Q 0
   auto out = plan_scene(*prepared, SceneOrder::kClearing, serial_executor(), stand_in.planner());
   ASSERT_TRUE(out.ok());
   ASSERT_EQ(out->objects.size(), 4u);
@@ -131,7 +133,7 @@ TEST(PlanScene, ADeadlineAnswersThePartsPlannedAndNamesTheOthers) {
   auto prepared = prepare_scene(parts);
   ASSERT_TRUE(prepared.ok());
   for (SceneOrder order : {SceneOrder::kQ, SceneOrder::kClearing}) {
-    StandIn stand_in{{0.9, 0.9, 1.0, 0.3}, {1, 3}, {}, {}};
+    StandIn stand_in{{0.9, 0.9, 1.0, 0.3}, {1, 3}, {}, {}, {}};
     auto out = plan_scene(*prepared, order, serial_executor(), stand_in.planner());
     ASSERT_TRUE(out.ok()) << scene_order_name(order);
     ASSERT_EQ(out->objects.size(), 2u);
@@ -143,10 +145,15 @@ TEST(PlanScene, ADeadlineAnswersThePartsPlannedAndNamesTheOthers) {
     // Once stopped nothing is re-planned: each part was asked once.
     for (std::size_t k = 0; k < 4; ++k) EXPECT_EQ(stand_in.calls[k], 1) << k;
   }
-  StandIn none{{0.9, 0.9, 1.0, 0.3}, {0, 1, 2, 3}, {}, {}};
+  StandIn none{{0.9, 0.9, 1.0, 0.3}, {0, 1, 2, 3}, {}, {}, {}};
   auto out = plan_scene(*prepared, SceneOrder::kQ, serial_executor(), none.planner());
   ASSERT_FALSE(out.ok());
   EXPECT_EQ(out.error().status, 503);
+  // A fault is not a part left out: it is the scene's answer, whatever else was planned.
+  StandIn fault{{0.9, 0.9, 1.0, 0.3}, {}, {2}, {}, {}};
+  auto failed = plan_scene(*prepared, SceneOrder::kClearing, serial_executor(), fault.planner());
+  ASSERT_FALSE(failed.ok());
+  EXPECT_EQ(failed.error().status, 500);
 }
 
 TEST(PlanScene, ThreadsGiveTheSameAnswer) {
@@ -162,7 +169,7 @@ TEST(PlanScene, ThreadsGiveTheSameAnswer) {
       });
     for (std::thread& t : pool) t.join();
   };
-  StandIn a{{0.9, 0.9, 1.0, 0.3}, {}, {}, {}}, b{{0.9, 0.9, 1.0, 0.3}, {}, {}, {}};
+  StandIn a{{0.9, 0.9, 1.0, 0.3}, {}, {}, {}, {}}, b{{0.9, 0.9, 1.0, 0.3}, {}, {}, {}, {}};
   auto serial = plan_scene(*prepared, SceneOrder::kClearing, serial_executor(), a.planner());
   auto threaded = plan_scene(*prepared, SceneOrder::kClearing, two, b.planner());
   ASSERT_TRUE(serial.ok() && threaded.ok());

@@ -71,7 +71,8 @@ struct PreparedScene {
 ApiResult<PreparedScene> prepare_scene(const std::vector<ScenePart>& parts);
 
 /// Plans a prepared scene in `order`. exec runs the parts of each step in parallel (each index
-/// once); plan plans one part. 503 (the first cancellation) only when no part was planned.
+/// once); plan plans one part. 503 (the first cancellation) only when no part was planned; a
+/// part's plan failing with another 5xx (a fault, not the part) is the scene's answer.
 ApiResult<SceneAnswer> plan_scene(const PreparedScene& scene, SceneOrder order,
                                   const Executor& exec, const ScenePartPlanner& plan);
 
