@@ -4,6 +4,7 @@
 find_package(OpenCVParts REQUIRED)
 grasp_add_library(grasp_vision ALIAS grasp::vision
   SOURCES
+    src/camera.cpp
     src/image.cpp
     src/image_header.cpp
     src/subpixel_outline.cpp

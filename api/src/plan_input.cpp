@@ -12,16 +12,16 @@ namespace {
 using nlohmann::json;
 
 /// Where each shorthand name goes (plan_input.h).
-constexpr std::array<std::string_view, 8> kShorthands = {"pixels_per_mm", "fit_mm", "alternatives",
-                                                         "from_deg",      "to_deg", "step_deg",
-                                                         "deadline_ms",   "objects"};
+constexpr std::array<std::string_view, 9> kShorthands = {"pixels_per_mm", "fit_mm",      "camera",
+                                                         "alternatives",  "from_deg",    "to_deg",
+                                                         "step_deg",      "deadline_ms", "objects"};
 
 /// Puts one shorthand option where it belongs: image options, the request's top level, or
 /// request.search. A name given both ways (e.g. step_deg and search.step_deg) is a 400.
 std::optional<Problem> apply_shorthand(std::string_view name, json value, json& request,
                                        json& image_options, std::string_view where) {
   json* target = &request;
-  if (name == "pixels_per_mm" || name == "fit_mm" || name == "objects") {
+  if (name == "pixels_per_mm" || name == "fit_mm" || name == "camera" || name == "objects") {
     target = &image_options;
   } else if (name == "from_deg" || name == "to_deg" || name == "step_deg") {
     json& search = request["search"];
@@ -55,6 +55,13 @@ void add_palm_px(json& grasp, double pixels_per_mm) {
   const json& palm = grasp.at("palm");
   grasp["palm_px"] = json::array(
       {palm.at("x").get<double>() * pixels_per_mm, palm.at("y").get<double>() * pixels_per_mm});
+}
+
+/// "palm_px" through a camera's inverse map.
+void add_palm_px(json& grasp, const std::function<Vec2(Vec2)>& mm_to_px) {
+  const json& palm = grasp.at("palm");
+  const Vec2 px = mm_to_px({palm.at("x").get<double>(), palm.at("y").get<double>()});
+  grasp["palm_px"] = json::array({px.x, px.y});
 }
 
 const FormPart* find_part(const std::vector<FormPart>& parts, std::string_view name) {
@@ -171,9 +178,16 @@ ApiResult<PlanBody> read_raw_image_body(
       return make_problem(400, "invalid-request",
                           "query parameter " + name + " is given more than once");
     }
-    // objects=all|largest is the one text parameter; every other is a number.
+    // objects=all|largest is the one text parameter, camera a JSON object; every other is a
+    // number.
     const json value = name == "objects" ? json(text) : json::parse(text, nullptr, false);
-    if (name != "objects" && !value.is_number()) {
+    if (name == "camera" && !value.is_object()) {
+      return make_problem(400, "invalid-request",
+                          "query parameter camera must be a JSON object, e.g. "
+                          "camera={\"homography\":[[...],[...],[...]]} (URL-encoded), got \"" +
+                              text + "\"");
+    }
+    if (name != "objects" && name != "camera" && !value.is_number()) {
       return make_problem(400, "invalid-request",
                           "query parameter " + name + " must be a number, got \"" + text + "\"");
     }
@@ -258,7 +272,10 @@ json plan_answer(const json& canonical_result, Vec2 offset, const DecodedImage* 
   json out = translate_result(canonical_result, offset);
   if (const auto o = out.find("object"); o != out.end() && o->is_object()) o->erase("polygon");
   if (image == nullptr) return out;
-  if (image->pixels_per_mm > 0) {
+  if (image->mm_to_px) {
+    add_palm_px(out.at("best"), image->mm_to_px);
+    for (json& g : out.at("alternatives")) add_palm_px(g, image->mm_to_px);
+  } else if (image->pixels_per_mm > 0) {
     add_palm_px(out.at("best"), image->pixels_per_mm);
     for (json& g : out.at("alternatives")) add_palm_px(g, image->pixels_per_mm);
   }

@@ -35,6 +35,7 @@ ImageDecoder rectangles(std::vector<Polygon> parts, double ppm = 4) {
                           {{"options", in.options}, {"media_type", in.media_type}},
                           ppm,
                           {"a warning of the image"},
+                          {},
                           {}};
     };
     DecodedImage out = found(parts.front());

@@ -14,11 +14,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "grasp/api/elapsed.h"
+#include "grasp/api/json_reader.h"
 #include "grasp/api/response.h"
 #include "grasp/api/service.h"
-#include "image_problems.h"
-#include "grasp/api/json_reader.h"
 #include "grasp/api/simple_polygon.h"
+#include "image_problems.h"
 #include "subpixel_outline.h"
 
 namespace grasp::vision {
@@ -342,11 +342,18 @@ std::optional<Problem> ImageOptions::validate() const {
   auto bad = [&](const char* field, std::string detail) {
     errors.push_back({std::string("/image/") + field, std::move(detail), 422});
   };
-  if (pixels_per_mm.has_value() == fit_mm.has_value()) {
+  if (camera && (pixels_per_mm || fit_mm)) {
+    bad("camera", "give the image scale once: camera, pixels_per_mm or fit_mm");
+  } else if (!camera && pixels_per_mm.has_value() == fit_mm.has_value()) {
     bad(pixels_per_mm ? "fit_mm" : "pixels_per_mm",
         pixels_per_mm ? "give pixels_per_mm or fit_mm, not both"
-                      : "give the image scale: pixels_per_mm (px per mm) or fit_mm (the object's "
-                        "longer side, mm)");
+                      : "give the image scale: pixels_per_mm (px per mm), fit_mm (the object's "
+                        "longer side, mm) or camera (a homography from pixels to mm)");
+  }
+  if (camera) {
+    if (auto fault = matrix_fault(*camera)) {
+      bad("camera/homography", "/image/camera/homography is unusable: " + *fault);
+    }
   }
   if (pixels_per_mm && !(*pixels_per_mm > 0 && *pixels_per_mm <= 1000)) {
     bad("pixels_per_mm", "/image/pixels_per_mm must be in (0, 1000], got " + num(*pixels_per_mm));
@@ -370,16 +377,72 @@ std::optional<Problem> ImageOptions::validate() const {
   return problem_from_field_errors(std::move(errors));
 }
 
+namespace {
+
+/// "camera": {"homography": [[3], [3], [3]]} or {"pixels_per_mm", "origin_px", "rotation_deg"}.
+std::optional<Homography> camera_from_json(const api::detail::ObjectReader& r) {
+  if (r.find("camera") == nullptr) return std::nullopt;
+  const api::detail::ObjectReader c =
+      r.object("camera", {"homography", "pixels_per_mm", "origin_px", "rotation_deg"});
+  if (!c.present()) return std::nullopt;
+  api::detail::Errors& errors = r.errors();
+  const bool homography = c.find("homography") != nullptr;
+  const bool square_on_camera = c.find("pixels_per_mm") != nullptr;
+  if (homography == square_on_camera ||
+      (homography && (c.find("origin_px") != nullptr || c.find("rotation_deg") != nullptr))) {
+    errors.shape(r.pointer("camera"),
+                 r.pointer("camera") +
+                     " must be {\"homography\": [[h11, h12, h13], [h21, h22, h23], [h31, h32, "
+                     "h33]]} (pixels to mm) or {\"pixels_per_mm\": p, \"origin_px\": [x, y], "
+                     "\"rotation_deg\": a}");
+    return std::nullopt;
+  }
+  if (homography) {
+    const json& rows = *c.find("homography");
+    const std::string ptr = c.pointer("homography");
+    if (!rows.is_array() || rows.size() != 3) {
+      errors.shape(ptr, ptr +
+                            " must be 3 rows of 3 numbers, pixels to mm (OpenCV's "
+                            "findHomography of pixel and plane points)");
+      return std::nullopt;
+    }
+    Homography out;
+    bool ok = true;
+    for (std::size_t k = 0; k < 3; ++k) {
+      ok = api::detail::read_numbers(rows[k], api::detail::pointer_join(ptr, k), errors,
+                                     std::span<double>(out.h.data() + 3 * k, 3), "a row of 3") &&
+           ok;
+    }
+    if (!ok) return std::nullopt;
+    return out;
+  }
+  double ppm = 0, rotation = 0;
+  std::array<double, 2> origin = {0, 0};
+  bool ok = c.number("pixels_per_mm", ppm);
+  if (c.find("origin_px") != nullptr) ok = c.numbers("origin_px", origin, "an [x, y] pair") && ok;
+  if (c.find("rotation_deg") != nullptr) ok = c.number("rotation_deg", rotation) && ok;
+  if (!ok) return std::nullopt;
+  if (!(ppm > 0 && ppm <= 1000)) {
+    errors.value(c.pointer("pixels_per_mm"),
+                 c.pointer("pixels_per_mm") + " must be in (0, 1000], got " + num(ppm));
+    return std::nullopt;
+  }
+  return square_on(ppm, {origin[0], origin[1]}, rotation);
+}
+
+}  // namespace
+
 ApiResult<ImageOptions> image_options_from_json(const json& j, const ImageOptions& defaults,
                                                 const std::string& pointer) {
   api::detail::Errors errors;
   const api::detail::ObjectReader r(&j, pointer, errors,
-                               {"pixels_per_mm", "fit_mm", "polarity", "threshold", "min_speck_px",
-                                "max_pixels", "objects"});
+                                    {"pixels_per_mm", "fit_mm", "camera", "polarity", "threshold",
+                                     "min_speck_px", "max_pixels", "objects"});
   ImageOptions out = defaults;
   double v = 0;
   if (r.number("pixels_per_mm", v)) out.pixels_per_mm = v;
   if (r.number("fit_mm", v)) out.fit_mm = v;
+  if (auto camera = camera_from_json(r)) out.camera = *camera;
   std::string polarity;
   if (r.choice("polarity", {"auto", "dark_on_light", "light_on_dark"}, polarity)) {
     out.polarity = polarity == "dark_on_light"   ? Polarity::kDarkOnLight
@@ -424,6 +487,13 @@ ApiResult<Segmented> segment(std::string_view bytes, std::string_view declared_t
   if (auto p = options.validate()) return *p;
   auto header = read_image_header(bytes, declared_type, options.max_pixels);
   if (!header) return header.error();
+  if (options.camera) {
+    if (auto fault = homography_fault(*options.camera, header->width_px, header->height_px)) {
+      return make_problem(422, "invalid-argument",
+                          "/image/camera/homography is unusable for this picture: " + *fault,
+                          "/image/camera/homography");
+    }
+  }
   auto decoded = decode(bytes, *header);
   if (!decoded) return decoded.error();
   Segmented out;
@@ -447,6 +517,17 @@ ApiResult<Segmented> segment(std::string_view bytes, std::string_view declared_t
   return out;
 }
 
+/// An outline in pixels mapped through the camera onto the work plane (mm); sets the object's
+/// camera and its local scale at the outline's centroid.
+Polygon on_plane(const Homography& camera, const Polygon& px, ImageObject& object) {
+  object.camera = camera;
+  object.pixels_per_mm = pixels_per_mm_at(camera, area_centroid(px));
+  Polygon mm;
+  mm.reserve(px.size());
+  for (const Vec2& v : px) mm.push_back(camera.apply(v));
+  return mm;
+}
+
 /// One region's object: its sub-pixel outline (or the pixel one where that is not simple), in mm
 /// at ppm (0: fit_mm on this region's outline), its border warning.
 ImageObject object_of(const Segmented& seg, const Region& region, const ImageOptions& options,
@@ -456,6 +537,7 @@ ImageObject object_of(const Segmented& seg, const Region& region, const ImageOpt
       seg.gray, seg.mask, region.contour, out.polarity == Polarity::kLightOnDark,
       options.threshold ? std::optional<double>(*options.threshold + 0.5) : std::nullopt);
   const auto to_mm = [&](const Polygon& px) {
+    if (options.camera) return on_plane(*options.camera, px, out);
     out.pixels_per_mm = ppm > 0                 ? ppm
                         : options.pixels_per_mm ? *options.pixels_per_mm
                                                 : longer_side(px) / *options.fit_mm;
@@ -529,7 +611,9 @@ void sort_by_best_q(std::vector<json>& results) {
                    [&](const json& a, const json& b) { return key(a) > key(b); });
 }
 
-json image_info_json(const ImageObject& o) {
+namespace {
+
+json info_fields(const ImageObject& o) {
   return {{"format", image_format_name(o.header.format)},
           {"width_px", o.header.width_px},
           {"height_px", o.header.height_px},
@@ -542,8 +626,30 @@ json image_info_json(const ImageObject& o) {
           {"polygon", polygon_json(o.polygon_mm)}};
 }
 
+}  // namespace
+
+json image_info_json(const ImageObject& o) {
+  json out = info_fields(o);
+  if (o.camera) {
+    const Vec2 centre{0.5 * o.header.width_px, 0.5 * o.header.height_px};
+    const Homography h = normalised(*o.camera, centre);
+    json rows = json::array();
+    for (int r = 0; r < 3; ++r) rows.push_back({h.h[3 * r], h.h[3 * r + 1], h.h[3 * r + 2]});
+    out["camera"] = {{"homography", std::move(rows)},
+                     {"condition_number",
+                      normalised_condition(*o.camera, o.header.width_px, o.header.height_px)}};
+  }
+  return out;
+}
+
 DecodedImage decoded_image(const ImageObject& object) {
-  return {object.polygon_mm, image_info_json(object), object.pixels_per_mm, object.warnings, {}};
+  DecodedImage out{
+      object.polygon_mm, image_info_json(object), object.pixels_per_mm, object.warnings, {}, {}};
+  if (object.camera) {
+    out.pixels_per_mm = 0;
+    out.mm_to_px = [to_px = inverse(*object.camera)](Vec2 mm) { return to_px.apply(mm); };
+  }
+  return out;
 }
 
 namespace {
@@ -649,6 +755,17 @@ ApiResult<json> plan_image(std::string_view bytes, std::string_view declared_typ
   }
 }
 
+namespace {
+
+/// A camera problem found while extracting, its pointer where the decoder's options are.
+Problem under_object(Problem p) {
+  constexpr std::string_view kCamera = "/image/camera";
+  if (p.pointer.rfind(kCamera, 0) == 0) p.pointer = "/object" + p.pointer.substr(6);
+  return p;
+}
+
+}  // namespace
+
 ImageDecoder image_decoder(std::int64_t max_pixels, std::size_t max_objects) {
   return [max_pixels, max_objects](const ImageInput& in) -> ApiResult<DecodedImage> {
     ImageOptions defaults;
@@ -658,13 +775,13 @@ ImageDecoder image_decoder(std::int64_t max_pixels, std::size_t max_objects) {
     if (!o) return o.error();
     if (o->all_objects) {
       auto all = extract_objects(in.bytes, in.media_type, *o, max_objects);
-      if (!all) return all.error();
+      if (!all) return under_object(all.error());
       DecodedImage out = decoded_image(all->front());
       for (const ImageObject& part : *all) out.objects.push_back(decoded_image(part));
       return out;
     }
     auto object = extract_object(in.bytes, in.media_type, *o);
-    if (!object) return object.error();
+    if (!object) return under_object(object.error());
     return decoded_image(*object);
   };
 }

@@ -54,6 +54,9 @@ struct DecodedImage {
   /// A scene (image options "objects": "all"): every part, largest first, each planned with the
   /// others as obstacles; empty for a single-part request.
   std::vector<DecodedImage> objects;
+  /// Instead of pixels_per_mm, for a calibrated camera: the map from the plane's mm back to pixels,
+  /// for "palm_px".
+  std::function<Vec2(Vec2)> mm_to_px;
 };
 
 /// Image bytes -> the object's outline, or a Problem (400/413/415/422). May be called
@@ -83,9 +86,10 @@ struct FormPart {
   std::string_view content;
 };
 /// The shorthand names: the flat option names of a raw image body's query string, also taken at
-/// the top of a multipart body's options part. pixels_per_mm, fit_mm and objects go to the image
-/// options; from_deg, to_deg and step_deg to "search"; alternatives and deadline_ms stay at the
-/// top (a multipart options part has them there already).
+/// the top of a multipart body's options part. pixels_per_mm, fit_mm, camera (in a query string
+/// a JSON object's text) and objects go to the image options; from_deg, to_deg and step_deg to
+/// "search"; alternatives and deadline_ms stay at the top (a multipart options part has them there
+/// already).
 
 /// A multipart body: exactly one "image" part, an optional "options" part (a JSON object: a
 /// REQUEST without "object"; its "image" object and flat image names are the image options).
@@ -96,7 +100,8 @@ ApiResult<PlanBody> read_multipart_body(const std::vector<FormPart>& parts,
 
 /// A raw image body: its bytes, its media type (lower case, without parameters) and the query
 /// parameters in the order the HTTP layer holds them. 400 for an unknown or repeated parameter,
-/// a value that is not a number (objects: a word), a name given both flat and nested.
+/// a value that is not a number (objects: a word; camera: a JSON object), a name given both flat
+/// and nested.
 ApiResult<PlanBody> read_raw_image_body(
     std::string bytes, std::string media_type,
     const std::vector<std::pair<std::string, std::string>>& query);
@@ -141,10 +146,9 @@ ApiResult<EvaluateInput> evaluate_input(const PlanBody& body, const ImageDecoder
 /// The answer to a plan, built once in the frame it is wanted in: a RESULT of plan_prepared
 /// (canonical frame) moved by offset (translate_result), without the outline a results cache
 /// keeps in "object.polygon"; for an image also "palm_px" in best and every alternative (the
-/// moved palm * image->pixels_per_mm, when > 0), the image's warnings before the plan's in
-/// "warnings", and
-/// "image": image->info (unless null). The caller adds its own "timing_ms" (and "cache",
-/// "request_id").
+/// moved palm through image->mm_to_px when set, else * image->pixels_per_mm when > 0), the image's
+/// warnings before the plan's in "warnings", and "image": image->info (unless null). The caller
+/// adds its own "timing_ms" (and "cache", "request_id").
 nlohmann::json plan_answer(const nlohmann::json& canonical_result, Vec2 offset,
                            const DecodedImage* image = nullptr);
 

@@ -45,6 +45,7 @@
 #include "grasp/api/request.h"
 #include "grasp/core/geometry.h"
 #include "grasp/core/search.h"
+#include "grasp/vision/camera.h"
 
 namespace grasp::vision {
 
@@ -55,7 +56,6 @@ using api::ImageDecoder;
 using api::ImageFormat;
 using api::Problem;
 using api::RequestLimits;
-
 
 /// "png", "jpeg", "bmp", "tiff", "pnm" (ImageFormat and the media type table: media_type.h).
 const char* image_format_name(ImageFormat f);
@@ -69,13 +69,17 @@ enum class Polarity {
 /// "auto", "dark_on_light", "light_on_dark".
 const char* polarity_name(Polarity p);
 
-/// How an image becomes an object polygon. Give exactly one of pixels_per_mm and fit_mm.
+/// How an image becomes an object polygon. Give exactly one of pixels_per_mm, fit_mm and camera.
 struct ImageOptions {
   /// Image scale, px per mm, (0, 1000].
   std::optional<double> pixels_per_mm;
   /// Or: scale so the object's longer side is this long, mm, [1, 1000]; the side of its
   /// minimum-area bounding rectangle (so a rotated copy gets the same scale).
   std::optional<double> fit_mm;
+  /// Or: the camera's calibration, pixels -> the work plane's mm (camera.h), from "camera":
+  /// {"homography": [[...], [...], [...]]} or {"pixels_per_mm", "origin_px", "rotation_deg"}.
+  /// The outline is traced in pixels and each point mapped; the plan is in the plane's frame.
+  std::optional<Homography> camera;
   Polarity polarity = Polarity::kAuto;
   std::optional<int> threshold;  ///< gray level 0..254, light means gray > threshold; Otsu if unset
   int min_speck_px = 64;         ///< object components with fewer pixels are noise, [0, 1e9]
@@ -88,10 +92,14 @@ struct ImageOptions {
   std::optional<Problem> validate() const;
 };
 
-/// Reads image options from JSON: {"pixels_per_mm" | "fit_mm", "polarity", "threshold",
-/// "min_speck_px", "max_pixels"}. Strict like every request: unknown fields and wrong types are
-/// 400, out-of-range values 422, pointers below `pointer`. Fields absent keep the values of
-/// `defaults`; max_pixels may only lower defaults.max_pixels (the server's limit).
+/// Reads image options from JSON: {"pixels_per_mm" | "fit_mm" | "camera", "polarity",
+/// "threshold", "min_speck_px", "max_pixels", "objects"}; "camera" is {"homography": 3 rows of 3
+/// numbers} (finite, not singular: 422 at .../camera/homography) or {"pixels_per_mm" (0, 1000],
+/// "origin_px": [x, y] (default [0, 0]), "rotation_deg" (default 0)}. The homography's
+/// conditioning over the picture (camera.h) is checked once the header gives its size: 422
+/// invalid-argument at /image/camera/homography. Strict like every request: unknown fields and
+/// wrong types are 400, out-of-range values 422, pointers below `pointer`. Fields absent keep the
+/// values of `defaults`; max_pixels may only lower defaults.max_pixels (the server's limit).
 ApiResult<ImageOptions> image_options_from_json(const nlohmann::json& j,
                                                 const ImageOptions& defaults = {},
                                                 const std::string& pointer = "/image");
@@ -116,10 +124,12 @@ ApiResult<ImageHeader> read_image_header(std::string_view bytes,
 
 /// The object found in an image.
 struct ImageObject {
-  Polygon polygon_mm;  ///< outer contour, mm, image frame (pixel edges, not pixel centres)
-  Polygon polygon_px;  ///< the same in pixel units
+  Polygon polygon_mm;  ///< outer contour, mm, image frame (pixel edges, not pixel centres), or
+                       ///< the work plane's frame with a camera
+  std::optional<Homography> camera;  ///< pixels -> mm when the options gave one
+  Polygon polygon_px;                ///< the same in pixel units
   ImageHeader header;
-  double pixels_per_mm = 0;
+  double pixels_per_mm = 0;  ///< the scale; with a camera its local scale at the outline's centroid
   Polarity polarity = Polarity::kAuto;  ///< the one used (never kAuto)
   int threshold = 0;                    ///< the one used
   double area_px = 0;                   ///< area of the polygon, px^2
@@ -144,11 +154,13 @@ void sort_by_best_q(std::vector<nlohmann::json>& results);
 
 /// The "image" member of an image plan's RESULT: {"format", "width_px", "height_px",
 /// "pixels_per_mm", "polarity", "threshold", "area_px", "specks_removed", "warnings",
-/// "polygon": [[x, y], ...] (mm, image frame, the contour planned)}.
+/// "polygon": [[x, y], ...] (mm, image frame, the contour planned)}; with a camera also "camera":
+/// {"homography": the map used (pixels -> mm, rows, h33 = 1 where it can be), "condition_number":
+/// κ of the normalised matrix} and "polygon" is in the work plane's frame.
 nlohmann::json image_info_json(const ImageObject& object);
 
 /// The object as a plan input (plan_input.h): its outline, image_info_json, pixels_per_mm (so the
-/// answer gives palm_px) and warnings.
+/// answer gives palm_px; with a camera the inverse map, mm_to_px, instead) and warnings.
 DecodedImage decoded_image(const ImageObject& object);
 
 /// Image bytes -> RESULT. options: a REQUEST without "object" and "units" plus "image":
