@@ -12,9 +12,9 @@ namespace {
 using nlohmann::json;
 
 /// Where each shorthand name goes (plan_input.h).
-constexpr std::array<std::string_view, 9> kShorthands = {"pixels_per_mm", "fit_mm",      "camera",
-                                                         "alternatives",  "from_deg",    "to_deg",
-                                                         "step_deg",      "deadline_ms", "objects"};
+constexpr std::array<std::string_view, 9> kShorthands = {"pixels_per_mm", "fit_mm",  "alternatives",
+                                                         "from_deg",      "to_deg",  "step_deg",
+                                                         "deadline_ms",   "objects", "camera"};
 
 /// Puts one shorthand option where it belongs: image options, the request's top level, or
 /// request.search. A name given both ways (e.g. step_deg and search.step_deg) is a 400.

@@ -31,12 +31,9 @@ Polygon rectangle(double x, double y, double w, double h) {
 ImageDecoder rectangles(std::vector<Polygon> parts, double ppm = 4) {
   return [parts = std::move(parts), ppm](const ImageInput& in) -> ApiResult<DecodedImage> {
     auto found = [&](const Polygon& p) {
-      return DecodedImage{p,
-                          {{"options", in.options}, {"media_type", in.media_type}},
-                          ppm,
-                          {"a warning of the image"},
-                          {},
-                          {}};
+      return DecodedImage{p,   {{"options", in.options}, {"media_type", in.media_type}},
+                          ppm, {"a warning of the image"},
+                          {},  {}};
     };
     DecodedImage out = found(parts.front());
     if (in.options.value("objects", "") == "all") {
@@ -125,6 +122,21 @@ TEST(PlanInput, RawBodyRefusesUnknownRepeatedAndTextParameters) {
   auto text = read_raw_image_body("b", "image/png", {{"step_deg", "five"}});
   ASSERT_FALSE(text.ok());
   EXPECT_NE(text.error().detail.find("must be a number, got \"five\""), std::string::npos);
+}
+
+TEST(PlanInput, CameraIsAnImageOptionInTheQueryAndInMultipart) {
+  const std::string camera = R"({"homography": [[0.25, 0, 0], [0, 0.25, 0], [0, 0, 1]]})";
+  auto body = read_raw_image_body("bytes", "image/png", {{"camera", camera}, {"step_deg", "5"}});
+  ASSERT_TRUE(body.ok()) << body.error().detail;
+  EXPECT_EQ(body->image->options, (json{{"camera", json::parse(camera)}}));
+  auto text = read_raw_image_body("b", "image/png", {{"camera", "4"}});
+  ASSERT_FALSE(text.ok());
+  EXPECT_EQ(text.error().status, 400);
+  EXPECT_NE(text.error().detail.find("camera must be a JSON object"), std::string::npos);
+  auto multipart = read_multipart_body(
+      {{"options", "", R"({"camera": )" + camera + "}"}, {"image", "image/png", "PNG..."}});
+  ASSERT_TRUE(multipart.ok()) << multipart.error().detail;
+  EXPECT_EQ(multipart->image->options, (json{{"camera", json::parse(camera)}}));
 }
 
 TEST(PlanInput, MultipartTakesTheImagePartAndFlatOrNestedOptions) {
@@ -350,7 +362,7 @@ TEST(PlanInput, TheAnswerIsBuiltInTheImageFrameWithPalmsInPixels) {
   json moved = translate_result(*result, plan->canonical.offset);
   EXPECT_EQ(plain, moved) << "a polygon's answer: moved, the stored outline left out";
 
-  const DecodedImage image{outline, {{"format", "png"}}, 4.0, {"the image's"}, {}};
+  const DecodedImage image{outline, {{"format", "png"}}, 4.0, {"the image's"}, {}, {}};
   const json out = plan_answer(cached, plan->canonical.offset, &image);
   EXPECT_EQ(out["image"], image.info);
   ASSERT_GE(out["warnings"].size(), 1u);
@@ -369,6 +381,16 @@ TEST(PlanInput, TheAnswerIsBuiltInTheImageFrameWithPalmsInPixels) {
   for (json& g : bare["alternatives"]) g.erase("palm_px");
   EXPECT_EQ(bare, moved);
   EXPECT_FALSE(moved["best"].contains("palm_px"));
+
+  // A calibrated camera: palm_px through its inverse map, not the scale.
+  DecodedImage camera = image;
+  camera.pixels_per_mm = 0;
+  camera.mm_to_px = [](Vec2 mm) { return Vec2{100 + 2 * mm.x, 300 - 3 * mm.y}; };
+  const json seen = plan_answer(cached, plan->canonical.offset, &camera);
+  for (const json* g : {&seen["best"], &seen["alternatives"][0]}) {
+    EXPECT_EQ((*g)["palm_px"][0].get<double>(), 100 + 2 * (*g)["palm"]["x"].get<double>());
+    EXPECT_EQ((*g)["palm_px"][1].get<double>(), 300 - 3 * (*g)["palm"]["y"].get<double>());
+  }
 }
 
 }  // namespace

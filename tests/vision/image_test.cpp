@@ -733,6 +733,169 @@ TEST(PlanImage, ImageAndTracedPolygonGiveTheSameBestGrasp) {
   EXPECT_LT(robust_diff / static_cast<double>(ci.size()), 0.02);
 }
 
+// ---------------------------------------------------------------- calibrated cameras
+
+/// An irregular quadrilateral (no symmetry, every corner turning by 70° or more, which the
+/// outline keeps sharp), mm.
+Polygon quad_mm() {
+  return {{10, 10}, {80, 10}, {70, 55}, {15, 60}};
+}
+
+/// A tilted camera over the plane of quad_mm(): the plane drawn square-on at 5 px/mm
+/// (mm = flat px / 5), warped by `view` (flat px -> camera px, about 5.5 px/mm with a 1.2 : 1
+/// foreshortening), and the homography that undoes
+/// it (camera px -> mm).
+struct TiltedView {
+  cv::Matx33d view{1.0, 0.12, 40, -0.08, 1.12, 30, 2.4e-4, 3.2e-4, 1};
+  Homography camera;  ///< camera px -> mm
+  std::string png;
+};
+
+TiltedView tilted_view() {
+  TiltedView out;
+  constexpr double kFlatPpm = 5;
+  cv::Mat flat = canvas(450, 350);
+  fill(flat, quad_mm(), kFlatPpm, 0);
+  cv::Mat seen;
+  cv::warpPerspective(flat, seen, out.view, cv::Size(480, 400), cv::INTER_LINEAR,
+                      cv::BORDER_CONSTANT, cv::Scalar(255));
+  // OpenCV puts pixel centres at whole coordinates, graspd at + 0.5 (image.h).
+  const cv::Matx33d half(1, 0, 0.5, 0, 1, 0.5, 0, 0, 1), back(1, 0, -0.5, 0, 1, -0.5, 0, 0, 1);
+  const cv::Matx33d to_mm =
+      cv::Matx33d(1 / kFlatPpm, 0, 0, 0, 1 / kFlatPpm, 0, 0, 0, 1) * half * out.view.inv() * back;
+  for (int i = 0; i < 9; ++i) out.camera.h[i] = to_mm.val[i];
+  out.png = encode(seen);
+  return out;
+}
+
+json homography_json(const Homography& h) {
+  return json::array(
+      {{h.h[0], h.h[1], h.h[2]}, {h.h[3], h.h[4], h.h[5]}, {h.h[6], h.h[7], h.h[8]}});
+}
+
+Polygon outline_of(const json& j) {
+  Polygon p;
+  for (const json& v : j) p.push_back({v[0].get<double>(), v[1].get<double>()});
+  return p;
+}
+
+double distance_to_segment(Vec2 p, Vec2 a, Vec2 b) {
+  const Vec2 d = b - a;
+  const double t = std::clamp(dot(p - a, d) / dot(d, d), 0.0, 1.0);
+  return norm(p - (a + t * d));
+}
+
+double distance_to_outline(Vec2 p, const Polygon& poly) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < poly.size(); ++i)
+    best = std::min(best, distance_to_segment(p, poly[i], poly[(i + 1) % poly.size()]));
+  return best;
+}
+
+TEST(PlanImageCamera, APerspectiveViewPlansLikeThePolygonItShows) {
+  const TiltedView v = tilted_view();
+  const json search = {{"step_deg", 2}, {"rank", "q"}};
+  auto exec = serial_executor();
+  auto seen = plan_image(
+      v.png, "image/png",
+      {{"image", {{"camera", {{"homography", homography_json(v.camera)}}}}}, {"search", search}},
+      exec);
+  ASSERT_TRUE(seen.ok()) << to_json(seen.error()).dump(2);
+  const json& r = *seen;
+  json truth = {{"object", {{"polygon", json::array()}}}, {"search", search}};
+  for (const Vec2& p : quad_mm()) truth["object"]["polygon"].push_back({p.x, p.y});
+  auto own = run_plan(truth, exec);
+  ASSERT_TRUE(own.ok());
+  const json& t = *own;
+
+  // The outline, mapped back into the camera's pixels, within 0.5 px of the quadrilateral's
+  // (0.3 px here).
+  const Homography to_px = inverse(v.camera);
+  Polygon quad_px;
+  for (const Vec2& p : quad_mm()) quad_px.push_back(to_px.apply(p));
+  double worst = 0;
+  for (const Vec2& p : outline_of(r["image"]["polygon"]))
+    worst = std::max(worst, distance_to_outline(to_px.apply(p), quad_px));
+  EXPECT_LT(worst, 0.5);
+  EXPECT_TRUE(r["image"].contains("camera"));
+  EXPECT_LT(r["image"]["camera"]["condition_number"].get<double>(), kMaxHomographyCondition);
+
+  // The plan of the plane's outline: Q, palm and its angle as the polygon's own.
+  EXPECT_NEAR(r["best"]["q"].get<double>(), t["best"]["q"].get<double>(), 0.03);
+  const json& palm = r["best"]["palm"];
+  const json& own_palm = t["best"]["palm"];
+  EXPECT_LT(std::hypot(palm["x"].get<double>() - own_palm["x"].get<double>(),
+                       palm["y"].get<double>() - own_palm["y"].get<double>()),
+            1.0)
+      << palm << " " << own_palm;
+  EXPECT_LE(angle_gap(palm["angle_deg"].get<double>(), own_palm["angle_deg"].get<double>()), 2.0);
+  // palm_px through the inverse map.
+  const Vec2 px = to_px.apply({palm["x"].get<double>(), palm["y"].get<double>()});
+  EXPECT_NEAR(r["best"]["palm_px"][0].get<double>(), px.x, 1e-9);
+  EXPECT_NEAR(r["best"]["palm_px"][1].get<double>(), px.y, 1e-9);
+}
+
+TEST(PlanImageCamera, SquareOnCameraIsTheScaleTurnedAndMirrored) {
+  // The disc at (40, 35) mm of the image frame, seen by a square-on camera whose plane origin is
+  // at pixel (80, 240) and whose +x axis points up the screen (90°).
+  const json r = plan_image_ok(
+      encode(disc_image()),
+      coarse_fields(
+          {{"camera", {{"pixels_per_mm", 4}, {"origin_px", {80, 240}}, {"rotation_deg", 90}}}}));
+  // Pixel (160, 140): 80 px right and 100 px up of the origin: plane (100, -80) / 4 mm.
+  EXPECT_NEAR(r["object"]["centroid"][0].get<double>(), 25, 0.05);
+  EXPECT_NEAR(r["object"]["centroid"][1].get<double>(), -20, 0.05);
+  EXPECT_DOUBLE_EQ(r["image"]["pixels_per_mm"].get<double>(), 4);
+  const Homography to_px = inverse(square_on(4, {80, 240}, 90));
+  const json& palm = r["best"]["palm"];
+  const Vec2 px = to_px.apply({palm["x"].get<double>(), palm["y"].get<double>()});
+  EXPECT_NEAR(r["best"]["palm_px"][0].get<double>(), px.x, 1e-9);
+  EXPECT_NEAR(r["best"]["palm_px"][1].get<double>(), px.y, 1e-9);
+}
+
+TEST(PlanImageCamera, UnusableCalibrationsAre422WithAPointer) {
+  const std::string png = encode(disc_image());
+  auto problem = [&](const json& camera, json extra = json::object()) {
+    json image = {{"camera", camera}};
+    image.update(extra);
+    auto r = plan_image(png, "", coarse_fields(image), serial_executor());
+    EXPECT_FALSE(r.ok());
+    return r.ok() ? Problem{} : r.error();
+  };
+  const json singular = {{"homography", {{1, 2, 3}, {2, 4, 6}, {0, 0, 1}}}};
+  Problem p = problem(singular);
+  EXPECT_EQ(p.status, 422);
+  EXPECT_EQ(p.pointer, "/image/camera/homography");
+  EXPECT_NE(p.detail.find("singular"), std::string::npos) << p.detail;
+  // The horizon through the 320 px wide picture.
+  p = problem({{"homography", {{0.25, 0, 0}, {0, 0.25, 0}, {-1.0 / 200, 0, 1}}}});
+  EXPECT_EQ(p.status, 422);
+  EXPECT_EQ(p.pointer, "/image/camera/homography");
+  EXPECT_NE(p.detail.find("horizon"), std::string::npos) << p.detail;
+  p = problem({{"homography", {{0.25, 0, 0}, {0, 0.25 / 5000, 0}, {0, 0, 1}}}});
+  EXPECT_EQ(p.status, 422);
+  EXPECT_NE(p.detail.find("condition number"), std::string::npos) << p.detail;
+  p = problem({{"homography", {{1, 0}, {0, 1}, {0, 0, 1}}}});
+  EXPECT_EQ(p.status, 400);
+  EXPECT_EQ(p.pointer, "/image/camera/homography/0");
+  p = problem({{"pixels_per_mm", 4}}, {{"pixels_per_mm", 4}});
+  EXPECT_EQ(p.status, 422);
+  EXPECT_EQ(p.pointer, "/image/camera");
+  p = problem({{"pixels_per_mm", 0}});
+  EXPECT_EQ(p.status, 422);
+  EXPECT_EQ(p.pointer, "/image/camera/pixels_per_mm");
+  p = problem({{"pixels_per_mm", 4}, {"homography", singular["homography"]}});
+  EXPECT_EQ(p.status, 400);
+  // Through graspd's decoder the pointers are under /object.
+  const ImageDecoder decode = image_decoder(16'000'000, 8);
+  auto d =
+      decode({png,
+              "image/png",
+              {{"camera", {{"homography", {{0.25, 0, 0}, {0, 0.25, 0}, {-1.0 / 200, 0, 1}}}}}}});
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.error().pointer, "/object/camera/homography");
+}
+
 }  // namespace
 }  // namespace grasp::vision
 
