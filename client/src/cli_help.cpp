@@ -70,7 +70,11 @@ Image input (PNG, JPEG, BMP, TIFF, PBM/PGM/PPM; the object is the largest outlin
   --image FILE          plan the object in this picture; REQUEST.json, if given, supplies the other
                         fields (search, hand, ...) and must not hold "object" or "units"
   --pixels-per-mm X     the picture's scale, or
-  --fit-mm X            scale so the object's longer side (of its minimum rectangle) is X mm
+  --fit-mm X            scale so the object's longer side (of its minimum rectangle) is X mm, or
+  --homography H        a calibrated camera: nine numbers, row by row, comma-separated, the
+                        homography from pixels to the work plane's mm (findHomography's), or
+  --camera JSON         the image option "camera" as JSON: {"homography": [[...], [...], [...]]}
+                        or {"pixels_per_mm": X, "origin_px": [x, y], "rotation_deg": A}
   --polarity P          auto (default: the background covers most of the border), dark_on_light,
                         light_on_dark
   --threshold N         gray level 0-254 (light means gray > N); default Otsu's
@@ -79,7 +83,8 @@ Image input (PNG, JPEG, BMP, TIFF, PBM/PGM/PPM; the object is the largest outlin
                         obstacles, printed in pick order (best Q first); largest (the default)
                         plans the largest part alone and warns of the others
 Results are then in mm in the image frame (origin top-left, x right, y down, angles from +x toward
-+y, i.e. clockwise on the screen); the RESULT adds "image", "warnings" and "palm_px". A scene's
++y, i.e. clockwise on the screen), or with a camera in the work plane's frame; the RESULT adds
+"image", "warnings" and "palm_px". A scene's
 JSON is {"objects": [RESULT, ...], "warnings", "timing_ms"}.
 
 REQUEST fields: object.polygon [[x, y], ...] (required), units, hand, search {from_deg, to_deg,
@@ -156,7 +161,7 @@ draws the result:
   --width N        picture width in px (default 640; the sheet 960, the force space 800)
   --y-up           draw +y upward (default: +y down, as in images)
   --threads N      worker threads, as for plan
-  --image FILE, --pixels-per-mm, --fit-mm, --polarity, --threshold, --min-speck-px: as for plan
+  --image FILE, --pixels-per-mm, --fit-mm, --homography, --camera, --polarity, --threshold, --min-speck-px: as for plan
   --objects all    a scene: one picture of every part with its best grasp (scene.svg with --out,
                    or --svg FILE), and result.json with --out
 Prints the files written, one per line.
@@ -166,8 +171,9 @@ constexpr std::string_view kBatchHelp =
     R"(Usage: graspctl batch [--server URL | --local] [--parallel N] [image options] FILE|DIR ...
 
 Plans every request file given; a folder stands for its *.json files (sorted), and, when
---pixels-per-mm or --fit-mm is given, its images too (.png .jpg .jpeg .bmp .tif .tiff .pgm .pbm
-.ppm .pnm), each planned with those image options. N requests run at once.
+--pixels-per-mm, --fit-mm, --homography or --camera is given, its images too (.png .jpg .jpeg
+.bmp .tif .tiff .pgm .pbm .ppm .pnm), each planned with those image options. N requests run at
+once.
 
 Standard output: one JSON line per file, in the order they finish:
   {"file": F, "ok": true, "status": 200, "ms": T, "result": RESULT}
@@ -177,7 +183,7 @@ table (file, status, Q, feasible, cache, ms) and the totals.
 
   --parallel N     requests in flight at once (default 4)
   --server URL     ask this graspd (default $GRASPD_URL); --local plans here (one thread each)
-  --pixels-per-mm X, --fit-mm X, --polarity P, --threshold N, --min-speck-px N: as for plan
+  --pixels-per-mm X, --fit-mm X, --homography H, --camera JSON, --polarity P, --threshold N, --min-speck-px N: as for plan
   --timeout-ms N, --retries N: as in `graspctl --help`
 Exit code 0 when every file was planned, 6 when any failed, 2/4 as usual.
 )";

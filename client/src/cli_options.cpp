@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <ostream>
 #include <string_view>
 
@@ -54,8 +56,53 @@ bool is(const std::string& command, std::initializer_list<std::string_view> name
   return false;
 }
 
+/// --homography "h11,h12,h13,h21,h22,h23,h31,h32,h33": nine finite numbers, row by row, as the
+/// camera's {"homography": [[...], [...], [...]]}; nullopt otherwise.
+std::optional<nlohmann::json> homography_rows(const std::string& text) {
+  nlohmann::json rows = nlohmann::json::array();
+  std::size_t at = 0;
+  for (int k = 0; k < 9; ++k) {
+    const std::size_t end = k < 8 ? text.find(',', at) : text.size();
+    if (end == std::string::npos) return std::nullopt;
+    double v = 0;
+    const auto r = std::from_chars(text.data() + at, text.data() + end, v);
+    if (r.ec != std::errc() || r.ptr != text.data() + end || !std::isfinite(v)) return std::nullopt;
+    if (k % 3 == 0) rows.push_back(nlohmann::json::array());
+    rows.back().push_back(v);
+    at = end + 1;
+  }
+  return rows;
+}
+
+/// --camera JSON (the image option "camera" as JSON text) and --homography (its homography).
+void add_camera_options(CLI::App& sub, Options& o) {
+  sub.add_option_function<std::string>(
+         "--camera",
+         [&o](const std::string& v) { o.image_options["camera"] = nlohmann::json::parse(v); })
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            const auto j = nlohmann::json::parse(text, nullptr, false);
+            if (j.is_object()) return {};
+            return "must be a JSON object, e.g. '{\"pixels_per_mm\": 4, \"rotation_deg\": 90}'";
+          },
+          "JSON"));
+  sub.add_option_function<std::string>(
+         "--homography",
+         [&o](const std::string& v) {
+           o.image_options["camera"] = {{"homography", *homography_rows(v)}};
+         })
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            if (homography_rows(text)) return {};
+            return "must be nine numbers, row by row, comma-separated (pixels to mm), got '" +
+                   text + "'";
+          },
+          "H11,...,H33"));
+}
+
 /// --image and its options: each, when given, goes into o.image_options under its request name.
 void add_image_options(CLI::App& sub, Options& o) {
+  add_camera_options(sub, o);
   sub.add_option("--image", o.image);
   for (const auto& [flag, field] : {std::pair{"--pixels-per-mm", "pixels_per_mm"},
                                     {"--fit-mm", "fit_mm"},

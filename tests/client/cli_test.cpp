@@ -247,6 +247,9 @@ TEST(GraspctlOptions, BadOptionsNameTheOptionAndExit2) {
        "unknown option '--threads' for evaluate"},
       {{"plan", "--local", "--image", "a.png", "--pixels-per-mm", "inf"},
        "--pixels-per-mm: must be a number, got 'inf'"},
+      {{"plan", "--local", "--image", "a.png", "--homography", "1,0,0,0,1,0"},
+       "--homography: must be nine numbers, row by row"},
+      {{"plan", "--local", "--image", "a.png", "--camera", "4"}, "--camera: must be a JSON object"},
       {{"render", "--local", "--width=-1", "a.json"}, "--width: must be a whole number in [0, "},
       {{"batch", "--local", "--parallel", "257", "a.json"},
        "--parallel: must be a whole number in [1, 256]"},
@@ -259,6 +262,28 @@ TEST(GraspctlOptions, BadOptionsNameTheOptionAndExit2) {
     EXPECT_TRUE(has(r.err, c.says)) << r.err;
     EXPECT_EQ(r.out, "");
   }
+}
+
+TEST(GraspctlPlan, HomographyPlansInThePlanesMillimetres) {
+  TempDir dir;
+  // A 200 x 160 px grey map, a 100 x 60 px dark block at (50, 50) px.
+  std::string pgm = "P5 200 160 255\n";
+  for (int r = 0; r < 160; ++r) {
+    for (int c = 0; c < 200; ++c) pgm += (r >= 50 && r < 110 && c >= 50 && c < 150) ? '\0' : '\xff';
+  }
+  const std::string image = dir.write("block.pgm", pgm);
+  const std::string request = dir.write("coarse.json", R"({"search": {"step_deg": 30}})");
+  // Pixels to mm: 4 px/mm, the plane's origin at pixel (100, 80).
+  const CliRun r = cli({"plan", "--local", "--json", "--image", image, "--homography",
+                        "0.25,0,-25,0,0.25,-20,0,0,1", request});
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  const json out = json::parse(r.out);
+  EXPECT_NEAR(out["object"]["centroid"][0].get<double>(), 0, 1e-3);
+  EXPECT_NEAR(out["object"]["centroid"][1].get<double>(), 0, 1e-3);
+  ASSERT_TRUE(out["image"].contains("camera"));
+  const json& palm = out["best"]["palm"];
+  EXPECT_NEAR(out["best"]["palm_px"][0].get<double>(), 100 + 4 * palm["x"].get<double>(), 1e-9);
+  EXPECT_NEAR(out["best"]["palm_px"][1].get<double>(), 80 + 4 * palm["y"].get<double>(), 1e-9);
 }
 
 TEST(GraspctlOptions, BothValueFormsAndTheLastOfARepeatedOption) {
