@@ -12,6 +12,7 @@ target_include_directories(grasp_problem PUBLIC
 grasp_add_library(grasp_api ALIAS grasp::api
   SOURCES
     src/base64.cpp
+    src/frame.cpp
     src/json_reader.cpp
     src/media_type.cpp
     src/plan_input.cpp

@@ -286,4 +286,15 @@ json plan_answer(const json& canonical_result, Vec2 offset, const DecodedImage* 
   return out;
 }
 
+json plan_answer(const json& canonical_result, const PreparedPlan& plan,
+                 const DecodedImage* image) {
+  json out = plan_answer(canonical_result, plan.canonical.offset, image);
+  if (plan.frame) {
+    Polygon outline = plan.canonical.contour;
+    for (Vec2& v : outline) v = v + plan.canonical.offset;
+    add_poses_base(out, *plan.frame, outline, plan.params.generator.start_clearance_mm);
+  }
+  return out;
+}
+
 }  // namespace grasp::api

@@ -580,13 +580,14 @@ ApiResult<PlanRequest> plan_request(const json& request, const RequestLimits& li
                                     const GivenObject* given) {
   Errors errors;
   const ObjectReader root(&request, "", errors,
-                          with(kCommonFields, {"search", "alternatives", "cache"}));
+                          with(kCommonFields, {"search", "alternatives", "cache", "frame"}));
   if (!root.present()) return errors.problem();
   PlanRequest out;
   read_common(root, limits, out.polygon, out.obstacles, out.params, given);
   read_search(root, out.params.search);
   read_closure(root, out.closure_mu);
   root.object("cache", {"similar"}).boolean("similar", out.similar);
+  out.frame = read_frame(root);
   if (!errors.empty()) return errors.problem();
   if (auto p = validate_params(out.params)) return *p;
   if (auto p = check_simple(out.polygon)) return *p;

@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "grasp/api/elapsed.h"
-#include "grasp/api/response.h"
 #include "grasp/api/json_reader.h"
+#include "grasp/api/response.h"
 
 namespace grasp::api {
 namespace {
@@ -33,7 +33,8 @@ ApiResult<Planner> make_planner(const Polygon& canonical, const PlanParams& para
 ApiResult<PreparedPlan> prepare_typed(const PlanRequest& req) {
   auto canonical = canonical_for(req.polygon);
   if (!canonical) return canonical.error();
-  PreparedPlan plan{req.params, std::move(canonical).value(), {}, req.closure_mu, {}, req.similar};
+  PreparedPlan plan{req.params, std::move(canonical).value(), {}, req.closure_mu, {}, req.similar,
+                    req.frame};
   plan.obstacles = canonical_obstacles(req.obstacles, plan.canonical, plan.params);
   plan.contour_hash =
       canonical_hash(plan.canonical.contour, plan.params, plan.closure_mu, plan.obstacles);

@@ -10,12 +10,12 @@
 #include "content_type.h"
 #include "entity_tag.h"
 #include "grasp/api/elapsed.h"
-#include "grasp/vision/image.h"
-#include "grasp/render/render.h"
 #include "grasp/api/response.h"
 #include "grasp/api/service.h"
 #include "grasp/api/similar.h"
 #include "grasp/core/shape_match.h"
+#include "grasp/render/render.h"
+#include "grasp/vision/image.h"
 #include "server_impl.h"
 #include "ui_assets.h"
 
@@ -228,7 +228,7 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
   const api::PreparedPlan& plan = ready->prepared->plan;
   // Plan answers vary with Accept-Encoding (gzip or not); each coding has its own tag.
   res.set_header("Vary", "Accept-Encoding");
-  const bool gzip = ctx.gzip && !ready->image;
+  const bool gzip = ctx.gzip && !ready->image && !plan.frame;
   std::string etag = ready->prepared->etag;
   if (gzip) etag.insert(etag.size() - 1, "-gzip");
   if (not_modified(req, res, etag)) return;
@@ -246,7 +246,7 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
   const ResultCache::Outcome outcome = cached_or_swept(req, plan, deadline, shape);
   if (!outcome.value) return problem(res, *outcome.problem);
   res.set_header("ETag", etag);
-  answer_plan(res, outcome, plan.canonical.offset, ready->image ? &*ready->image : nullptr, gzip);
+  answer_plan(res, outcome, plan, ready->image ? &*ready->image : nullptr, gzip);
 }
 
 std::optional<Server::Impl::ReadyPlan> Server::Impl::ready_plan(const Request& req, Response& res) {
@@ -272,7 +272,10 @@ std::optional<Server::Impl::ReadyPlan> Server::Impl::ready_plan(const Request& r
     return std::nullopt;
   }
   api::PreparedPlan fresh = std::move(made).value();
-  std::string tag = detail::make_etag(fresh.contour_hash, fresh.canonical.offset);
+  // A frame changes the answer (pose_base), not the plan: it joins the tag, not the hash.
+  std::string tag = detail::make_etag(
+      fresh.frame ? fresh.contour_hash + '@' + api::frame_key(*fresh.frame) : fresh.contour_hash,
+      fresh.canonical.offset);
   auto prepared = std::make_shared<const PreparedPlans::Entry>(
       PreparedPlans::Entry{std::move(fresh), input->deadline_ms, std::move(tag)});
   if (json_body && !input->plan.image) prepared_plans.put(req.body, prepared);
@@ -299,13 +302,15 @@ ResultCache::Outcome Server::Impl::cached_or_swept(const Request& req,
   return outcome;
 }
 
-void Server::Impl::answer_plan(Response& res, const ResultCache::Outcome& outcome, Vec2 offset,
-                               const api::DecodedImage* image, bool gzip) {
+void Server::Impl::answer_plan(Response& res, const ResultCache::Outcome& outcome,
+                               const api::PreparedPlan& plan, const api::DecodedImage* image,
+                               bool gzip) {
+  const Vec2 offset = plan.canonical.offset;
   detail::RequestContext& ctx = detail::context();
   const bool miss = outcome.source == ResultCache::Source::kMiss;
   const double sweep_ms = miss ? outcome.value->sweep_ms : 0.0;
-  if (image != nullptr) {
-    json out = api::plan_answer(outcome.value->result(), offset, image);
+  if (image != nullptr || plan.frame) {  // built per request: palm_px, pose_base
+    json out = api::plan_answer(outcome.value->result(), plan, image);
     out["timing_ms"] = {{"total", ms_since(ctx.start)}, {"sweep", sweep_ms}};
     out["cache"] = ctx.cache;
     out["request_id"] = ctx.id;
@@ -368,7 +373,7 @@ void Server::Impl::handle_scene(const Request& req, Response& res, const PlanInp
     }
     const bool hit = o.source == ResultCache::Source::kHit;
     if (!hit) source = "miss";
-    json part = api::plan_answer(o.value->result(), plans[k]->canonical.offset, &scene[k].image);
+    json part = api::plan_answer(o.value->result(), *plans[k], &scene[k].image);
     part["timing_ms"] = {{"total", total_ms}, {"sweep", hit ? 0.0 : o.value->sweep_ms}};
     part["cache"] = hit ? "hit" : "miss";
     part["request_id"] = ctx.id;
@@ -431,7 +436,7 @@ bool Server::Impl::answer_similar(Response& res, const api::PreparedPlan& plan,
       }
       cache.count_similar(ResultCache::SimilarOutcome::kHit);
       ctx.cache = "similar";
-      json out = api::plan_answer(verdict->result, plan.canonical.offset, image);
+      json out = api::plan_answer(verdict->result, plan, image);
       out["timing_ms"]["total"] = ms_since(ctx.start);
       out["cache"] = "similar";
       out["request_id"] = ctx.id;

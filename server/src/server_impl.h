@@ -165,8 +165,8 @@ struct Server::Impl {
                                        const std::optional<api::ShapeKey>& shape);
   /// 200 with the plan's answer: a polygon's from the stored bytes (gzip: the stored gzip
   /// member), an image's built by api::plan_answer.
-  void answer_plan(httplib::Response& res, const ResultCache::Outcome& outcome, Vec2 offset,
-                   const api::DecodedImage* image, bool gzip);
+  void answer_plan(httplib::Response& res, const ResultCache::Outcome& outcome,
+                   const api::PreparedPlan& plan, const api::DecodedImage* image, bool gzip);
   /// A scene: every part planned with the others as obstacles, one part per worker.
   void handle_scene(const httplib::Request& req, httplib::Response& res, const PlanInput& input);
   /// Each part's prepared plan; a part that cannot be prepared is a warning, or the scene's

@@ -1,6 +1,7 @@
 grasp_add_test(grasp_api_test
   SOURCES
     base64_test.cpp
+    frame_test.cpp
     media_type_test.cpp
     plan_input_test.cpp
     problem_test.cpp

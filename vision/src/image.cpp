@@ -654,16 +654,18 @@ DecodedImage decoded_image(const ImageObject& object) {
 
 namespace {
 
-/// The plan of an outline with the image plan's fields, in the canonical frame, and its offset.
+/// The plan of an outline with the image plan's fields, in the canonical frame, and what was
+/// planned.
 ApiResult<json> plan_outline(const Polygon& outline, const json& fields,
                              const std::vector<Polygon>& others, const Executor& exec,
-                             const StopPredicate& stop, const RequestLimits& limits, Vec2& offset) {
+                             const StopPredicate& stop, const RequestLimits& limits,
+                             PreparedPlan& prepared) {
   auto request = parse_plan_request(fields, outline, others, limits);
   if (!request) return request.error();
   auto plan = prepare_plan(*request);
   if (!plan) return plan.error();
-  offset = plan->canonical.offset;
-  return plan_prepared(*plan, exec, stop);
+  prepared = std::move(plan).value();
+  return plan_prepared(prepared, exec, stop);
 }
 
 /// One object's RESULT in the image frame, `others` (a scene's other parts) among its obstacles.
@@ -671,8 +673,8 @@ ApiResult<json> plan_object(const ImageObject& object, const json& fields,
                             const std::vector<Polygon>& others, const Executor& exec,
                             const StopPredicate& stop, const RequestLimits& limits) {
   const auto t0 = Clock::now();
-  Vec2 offset;
-  auto result = plan_outline(object.polygon_mm, fields, others, exec, stop, limits, offset);
+  PreparedPlan prepared;
+  auto result = plan_outline(object.polygon_mm, fields, others, exec, stop, limits, prepared);
   if (!result) {
     Problem p = result.error();
     if (p.pointer == kPolygonPointer) {
@@ -688,7 +690,7 @@ ApiResult<json> plan_object(const ImageObject& object, const json& fields,
     return p;
   }
   const DecodedImage image = decoded_image(object);
-  json out = plan_answer(*result, offset, &image);
+  json out = plan_answer(*result, prepared, &image);
   out["timing_ms"] = {{"total", ms_since(t0)}, {"sweep", (*result)["timing_ms"]["sweep"]}};
   return out;
 }

@@ -30,6 +30,7 @@
 
 #include "grasp/api/problem.h"
 #include "grasp/api/request.h"
+#include "grasp/api/service.h"
 #include "grasp/core/geometry.h"
 
 namespace grasp::api {
@@ -150,6 +151,11 @@ ApiResult<EvaluateInput> evaluate_input(const PlanBody& body, const ImageDecoder
 /// warnings before the plan's in "warnings", and "image": image->info (unless null). The caller
 /// adds its own "timing_ms" (and "cache", "request_id").
 nlohmann::json plan_answer(const nlohmann::json& canonical_result, Vec2 offset,
+                           const DecodedImage* image = nullptr);
+/// The same for a prepared plan's RESULT (offset: plan.canonical.offset), and with a "frame"
+/// "pose_base" in best and every alternative (add_poses_base: the plan's outline, its
+/// generator's start clearance).
+nlohmann::json plan_answer(const nlohmann::json& canonical_result, const PreparedPlan& plan,
                            const DecodedImage* image = nullptr);
 
 }  // namespace grasp::api

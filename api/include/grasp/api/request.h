@@ -26,6 +26,7 @@
 #include <string_view>
 #include <vector>
 
+#include "grasp/api/frame.h"
 #include "grasp/api/problem.h"
 #include "grasp/core/search.h"
 
@@ -45,6 +46,9 @@ struct PlanRequest {
   PlanParams params;               ///< validated
   double closure_mu = 0.5;  ///< "closure": {"mu"}: friction of the wrench-space metrics (>= 0)
   bool similar = true;      ///< "cache": {"similar"}: may be answered from a similar part
+  /// "frame": the work plane in the robot's base frame (frame.h): each grasp then also gives
+  /// "pose_base". Not part of the plan: the same plan, answered in one more frame.
+  std::optional<WorkFrame> frame;
 };
 
 struct EvaluateRequest {

@@ -74,6 +74,8 @@ struct PreparedPlan {
   /// "cache": {"similar"}: a results cache may answer from a similar part (api/similar.h).
   /// Not part of contour_hash: it changes where an answer may come from, not a full plan.
   bool similar = true;
+  /// "frame": answered with each grasp's "pose_base" too (frame.h); not part of contour_hash.
+  std::optional<WorkFrame> frame;
 };
 ApiResult<PreparedPlan> prepare_plan(const nlohmann::json& request,
                                      const RequestLimits& limits = {});
