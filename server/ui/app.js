@@ -504,7 +504,9 @@ function drawGrasp() {
     for (const p of [...(link.inner || []), ...(link.outer || [])]) points.push(P(p));
   }
   const image = state.result.image;
-  const backdrop = state.sent.kind === 'image' && image && image.width_px && image.pixels_per_mm;
+  // A calibrated camera's plan is in its work plane, not the picture's frame: no backdrop.
+  const backdrop = state.sent.kind === 'image' && image && image.width_px && image.pixels_per_mm &&
+    !image.camera;
   if (backdrop) {
     points.push([0, 0], [image.width_px / image.pixels_per_mm, image.height_px / image.pixels_per_mm]);
   }

@@ -490,7 +490,7 @@ ApiResult<Segmented> segment(std::string_view bytes, std::string_view declared_t
   if (options.camera) {
     if (auto fault = homography_fault(*options.camera, header->width_px, header->height_px)) {
       return make_problem(422, "invalid-argument",
-                          "/image/camera/homography is unusable for this picture: " + *fault,
+                          "the camera's homography is unusable for this picture: " + *fault,
                           "/image/camera/homography");
     }
   }
