@@ -47,6 +47,7 @@ grasp_add_library(grasp_server ALIAS grasp::server
     src/memory_return.cpp
     src/metrics.cpp
     src/peer_watch.cpp
+    src/exact_bodies.cpp
     src/prepared_plans.cpp
     src/problem_pages.cpp
     src/redis_cache.cpp

@@ -12,6 +12,7 @@
 #include "grasp/api/elapsed.h"
 #include "grasp/api/response.h"
 #include "grasp/api/service.h"
+#include "grasp/api/sha256.h"
 #include "grasp/api/similar.h"
 #include "grasp/core/shape_match.h"
 #include "grasp/render/render.h"
@@ -235,11 +236,13 @@ void Server::Impl::handle_plan(const Request& req, Response& res) {
   const auto deadline = ctx.start + std::chrono::milliseconds(ready->prepared->deadline_ms);
   const std::string client = req.remote_addr;  // never a client-sent header
   // Not held here: a similar part's grasps, re-verified on this outline, may answer instead.
+  if (ready->similar) return answer_exact_similar(res, *ready->similar);
   std::optional<api::ShapeKey> shape;
   if (!cache.find_local(plan.contour_hash)) {
     shape = api::shape_key(plan);
     if (config.similar_cache && api::similar_allowed(plan) &&
         answer_similar(res, plan, *shape, ready->image ? &*ready->image : nullptr, client)) {
+      remember_similar(*ready, res.body);
       return;
     }
   }
@@ -255,7 +258,13 @@ std::optional<Server::Impl::ReadyPlan> Server::Impl::ready_plan(const Request& r
       detail::media_type(req.get_header_value("Content-Type")) == "application/json";
   if (json_body) {
     if (PreparedPlans::EntryPtr prepared = prepared_plans.find(req.body))
-      return ReadyPlan{std::move(prepared), std::nullopt};
+      return ReadyPlan{std::move(prepared), std::nullopt, {}, nullptr};
+  }
+  // A byte-identical image body (with the same query) decoded before: no decoding again.
+  const std::string key = json_body ? std::string() : body_key(req);
+  if (!key.empty()) {
+    if (detail::ExactBodies::EntryPtr known = exact_bodies.find(key))
+      return ReadyPlan{known->prepared, known->image, key, known->similar};
   }
   auto input = read_plan_input(req);
   if (!input) {
@@ -279,7 +288,54 @@ std::optional<Server::Impl::ReadyPlan> Server::Impl::ready_plan(const Request& r
   auto prepared = std::make_shared<const PreparedPlans::Entry>(
       PreparedPlans::Entry{std::move(fresh), input->deadline_ms, std::move(tag)});
   if (json_body && !input->plan.image) prepared_plans.put(req.body, prepared);
-  return ReadyPlan{std::move(prepared), std::move(input->plan.image)};
+  if (!key.empty() && input->plan.image) {
+    exact_bodies.put(key, std::make_shared<const detail::ExactBodies::Entry>(
+                              detail::ExactBodies::Entry{prepared, *input->plan.image, nullptr}));
+  }
+  return ReadyPlan{std::move(prepared), std::move(input->plan.image), key, nullptr};
+}
+
+std::string Server::Impl::body_key(const Request& req) {
+  // Everything the answer depends on: the media type, the query, the bytes (or each part's).
+  std::string framed = detail::media_type(req.get_header_value("Content-Type"));
+  const auto field = [&](std::string_view text) {
+    framed += '\n';
+    framed += std::to_string(text.size());
+    framed += ':';
+    framed += text;
+  };
+  for (const auto& [name, value] : req.params) {
+    field(name);
+    field(value);
+  }
+  for (const auto& [name, part] : req.files) {
+    field(name);
+    field(part.content_type);
+    field(part.content);
+  }
+  field(req.body);
+  return api::sha256_hex(framed);
+}
+
+void Server::Impl::remember_similar(const ReadyPlan& ready, const std::string& answer) {
+  if (ready.body_key.empty() || !ready.image) return;
+  json stored = json::parse(answer, nullptr, false);
+  if (!stored.is_object()) return;
+  for (const char* per_request : {"timing_ms", "cache", "request_id"}) stored.erase(per_request);
+  exact_bodies.put(
+      ready.body_key,
+      std::make_shared<const detail::ExactBodies::Entry>(detail::ExactBodies::Entry{
+          ready.prepared, *ready.image, std::make_shared<const json>(std::move(stored))}));
+}
+
+void Server::Impl::answer_exact_similar(Response& res, const json& stored) {
+  detail::RequestContext& ctx = detail::context();
+  ctx.cache = "hit";
+  json out = stored;
+  out["timing_ms"] = {{"total", ms_since(ctx.start)}, {"sweep", 0.0}};
+  out["cache"] = ctx.cache;
+  out["request_id"] = ctx.id;
+  json_answer(res, 200, out);
 }
 
 ResultCache::Outcome Server::Impl::cached_or_swept(const Request& req,

@@ -14,6 +14,7 @@
 
 #include "connection_watchdog.h"
 #include "event_log.h"
+#include "exact_bodies.h"
 #include "fair_server.h"
 #include "grasp/api/plan_input.h"
 #include "grasp/api/problem.h"
@@ -156,7 +157,15 @@ struct Server::Impl {
   struct ReadyPlan {
     PreparedPlans::EntryPtr prepared;
     std::optional<api::DecodedImage> image;  ///< what the image gave; nullopt for a polygon
+    std::string body_key;  ///< an image body's exact_bodies key ("" for JSON bodies)
+    std::shared_ptr<const nlohmann::json> similar;  ///< the similar answer this body got before
   };
+  /// SHA-256 of an image or multipart body with its media type and query (exact_bodies' key).
+  static std::string body_key(const httplib::Request& req);
+  /// Keeps a similar hit's answer (its JSON text) for the repeat of its exact body.
+  void remember_similar(const ReadyPlan& ready, const std::string& answer);
+  /// The repeat of a body that got a similar hit: that answer again, an exact hit.
+  void answer_exact_similar(httplib::Response& res, const nlohmann::json& stored);
   /// nullopt when res is answered already: a problem, or a scene (handle_scene).
   std::optional<ReadyPlan> ready_plan(const httplib::Request& req, httplib::Response& res);
   /// The cached result of plan, or the one its sweep makes (this request leads or waits).
@@ -208,6 +217,7 @@ struct Server::Impl {
   Admission admission;
   ResultCache cache;
   PreparedPlans prepared_plans{1024, 4096};  ///< JSON plan bodies of up to 4 KB, prepared
+  detail::ExactBodies exact_bodies{256};     ///< image and multipart bodies, decoded and prepared
   Metrics metrics;
   /// malloc_trim after 8 MB of evictions or 64 sweeps (memory_return.h).
   detail::MemoryReturn memory_return{8u << 20, 64};

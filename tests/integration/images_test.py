@@ -10,6 +10,7 @@ mismatched images), against the real binaries on an ephemeral loopback port (gra
 
 import base64
 import json
+import random
 import sys
 
 import graspd_harness as gt
@@ -112,6 +113,25 @@ class ImageHook(ServerCase):
         self.assertEqual(self.g.request("GET", "/livez").status, 200)  # still serving
 
 
+def ppm_rectangle(x0, y0, seed, w=400, h=300, size=(280.0, 200.0)):
+    """A binary PPM of a dark rectangle (its corner at x0, y0 px, edges anti-aliased by area) on a
+    light background with +-3 grey levels of noise."""
+    rnd = random.Random(seed)
+    x1, y1 = x0 + size[0], y0 + size[1]
+
+    def cover(a, lo, hi):
+        return max(0.0, min(a + 1, hi) - max(a, lo))
+
+    out = bytearray()
+    for r in range(h):
+        cy = cover(r, y0, y1)
+        for c in range(w):
+            k = cy * cover(c, x0, x1)
+            v = max(0, min(255, round(235 * (1 - k) + 20 * k) + rnd.randint(-3, 3)))
+            out += bytes((v, v, v))
+    return b"P6 %d %d 255\n" % (w, h) + bytes(out)
+
+
 class Images(ServerCase):
     """graspd itself: real image decoding (api/image.h)."""
 
@@ -167,6 +187,30 @@ class Images(ServerCase):
         self.assertEqual(r.status, 200, r)
         bbox = r.json()["object"]["bbox"]
         self.assertAlmostEqual(max(bbox[2] - bbox[0], bbox[3] - bbox[1]), 60, delta=2)
+
+    def test_a_byte_identical_body_is_an_exact_hit_and_so_is_a_similar_hits_repeat(self):
+        a = ppm_rectangle(60.0, 50.0, seed=1)
+        b = ppm_rectangle(60.3, 50.2, seed=2)  # the same part seen again, a third of a pixel off
+        path = "/v1/grasps?pixels_per_mm=4&step_deg=10"
+        headers = {"Content-Type": "image/x-portable-pixmap"}
+        first = self.g.request("POST", path, a, headers)
+        self.assertEqual(first.status, 200, first)
+        self.assertEqual(first.json()["cache"], "miss")
+        again = self.g.request("POST", path, a, headers)
+        self.assertEqual(again.json()["cache"], "hit")
+        self.assertEqual(again.json()["best"], first.json()["best"])
+        self.assertEqual(again.json()["image"], first.json()["image"])
+        seen = self.g.request("POST", path, b, headers)
+        self.assertEqual(seen.status, 200, seen)
+        self.assertEqual(seen.json()["cache"], "similar")
+        repeat = self.g.request("POST", path, b, headers)
+        self.assertEqual(repeat.json()["cache"], "hit")
+        self.assertEqual(repeat.json()["similar"], seen.json()["similar"])
+        self.assertEqual(repeat.json()["best"], seen.json()["best"])
+        # Another query is another answer: the key holds it.
+        other = self.g.request("POST", path + "&alternatives=0", b, headers)
+        self.assertEqual(other.status, 200, other)
+        self.assertEqual(len(other.json()["alternatives"]), 0)
 
     def test_bad_images_get_their_statuses(self):
         png = read_shape_png("disc.png")
