@@ -73,3 +73,8 @@ target_link_libraries(similar_hits PRIVATE grasp::api grasp::vision grasp::rende
 target_compile_definitions(similar_hits PRIVATE GRASPD_PATH="$<TARGET_FILE:graspd>")
 add_dependencies(similar_hits graspd)
 grasp_warnings(similar_hits)
+
+# image_stage: vision::extract_object of 5 and 12 MP JPEG and PNG frames against a grey decode.
+add_executable(image_stage image_stage.cpp)
+target_link_libraries(image_stage PRIVATE grasp::vision opencv::core opencv::imgproc opencv::imgcodecs)
+grasp_warnings(image_stage)

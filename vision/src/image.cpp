@@ -93,7 +93,10 @@ ApiResult<cv::Mat> decode(std::string_view bytes, const ImageHeader& header) {
   try {
     const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8U,
                          const_cast<char*>(bytes.data()));  // read only
-    decoded = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
+    // A JPEG has no alpha: decoded straight to grey levels (libjpeg's luminance, without the
+    // colour conversion and chroma upsampling a colour decode does).
+    decoded = cv::imdecode(
+        buffer, header.format == ImageFormat::kJpeg ? cv::IMREAD_GRAYSCALE : cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
     return invalid_image(std::string(image_format_name(header.format)) +
                          " could not be decoded (corrupt or truncated): " + e.err);
