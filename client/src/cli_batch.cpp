@@ -34,9 +34,8 @@ bool is_image_file(const std::filesystem::path& p) {
 /// sorted.
 std::optional<std::vector<std::string>> batch_files(const Options& o, std::ostream& err) {
   std::vector<std::string> files;
-  const bool images =
-      o.image_options.contains("pixels_per_mm") || o.image_options.contains("fit_mm") ||
-      o.image_options.contains("camera");
+  const bool images = o.image_options.contains("pixels_per_mm") ||
+                      o.image_options.contains("fit_mm") || o.image_options.contains("camera");
   for (const std::string& arg : o.positional) {
     std::error_code ec;
     if (!std::filesystem::is_directory(arg, ec)) {
