@@ -23,6 +23,9 @@
 ///                                    1 x 1 image, a threshold that keeps nothing)
 ///   400/422 invalid-request /        image options of the wrong type / out of range
 ///           invalid-argument         (pointer under "/image")
+///   422     invalid-argument         a camera homography that is singular, not finite or badly
+///                                    conditioned over the picture (camera.h), at
+///                                    /image/camera/homography
 // clang-format on
 ///
 /// Extraction: grayscale (an alpha channel that is not fully opaque is the object mask); the
