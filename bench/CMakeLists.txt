@@ -91,3 +91,8 @@ add_executable(scene_bench scene_bench.cpp)
 target_link_libraries(scene_bench PRIVATE grasp::api grasp::vision grasp::render opencv::core
   opencv::imgcodecs opencv::imgproc)
 grasp_warnings(scene_bench)
+
+# image_stage: vision::extract_object of 5 and 12 MP JPEG and PNG frames against a grey decode.
+add_executable(image_stage image_stage.cpp)
+target_link_libraries(image_stage PRIVATE grasp::vision opencv::core opencv::imgproc opencv::imgcodecs)
+grasp_warnings(image_stage)

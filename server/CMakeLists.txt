@@ -76,6 +76,7 @@ grasp_add_library(grasp_server ALIAS grasp::server
     src/connection_watchdog.cpp
     src/content_type.cpp
     src/embedded_assets.cpp
+    src/exact_bodies.cpp
     src/entity_tag.cpp
     src/event_log.cpp
     src/fair_server.cpp

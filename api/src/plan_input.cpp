@@ -12,9 +12,9 @@ namespace {
 using nlohmann::json;
 
 /// Where each shorthand name goes (plan_input.h).
-constexpr std::array<std::string_view, 9> kShorthands = {"pixels_per_mm", "fit_mm",  "alternatives",
-                                                         "from_deg",      "to_deg",  "step_deg",
-                                                         "deadline_ms",   "objects", "order"};
+constexpr std::array<std::string_view, 10> kShorthands = {
+    "pixels_per_mm", "fit_mm",      "alternatives", "from_deg", "to_deg",
+    "step_deg",      "deadline_ms", "objects",      "order",    "camera"};
 
 /// The shorthand names whose values are words, not numbers.
 bool text_shorthand(std::string_view name) {
@@ -26,7 +26,7 @@ bool text_shorthand(std::string_view name) {
 std::optional<Problem> apply_shorthand(std::string_view name, json value, json& request,
                                        json& image_options, std::string_view where) {
   json* target = &request;
-  if (name == "pixels_per_mm" || name == "fit_mm" || text_shorthand(name)) {
+  if (name == "pixels_per_mm" || name == "fit_mm" || name == "camera" || text_shorthand(name)) {
     target = &image_options;
   } else if (name == "from_deg" || name == "to_deg" || name == "step_deg") {
     json& search = request["search"];
@@ -60,6 +60,13 @@ void add_palm_px(json& grasp, double pixels_per_mm) {
   const json& palm = grasp.at("palm");
   grasp["palm_px"] = json::array(
       {palm.at("x").get<double>() * pixels_per_mm, palm.at("y").get<double>() * pixels_per_mm});
+}
+
+/// "palm_px" through a camera's inverse map.
+void add_palm_px(json& grasp, const std::function<Vec2(Vec2)>& mm_to_px) {
+  const json& palm = grasp.at("palm");
+  const Vec2 px = mm_to_px({palm.at("x").get<double>(), palm.at("y").get<double>()});
+  grasp["palm_px"] = json::array({px.x, px.y});
 }
 
 const FormPart* find_part(const std::vector<FormPart>& parts, std::string_view name) {
@@ -176,9 +183,16 @@ ApiResult<PlanBody> read_raw_image_body(
       return make_problem(400, "invalid-request",
                           "query parameter " + name + " is given more than once");
     }
-    // objects=all|largest and order=q|clearing are words; every other parameter is a number.
+    // objects=all|largest and order=q|clearing are words, camera a JSON object; every other
+    // parameter is a number.
     const json value = text_shorthand(name) ? json(text) : json::parse(text, nullptr, false);
-    if (!text_shorthand(name) && !value.is_number()) {
+    if (name == "camera" && !value.is_object()) {
+      return make_problem(400, "invalid-request",
+                          "query parameter camera must be a JSON object, e.g. "
+                          "camera={\"homography\":[[...],[...],[...]]} (URL-encoded), got \"" +
+                              text + "\"");
+    }
+    if (!text_shorthand(name) && name != "camera" && !value.is_number()) {
       return make_problem(400, "invalid-request",
                           "query parameter " + name + " must be a number, got \"" + text + "\"");
     }
@@ -264,7 +278,10 @@ json plan_answer(const json& canonical_result, Vec2 offset, const DecodedImage* 
   json out = translate_result(canonical_result, offset);
   if (const auto o = out.find("object"); o != out.end() && o->is_object()) o->erase("polygon");
   if (image == nullptr) return out;
-  if (image->pixels_per_mm > 0) {
+  if (image->mm_to_px) {
+    add_palm_px(out.at("best"), image->mm_to_px);
+    for (json& g : out.at("alternatives")) add_palm_px(g, image->mm_to_px);
+  } else if (image->pixels_per_mm > 0) {
     add_palm_px(out.at("best"), image->pixels_per_mm);
     for (json& g : out.at("alternatives")) add_palm_px(g, image->pixels_per_mm);
   }
@@ -272,6 +289,17 @@ json plan_answer(const json& canonical_result, Vec2 offset, const DecodedImage* 
   for (const json& w : out.value("warnings", json::array())) warnings.push_back(w);
   out["warnings"] = std::move(warnings);
   if (!image->info.is_null()) out["image"] = image->info;
+  return out;
+}
+
+json plan_answer(const json& canonical_result, const PreparedPlan& plan,
+                 const DecodedImage* image) {
+  json out = plan_answer(canonical_result, plan.canonical.offset, image);
+  if (plan.frame) {
+    Polygon outline = plan.canonical.contour;
+    for (Vec2& v : outline) v = v + plan.canonical.offset;
+    add_poses_base(out, *plan.frame, outline, plan.params.generator.start_clearance_mm);
+  }
   return out;
 }
 

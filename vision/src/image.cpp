@@ -93,7 +93,10 @@ ApiResult<cv::Mat> decode(std::string_view bytes, const ImageHeader& header) {
   try {
     const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8U,
                          const_cast<char*>(bytes.data()));  // read only
-    decoded = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
+    // A JPEG has no alpha: decoded straight to grey levels (libjpeg's luminance, without the
+    // colour conversion and chroma upsampling a colour decode does).
+    decoded = cv::imdecode(
+        buffer, header.format == ImageFormat::kJpeg ? cv::IMREAD_GRAYSCALE : cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
     return invalid_image(std::string(image_format_name(header.format)) +
                          " could not be decoded (corrupt or truncated): " + e.err);
@@ -342,11 +345,18 @@ std::optional<Problem> ImageOptions::validate() const {
   auto bad = [&](const char* field, std::string detail) {
     errors.push_back({std::string("/image/") + field, std::move(detail), 422});
   };
-  if (pixels_per_mm.has_value() == fit_mm.has_value()) {
+  if (camera && (pixels_per_mm || fit_mm)) {
+    bad("camera", "give the image scale once: camera, pixels_per_mm or fit_mm");
+  } else if (!camera && pixels_per_mm.has_value() == fit_mm.has_value()) {
     bad(pixels_per_mm ? "fit_mm" : "pixels_per_mm",
         pixels_per_mm ? "give pixels_per_mm or fit_mm, not both"
-                      : "give the image scale: pixels_per_mm (px per mm) or fit_mm (the object's "
-                        "longer side, mm)");
+                      : "give the image scale: pixels_per_mm (px per mm), fit_mm (the object's "
+                        "longer side, mm) or camera (a homography from pixels to mm)");
+  }
+  if (camera) {
+    if (auto fault = matrix_fault(*camera)) {
+      bad("camera/homography", "/image/camera/homography is unusable: " + *fault);
+    }
   }
   if (pixels_per_mm && !(*pixels_per_mm > 0 && *pixels_per_mm <= 1000)) {
     bad("pixels_per_mm", "/image/pixels_per_mm must be in (0, 1000], got " + num(*pixels_per_mm));
@@ -373,16 +383,72 @@ std::optional<Problem> ImageOptions::validate() const {
   return problem_from_field_errors(std::move(errors));
 }
 
+namespace {
+
+/// "camera": {"homography": [[3], [3], [3]]} or {"pixels_per_mm", "origin_px", "rotation_deg"}.
+std::optional<Homography> camera_from_json(const api::detail::ObjectReader& r) {
+  if (r.find("camera") == nullptr) return std::nullopt;
+  const api::detail::ObjectReader c =
+      r.object("camera", {"homography", "pixels_per_mm", "origin_px", "rotation_deg"});
+  if (!c.present()) return std::nullopt;
+  api::detail::Errors& errors = r.errors();
+  const bool homography = c.find("homography") != nullptr;
+  const bool square_on_camera = c.find("pixels_per_mm") != nullptr;
+  if (homography == square_on_camera ||
+      (homography && (c.find("origin_px") != nullptr || c.find("rotation_deg") != nullptr))) {
+    errors.shape(r.pointer("camera"),
+                 r.pointer("camera") +
+                     " must be {\"homography\": [[h11, h12, h13], [h21, h22, h23], [h31, h32, "
+                     "h33]]} (pixels to mm) or {\"pixels_per_mm\": p, \"origin_px\": [x, y], "
+                     "\"rotation_deg\": a}");
+    return std::nullopt;
+  }
+  if (homography) {
+    const json& rows = *c.find("homography");
+    const std::string ptr = c.pointer("homography");
+    if (!rows.is_array() || rows.size() != 3) {
+      errors.shape(ptr, ptr +
+                            " must be 3 rows of 3 numbers, pixels to mm (OpenCV's "
+                            "findHomography of pixel and plane points)");
+      return std::nullopt;
+    }
+    Homography out;
+    bool ok = true;
+    for (std::size_t k = 0; k < 3; ++k) {
+      ok = api::detail::read_numbers(rows[k], api::detail::pointer_join(ptr, k), errors,
+                                     std::span<double>(out.h.data() + 3 * k, 3), "a row of 3") &&
+           ok;
+    }
+    if (!ok) return std::nullopt;
+    return out;
+  }
+  double ppm = 0, rotation = 0;
+  std::array<double, 2> origin = {0, 0};
+  bool ok = c.number("pixels_per_mm", ppm);
+  if (c.find("origin_px") != nullptr) ok = c.numbers("origin_px", origin, "an [x, y] pair") && ok;
+  if (c.find("rotation_deg") != nullptr) ok = c.number("rotation_deg", rotation) && ok;
+  if (!ok) return std::nullopt;
+  if (!(ppm > 0 && ppm <= 1000)) {
+    errors.value(c.pointer("pixels_per_mm"),
+                 c.pointer("pixels_per_mm") + " must be in (0, 1000], got " + num(ppm));
+    return std::nullopt;
+  }
+  return square_on(ppm, {origin[0], origin[1]}, rotation);
+}
+
+}  // namespace
+
 ApiResult<ImageOptions> image_options_from_json(const json& j, const ImageOptions& defaults,
                                                 const std::string& pointer) {
   api::detail::Errors errors;
   const api::detail::ObjectReader r(&j, pointer, errors,
-                                    {"pixels_per_mm", "fit_mm", "polarity", "threshold",
+                                    {"pixels_per_mm", "fit_mm", "camera", "polarity", "threshold",
                                      "min_speck_px", "max_pixels", "objects", "order"});
   ImageOptions out = defaults;
   double v = 0;
   if (r.number("pixels_per_mm", v)) out.pixels_per_mm = v;
   if (r.number("fit_mm", v)) out.fit_mm = v;
+  if (auto camera = camera_from_json(r)) out.camera = *camera;
   std::string polarity;
   if (r.choice("polarity", {"auto", "dark_on_light", "light_on_dark"}, polarity)) {
     out.polarity = polarity == "dark_on_light"   ? Polarity::kDarkOnLight
@@ -430,6 +496,13 @@ ApiResult<Segmented> segment(std::string_view bytes, std::string_view declared_t
   if (auto p = options.validate()) return *p;
   auto header = read_image_header(bytes, declared_type, options.max_pixels);
   if (!header) return header.error();
+  if (options.camera) {
+    if (auto fault = homography_fault(*options.camera, header->width_px, header->height_px)) {
+      return make_problem(422, "invalid-argument",
+                          "the camera's homography is unusable for this picture: " + *fault,
+                          "/image/camera/homography");
+    }
+  }
   auto decoded = decode(bytes, *header);
   if (!decoded) return decoded.error();
   Segmented out;
@@ -453,6 +526,17 @@ ApiResult<Segmented> segment(std::string_view bytes, std::string_view declared_t
   return out;
 }
 
+/// An outline in pixels mapped through the camera onto the work plane (mm); sets the object's
+/// camera and its local scale at the outline's centroid.
+Polygon on_plane(const Homography& camera, const Polygon& px, ImageObject& object) {
+  object.camera = camera;
+  object.pixels_per_mm = pixels_per_mm_at(camera, area_centroid(px));
+  Polygon mm;
+  mm.reserve(px.size());
+  for (const Vec2& v : px) mm.push_back(camera.apply(v));
+  return mm;
+}
+
 /// One region's object: its sub-pixel outline (or the pixel one where that is not simple), in mm
 /// at ppm (0: fit_mm on this region's outline), its border warning.
 ImageObject object_of(const Segmented& seg, const Region& region, const ImageOptions& options,
@@ -462,6 +546,7 @@ ImageObject object_of(const Segmented& seg, const Region& region, const ImageOpt
       seg.gray, seg.mask, region.contour, out.polarity == Polarity::kLightOnDark,
       options.threshold ? std::optional<double>(*options.threshold + 0.5) : std::nullopt);
   const auto to_mm = [&](const Polygon& px) {
+    if (options.camera) return on_plane(*options.camera, px, out);
     out.pixels_per_mm = ppm > 0                 ? ppm
                         : options.pixels_per_mm ? *options.pixels_per_mm
                                                 : longer_side(px) / *options.fit_mm;
@@ -526,7 +611,9 @@ ApiResult<std::vector<ImageObject>> extract_objects(std::string_view bytes,
   return out;
 }
 
-json image_info_json(const ImageObject& o) {
+namespace {
+
+json info_fields(const ImageObject& o) {
   return {{"format", image_format_name(o.header.format)},
           {"width_px", o.header.width_px},
           {"height_px", o.header.height_px},
@@ -539,8 +626,33 @@ json image_info_json(const ImageObject& o) {
           {"polygon", polygon_json(o.polygon_mm)}};
 }
 
+}  // namespace
+
+json image_info_json(const ImageObject& o) {
+  json out = info_fields(o);
+  if (o.camera) {
+    const Vec2 centre{0.5 * o.header.width_px, 0.5 * o.header.height_px};
+    const Homography h = normalised(*o.camera, centre);
+    json rows = json::array();
+    for (int r = 0; r < 3; ++r) rows.push_back({h.h[3 * r], h.h[3 * r + 1], h.h[3 * r + 2]});
+    out["camera"] = {{"homography", std::move(rows)},
+                     {"condition_number",
+                      normalised_condition(*o.camera, o.header.width_px, o.header.height_px)}};
+  }
+  return out;
+}
+
 DecodedImage decoded_image(const ImageObject& object) {
-  return {object.polygon_mm, image_info_json(object), object.pixels_per_mm, object.warnings, {}};
+  DecodedImage out;
+  out.polygon_mm = object.polygon_mm;
+  out.info = image_info_json(object);
+  out.pixels_per_mm = object.pixels_per_mm;
+  out.warnings = object.warnings;
+  if (object.camera) {
+    out.pixels_per_mm = 0;
+    out.mm_to_px = [to_px = inverse(*object.camera)](Vec2 mm) { return to_px.apply(mm); };
+  }
+  return out;
 }
 
 namespace {
@@ -559,16 +671,18 @@ Problem image_problem(Problem p, const ImageObject& object) {
   return p;
 }
 
-/// The plan of an outline with the image plan's fields, in the canonical frame, and its offset.
+/// The plan of an outline with the image plan's fields, in the canonical frame, and what was
+/// planned.
 ApiResult<json> plan_outline(const Polygon& outline, const json& fields,
                              const std::vector<Polygon>& others, const Executor& exec,
-                             const StopPredicate& stop, const RequestLimits& limits, Vec2& offset) {
+                             const StopPredicate& stop, const RequestLimits& limits,
+                             PreparedPlan& prepared) {
   auto request = parse_plan_request(fields, outline, others, limits);
   if (!request) return request.error();
   auto plan = prepare_plan(*request);
   if (!plan) return plan.error();
-  offset = plan->canonical.offset;
-  return plan_prepared(*plan, exec, stop);
+  prepared = std::move(plan).value();
+  return plan_prepared(prepared, exec, stop);
 }
 
 /// One object's RESULT in the image frame, `others` (a scene's other parts) among its obstacles.
@@ -576,11 +690,11 @@ ApiResult<json> plan_object(const ImageObject& object, const json& fields,
                             const std::vector<Polygon>& others, const Executor& exec,
                             const StopPredicate& stop, const RequestLimits& limits) {
   const auto t0 = Clock::now();
-  Vec2 offset;
-  auto result = plan_outline(object.polygon_mm, fields, others, exec, stop, limits, offset);
+  PreparedPlan prepared;
+  auto result = plan_outline(object.polygon_mm, fields, others, exec, stop, limits, prepared);
   if (!result) return image_problem(result.error(), object);
   const DecodedImage image = decoded_image(object);
-  json out = plan_answer(*result, offset, &image);
+  json out = plan_answer(*result, prepared, &image);
   out["timing_ms"] = {{"total", ms_since(t0)}, {"sweep", (*result)["timing_ms"]["sweep"]}};
   return out;
 }
@@ -649,6 +763,17 @@ ApiResult<json> plan_image(std::string_view bytes, std::string_view declared_typ
   }
 }
 
+namespace {
+
+/// A camera problem found while extracting, its pointer where the decoder's options are.
+Problem under_object(Problem p) {
+  constexpr std::string_view kCamera = "/image/camera";
+  if (p.pointer.rfind(kCamera, 0) == 0) p.pointer = "/object" + p.pointer.substr(6);
+  return p;
+}
+
+}  // namespace
+
 ImageDecoder image_decoder(std::int64_t max_pixels, std::size_t max_objects) {
   return [max_pixels, max_objects](const ImageInput& in) -> ApiResult<DecodedImage> {
     ImageOptions defaults;
@@ -658,14 +783,14 @@ ImageDecoder image_decoder(std::int64_t max_pixels, std::size_t max_objects) {
     if (!o) return o.error();
     if (o->all_objects) {
       auto all = extract_objects(in.bytes, in.media_type, *o, max_objects);
-      if (!all) return all.error();
+      if (!all) return under_object(all.error());
       DecodedImage out = decoded_image(all->front());
       for (const ImageObject& part : *all) out.objects.push_back(decoded_image(part));
       out.order = o->order;
       return out;
     }
     auto object = extract_object(in.bytes, in.media_type, *o);
-    if (!object) return object.error();
+    if (!object) return under_object(object.error());
     return decoded_image(*object);
   };
 }
