@@ -11,6 +11,7 @@ grasp_add_test(grasp_core_test
     raster_test.cpp
     refine_test.cpp
     search_test.cpp
+    curve_hash_test.cpp
     shape_match_test.cpp
   DEPS grasp::core Threads::Threads)
 # clearance_test.cpp tests a private header of the core.
