@@ -73,3 +73,11 @@ target_link_libraries(similar_hits PRIVATE grasp::api grasp::vision grasp::rende
 target_compile_definitions(similar_hits PRIVATE GRASPD_PATH="$<TARGET_FILE:graspd>")
 add_dependencies(similar_hits graspd)
 grasp_warnings(similar_hits)
+
+# clutter: fitted starts and the free-space search on a 2 x 4 tray of MPEG-7 parts, before and
+# after (bench/README.md, docs/method.md); not a test.
+add_executable(clutter clutter.cpp)
+target_include_directories(clutter PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+target_link_libraries(clutter PRIVATE grasp::core grasp::vision grasp_camera_capture Threads::Threads)
+target_compile_definitions(clutter PRIVATE GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+grasp_warnings(clutter)

@@ -4,6 +4,7 @@ grasp_add_library(grasp_core ALIAS grasp::core
     src/closure.cpp
     src/counter_fast.cpp
     src/counter_literal.cpp
+    src/free_space_search.cpp
     src/generator.cpp
     src/geometry.cpp
     src/hand.cpp

@@ -324,7 +324,9 @@ json grasp_json(const Grasp& g, const Planner& planner, const ClosureFrame* clos
       {"enveloping", g.enveloping},
       {"converged", g.converged},
       {"iterations", g.iterations},
-      {"start", g.from_replan ? "replan" : "sweep"},
+      {"start", g.from_free_space ? "free_space"
+                : g.from_replan   ? "replan"
+                                  : "sweep"},
       {"refinement", refinement_json(g.refinement)},
       {"links", links}};
   if (closure != nullptr && closure->outline != nullptr)
@@ -353,13 +355,19 @@ std::vector<std::string> result_warnings(const SearchResult& result, const Plann
   const HandModel& hand = planner.params().hand;
   const Box& b = planner.object().bbox;
   if (!planner.near_obstacles().empty()) {
+    const FreeSpaceReport& fs = result.free_space;
+    const std::string looked =
+        fs.ran ? "; a search of " + std::to_string(fs.sampled) + " palm poses sampled around it (" +
+                     std::to_string(fs.runs) +
+                     " of them clear of the obstacles, each closed by the generator) found none "
+                     "either"
+               : "";
     out.emplace_back(
         "no enveloping grasp: at no approach angle do the palm, the index finger and the thumb all "
         "touch the object (the best grasp touches " +
         (touching.empty() ? std::string("nothing") : touching) + ") clear of the " +
-        std::to_string(planner.near_obstacles().size()) +
-        " obstacles near it: the open hand meets them before it closes on the part at most "
-        "approaches (docs/method.md, \"Obstacles\"); give the part more room");
+        std::to_string(planner.near_obstacles().size()) + " obstacles near it" + looked +
+        " (docs/method.md, \"Obstacles\"); give the part more room");
     return out;
   }
   char buf[640];

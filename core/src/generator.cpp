@@ -7,6 +7,7 @@
 #include <mutex>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "clearance.h"
 #include "counters.h"
@@ -33,6 +34,7 @@ MaybeError GeneratorParams::validate() const {
       {"gain_recovery", gain_recovery, 1, 2},
       {"start_clearance_mm", start_clearance_mm, 0, 1e3},
       {"advance_max_steps", advance_max_steps, 1, 1e4},
+      {"fit_clearance_mm", fit_clearance_mm, 0, 20},
   };
   for (const Field& f : fields) {
     if (!std::isfinite(f.value) || f.value < f.lo || f.value > f.hi) {
@@ -478,7 +480,84 @@ struct Loop {
 }  // namespace
 
 Grasp GraspGenerator::run(double approach_deg) const {
-  return run_from(start_pose(approach_deg));
+  return run_from(start_for(approach_deg));
+}
+
+HandPose GraspGenerator::start_for(double approach_deg) const {
+  HandPose flat = start_pose(approach_deg);
+  if (obstacles_ == nullptr || !params_.fit_starts) return flat;
+  if (clear_of_obstacles(place_links(hand_, flat))) return flat;
+  return fitted_start(approach_deg).value_or(flat);
+}
+
+namespace {
+
+/// Palm offsets of a fitted start (toward the object, along the palm; mm), smallest first.
+std::vector<Vec2> fit_offsets(double reach_mm) {
+  constexpr double kStep = 2.5, kAlong = 20.0;
+  std::vector<Vec2> out;
+  for (double d = 0; d <= reach_mm + 1e-9; d += kStep) {
+    for (double s = -kAlong; s <= kAlong + 1e-9; s += kStep) out.push_back({d, s});
+  }
+  std::stable_sort(out.begin(), out.end(), [](Vec2 a, Vec2 b) {
+    const double na = a.x * a.x + a.y * a.y, nb = b.x * b.x + b.y * b.y;
+    if (na != nb) return na < nb;
+    return a.x > b.x;  // toward the object before along the palm; then -s before +s
+  });
+  return out;
+}
+
+}  // namespace
+
+std::optional<HandPose> GraspGenerator::fit_fingers(HandPose pose, double index_from_deg,
+                                                    double thumb_from_deg) const {
+  constexpr double kCurlStep = 7.5;
+  const ClearanceMap& map = clearance();
+  const double need = params_.fit_clearance_mm, h = hand_.strip_mm;
+  // A part is clear: its strips `need` from everything on the map, no obstacle polygon met.
+  const auto clear = [&](const std::array<LinkFrame, kLinkCount>& links,
+                         std::initializer_list<int> chain) {
+    if (chain_clearance(map, links, chain, h, need) <= need) return false;
+    for (int n : chain) {
+      if (obstacle_overlaps(links[static_cast<size_t>(n)])) return false;
+    }
+    return true;
+  };
+  const auto set_curl = [&](std::initializer_list<int> chain, double t) {
+    for (int n : chain) {
+      const auto k = static_cast<size_t>(n);
+      pose.joint_deg[k] = std::clamp(t, hand_.joint_min_deg[k], hand_.joint_max_deg[k]);
+    }
+  };
+  // The first clear curl (all of a finger's joints at one angle) from `from` up, then down.
+  const auto curl = [&](std::initializer_list<int> chain, double from) {
+    const int k0 = static_cast<int>(std::floor(std::clamp(from, 0.0, 90.0) / kCurlStep + 1e-9));
+    const int top = static_cast<int>(std::floor(90.0 / kCurlStep + 1e-9));
+    for (int k = k0; k <= top; ++k) {
+      set_curl(chain, k * kCurlStep);
+      if (clear(place_links(hand_, pose), chain)) return true;
+    }
+    for (int k = k0 - 1; k >= 0; --k) {
+      set_curl(chain, k * kCurlStep);
+      if (clear(place_links(hand_, pose), chain)) return true;
+    }
+    return false;
+  };
+  if (!clear(place_links(hand_, pose), {kPalm})) return std::nullopt;
+  if (!curl({0, 1, 2}, index_from_deg) || !curl({4, 5}, thumb_from_deg)) return std::nullopt;
+  return pose;
+}
+
+std::optional<HandPose> GraspGenerator::fitted_start(double approach_deg) const {
+  const double distance = start_distance_mm();
+  const Vec2 u = unit_deg(approach_deg), along = rot90(u);
+  for (const Vec2 off : fit_offsets(distance - radius_ * 0.25)) {
+    HandPose pose = start_pose(approach_deg);
+    pose.palm = -(distance - off.x) * u + off.y * along;
+    if (norm(pose.palm) > distance) continue;  // the generator would pull it back at once
+    if (auto fitted = fit_fingers(pose, 0, 0)) return fitted;
+  }
+  return std::nullopt;
 }
 
 Grasp GraspGenerator::run_from(const HandPose& start,

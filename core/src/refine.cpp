@@ -259,6 +259,7 @@ Grasp refine_grasp(const RefineContext& ctx, const Grasp& start, double cap,
   out.iterations = start.iterations;
   out.gains = start.gains;
   out.from_replan = start.from_replan;
+  out.from_free_space = start.from_free_space;
   out.refinement = {true, start.quality.q, std::min(start.q_robust, cap), search.evaluations(),
                     search.accepted()};
   return out;

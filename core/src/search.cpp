@@ -8,6 +8,7 @@
 #include <numeric>
 #include <string>
 
+#include "free_space_search.h"
 #include "refine.h"
 
 namespace grasp {
@@ -41,6 +42,16 @@ MaybeError RefineParams::validate() const {
   }
   if (!std::isfinite(max_gain) || max_gain < 0 || max_gain > 10) {
     return Error{ErrorCode::kInvalidArgument, "refinement max_gain must be within [0, 10]"};
+  }
+  return std::nullopt;
+}
+
+MaybeError FreeSpaceParams::validate() const {
+  if (!std::isfinite(below_q) || below_q < 0 || below_q > 1 || samples < 0 || samples > 100000 ||
+      refine_grasps < 0 || refine_grasps > 64) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "the free-space search needs below_q within [0, 1], samples within [0, 100000] "
+                 "and refine_grasps within [0, 64]"};
   }
   return std::nullopt;
 }
@@ -114,6 +125,7 @@ MaybeError SearchParams::validate() const {
                      num(robust_replan_turn_deg)};
   }
   if (auto p = refine.validate()) return p;
+  if (auto p = free_space.validate()) return p;
   return std::nullopt;
 }
 
@@ -397,6 +409,7 @@ Grasp Planner::refine_with(const detail::RefineContext& ctx, const Grasp& start_
   start.iterations = start_caller_frame.iterations;
   start.gains = start_caller_frame.gains;
   start.from_replan = start_caller_frame.from_replan;
+  start.from_free_space = start_caller_frame.from_free_space;
   return to_caller(detail::refine_grasp(ctx, start, detail::kNoCap, stop));
 }
 
@@ -512,7 +525,19 @@ Result<SearchResult> Planner::search(const Executor& exec, const StopPredicate& 
   if (sp.refine.enabled && !refine_chosen(all, cap, exec, stop)) {
     return Error{ErrorCode::kCancelled, "search stopped while refining the chosen grasps"};
   }
-  const std::vector<size_t> chosen = choose(all, sp);
+  std::vector<size_t> chosen = choose(all, sp);
+  const Grasp& top = all[chosen.front()];
+  if (sp.free_space.enabled && !near_.empty() &&
+      (!top.feasible || !top.enveloping || top.quality.q < sp.free_space.below_q)) {
+    // No good enveloping grasp between the obstacles: the free-space search (docs/method.md).
+    detail::FreeSpaceOutcome fs = detail::free_space_search(refine_context(), exec, stop);
+    if (fs.cancelled) {
+      return Error{ErrorCode::kCancelled, "search stopped in the free-space search"};
+    }
+    out.free_space = fs.report;
+    all.insert(all.end(), fs.grasps.begin(), fs.grasps.end());
+    chosen = choose(all, sp);
+  }
   out.best = to_caller(all[chosen.front()]);
   for (size_t k = 1; k < chosen.size(); ++k) out.alternatives.push_back(to_caller(all[chosen[k]]));
   return out;

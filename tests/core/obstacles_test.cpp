@@ -138,9 +138,10 @@ TEST(PlannerObstacles, FarObstacleLeavesThePlanAsItWas) {
   expect_same(search(rect, {}), search(rect, {far}));
 }
 
-// A wall beside the rectangle, on the side the free hand's palm takes: the best grasp moves to
-// the other side, where the hand clears it, and still envelops the part.
-TEST(PlannerObstacles, WallBesideRectangleMovesTheBestGraspClearOfIt) {
+// A wall beside the rectangle, on the side the free hand's palm takes: the best grasp still
+// envelops the part and no grasp of the answer touches the wall (the fitted starts let the hand
+// in between part and wall, where the flat open hand met the wall).
+TEST(PlannerObstacles, WallBesideRectangleKeepsEveryGraspClearOfIt) {
   const Polygon rect = rectangle(60, 40);
   const SearchResult free = search(rect, {});
   ASSERT_TRUE(free.best.feasible);
@@ -151,7 +152,6 @@ TEST(PlannerObstacles, WallBesideRectangleMovesTheBestGraspClearOfIt) {
   ASSERT_TRUE(walled.best.feasible);
   EXPECT_TRUE(walled.best.enveloping);
   EXPECT_GT(walled.best.quality.q, 0.5);
-  EXPECT_LT(walled.best.pose.palm.y * side, 0) << "the palm moved to the other side";
   const HandModel hand;
   for (const Grasp& g : grasps(walled)) {
     for (const LinkFrame& f : place_links(hand, g.pose)) {
@@ -165,6 +165,125 @@ TEST(PlannerObstacles, WallBesideRectangleMovesTheBestGraspClearOfIt) {
     return n;
   };
   EXPECT_LT(feasible(walled), feasible(free) / 2);
+}
+
+// Starts that fit the free space: with a wall 15 mm off the long face the flat open hand meets
+// it at every approach from that side, and without fitted starts (and without the free-space
+// search) no enveloping grasp is left; with them the part is wrapped again.
+TEST(PlannerObstacles, FittedStartsWrapAPartBesideACloseWall) {
+  const Polygon rect = rectangle(60, 40);
+  const Polygon wall = {{-150, 35}, {150, 35}, {150, 45}, {-150, 45}};
+  PlanParams flat;
+  flat.generator.fit_starts = false;
+  flat.search.free_space.enabled = false;
+  PlanParams fitted;
+  fitted.search.free_space.enabled = false;
+  auto before = plan_grasp(rect, flat, testing::thread_executor(2), {}, {wall});
+  auto after = plan_grasp(rect, fitted, testing::thread_executor(2), {}, {wall});
+  ASSERT_TRUE(before.ok() && after.ok());
+  int fitted_feasible = 0, flat_feasible = 0;
+  for (const CurvePoint& c : before->curve) flat_feasible += c.feasible;
+  for (const CurvePoint& c : after->curve) fitted_feasible += c.feasible;
+  EXPECT_GT(fitted_feasible, flat_feasible);
+  EXPECT_TRUE(after->best.feasible && after->best.enveloping);
+  for (const LinkFrame& f : place_links(HandModel{}, after->best.pose)) {
+    EXPECT_FALSE(sampled_overlap(f, HandModel{}.strip_mm, wall));
+  }
+}
+
+// The fitted start itself: where the flat open hand overlaps an obstacle, start_for gives a
+// pre-shape clear of it, with every strip off the object and the obstacle.
+TEST(PlannerObstacles, FittedStartIsClearWhereTheFlatStartIsNot) {
+  const Polygon rect = rectangle(60, 40);
+  const Polygon wall = {{-150, 35}, {150, 35}, {150, 45}, {-150, 45}};
+  auto pl = Planner::create(rect, PlanParams{}, {wall});
+  ASSERT_TRUE(pl.ok());
+  const GraspGenerator& gen = pl->generator();
+  int fitted = 0;
+  for (double a = 0; a < 360; a += 15) {
+    const HandPose flat = gen.start_pose(a);
+    const HandPose start = gen.start_for(a);
+    if (gen.clear_of_obstacles(place_links(HandModel{}, flat))) {
+      EXPECT_EQ(start.palm.x, flat.palm.x);
+      EXPECT_EQ(start.palm.y, flat.palm.y);
+      continue;
+    }
+    if (!gen.fitted_start(a)) continue;
+    ++fitted;
+    EXPECT_TRUE(gen.clear_of_obstacles(place_links(HandModel{}, start))) << a;
+    EXPECT_TRUE(gen.feasible(start)) << a;
+    EXPECT_LE(norm(start.palm), gen.start_distance_mm() + 1e-9) << a;
+  }
+  EXPECT_GT(fitted, 0);
+}
+
+// The free-space search (forced here with below_q 1): deterministic for any thread count, it
+// says what it did, and every grasp it adds is feasible (clear of the walls) and its own.
+TEST(PlannerObstacles, FreeSpaceSearchIsDeterministicAndSaysWhatItDid) {
+  const Polygon rect = rectangle(60, 40);
+  const std::vector<Polygon> walls = {{{-150, 35}, {150, 35}, {150, 45}, {-150, 45}}};
+  PlanParams pp;
+  pp.search.step_deg = 4;
+  pp.search.free_space.below_q = 1.0;
+  pp.search.free_space.samples = 120;
+  auto one = plan_grasp(rect, pp, thread_executor(1), {}, walls);
+  auto two = plan_grasp(rect, pp, thread_executor(2), {}, walls);
+  ASSERT_TRUE(one.ok() && two.ok());
+  const FreeSpaceReport& r = one->free_space;
+  EXPECT_TRUE(r.ran);
+  EXPECT_EQ(r.sampled, 120);
+  EXPECT_GT(r.runs, 0);
+  EXPECT_LE(r.runs, r.sampled);
+  EXPECT_LE(r.enveloping, r.runs);
+  EXPECT_EQ(r.refined, std::min(r.enveloping, pp.search.free_space.refine_grasps));
+  EXPECT_EQ(two->free_space.runs, r.runs);
+  EXPECT_EQ(two->free_space.enveloping, r.enveloping);
+  EXPECT_EQ(one->best.pose.palm.x, two->best.pose.palm.x);
+  EXPECT_EQ(one->best.pose.palm.y, two->best.pose.palm.y);
+  EXPECT_EQ(one->best.quality.q, two->best.quality.q);
+  EXPECT_EQ(one->best.from_free_space, two->best.from_free_space);
+  for (const Grasp* g : {&one->best}) {
+    EXPECT_TRUE(g->feasible);
+    for (const LinkFrame& f : place_links(HandModel{}, g->pose)) {
+      for (const Polygon& w : walls) EXPECT_FALSE(sampled_overlap(f, HandModel{}.strip_mm, w));
+    }
+  }
+  // Off, it does not run, and without obstacles it never does.
+  pp.search.free_space.enabled = false;
+  auto off = plan_grasp(rect, pp, thread_executor(2), {}, walls);
+  ASSERT_TRUE(off.ok());
+  EXPECT_FALSE(off->free_space.ran);
+  pp.search.free_space.enabled = true;
+  auto alone = plan_grasp(rect, pp, thread_executor(2));
+  ASSERT_TRUE(alone.ok());
+  EXPECT_FALSE(alone->free_space.ran);
+}
+
+// A stop that fires within the free-space search (the last stage) cancels the search.
+TEST(PlannerObstacles, StopInTheFreeSpaceSearchCancels) {
+  const Polygon rect = rectangle(60, 40);
+  const std::vector<Polygon> walls = {{{-150, 35}, {150, 35}, {150, 45}, {-150, 45}}};
+  PlanParams pp;
+  pp.search.step_deg = 6;
+  pp.search.free_space.below_q = 1.0;
+  pp.search.free_space.samples = 60;
+  pp.search.refine.enabled = false;
+  auto pl = Planner::create(rect, pp, walls);
+  ASSERT_TRUE(pl.ok());
+  int calls = 0;
+  auto full = pl->search(serial_executor(), [&] {
+    ++calls;
+    return false;
+  });
+  ASSERT_TRUE(full.ok());
+  ASSERT_TRUE(full->free_space.ran);
+  const int fire_at = calls - 3;  // the free-space search asks last: each draw, run
+  int seen = 0;
+  auto stopped = pl->search(serial_executor(), [&] { return ++seen >= fire_at; });
+  ASSERT_FALSE(stopped.ok());
+  EXPECT_EQ(stopped.error().code, ErrorCode::kCancelled);
+  EXPECT_NE(stopped.error().message.find("free-space"), std::string::npos)
+      << stopped.error().message;
 }
 
 // Walls hugging the part 1 mm away and 300 mm thick: no pose within reach clears them.

@@ -93,6 +93,12 @@ struct GeneratorParams {
   double gain_recovery = 1.0;        ///< gain factor per iteration without reversal (<= 1 gain)
   double start_clearance_mm = 5.0;   ///< start gap between object and palm's inner surface
   int feasibility_iterations = 200;  ///< cap of the final outward-only pass
+  /// Where the flat open start pose overlaps an obstacle, start from a pre-shape that fits the
+  /// free space instead (GraspGenerator::fitted_start, docs/method.md, "Obstacles").
+  bool fit_starts = true;
+  /// A fitted start keeps every strip at least this far (mm, on the clearance map) from the
+  /// object and the obstacles, and no strip meets an obstacle's exact polygon.
+  double fit_clearance_mm = 1.0;
   MaybeError validate() const;
 };
 
@@ -126,6 +132,9 @@ struct Grasp {
   /// from the open hand, or from the neighbour's grasp under warm_start); true, a replan's grasp
   /// on a perturbed copy, moved back into this object's frame and settled here (Planner::search).
   bool from_replan = false;
+  /// The run started from a pose of the free-space search (docs/method.md, "Obstacles"): a palm
+  /// pose sampled between the obstacles, fingers pre-shaped to fit; then refined.
+  bool from_free_space = false;
   Refinement refinement;
 };
 
@@ -154,7 +163,7 @@ class GraspGenerator {
   bool obstacle_overlaps(const LinkFrame& link) const;
   /// No link overlaps an obstacle (the second half of feasible()).
   bool clear_of_obstacles(const std::array<LinkFrame, kLinkCount>& links) const;
-  /// Runs Algorithm 1 at approach angle θp (degrees) from start_pose(θp).
+  /// Runs Algorithm 1 at approach angle θp (degrees) from start_for(θp).
   Grasp run(double approach_deg) const;
   /// Runs Algorithm 1 from a given pose (its palm angle is the approach angle), e.g. a warm start
   /// from a neighbouring angle's grasp, with step-control gains to start from (Grasp::gains;
@@ -178,6 +187,20 @@ class GraspGenerator {
   void histogram(const HandPose& pose, Histogram& h) const;
   /// Start pose of Algorithm 1 at θp: palm start_distance_mm() from the centroid, joints 0.
   HandPose start_pose(double approach_deg) const;
+  /// The start run() takes: start_pose(θp), unless that pose overlaps an obstacle (exact
+  /// polygons) and GeneratorParams::fit_starts holds; then fitted_start(θp) when it finds one.
+  HandPose start_for(double approach_deg) const;
+  /// A pre-shape at θp that fits the free space: the palm moved from start_pose by the smallest
+  /// offset (toward the object and along the palm, 2.5 mm lattice) at which it is clear, each
+  /// finger curled (all its joints at one angle, 7.5° steps) no more than it must be to be clear:
+  /// clear means every strip of the part at least fit_clearance_mm from object and obstacles on
+  /// the clearance map and meeting no obstacle polygon. nullopt when no offset fits.
+  std::optional<HandPose> fitted_start(double approach_deg) const;
+  /// pose (its palm kept) with each finger curled to the first clear curl found from its
+  /// *_from_deg curl up to 90°, then down to 0 (7.5° steps), when the palm is clear too (clear as
+  /// for fitted_start); nullopt otherwise. The free-space search's pre-shapes.
+  std::optional<HandPose> fit_fingers(HandPose pose, double index_from_deg,
+                                      double thumb_from_deg) const;
   double start_distance_mm() const;
   /// Half side of the literal images: any hand point with the palm within start distance.
   double canvas_half_mm() const;

@@ -40,6 +40,28 @@ struct RefineParams {
   MaybeError validate() const;
 };
 
+/// The free-space search (our addition, docs/method.md, "Obstacles"): where obstacles lie near
+/// the part and the sweep (refined) gives no feasible enveloping grasp, or one with Q below
+/// below_q, palm poses are sampled around the part between the obstacles with fitted finger
+/// pre-shapes, Algorithm 1 runs from each, and the best enveloping grasps are refined.
+struct FreeSpaceParams {
+  bool enabled = true;
+  double below_q = 0.9;    ///< runs when the best grasp's Q is below this (or it does not envelop)
+  int samples = 720;       ///< palm poses drawn (those clear of everything are run)
+  int refine_grasps = 6;   ///< the best enveloping runs refined (RefineParams), at most
+  unsigned seed = 28061u;  ///< of the sampling's std::mt19937
+  MaybeError validate() const;
+};
+
+/// What the free-space search did in a search (all 0 when it did not run).
+struct FreeSpaceReport {
+  bool ran = false;
+  int sampled = 0;     ///< palm poses drawn
+  int runs = 0;        ///< of them clear of object and obstacles with fitted fingers: run
+  int enveloping = 0;  ///< runs that ended feasible and enveloping
+  int refined = 0;     ///< grasps refined
+};
+
 /// Approach angles θp = from, from + step, ... <= to (degrees).
 struct SearchParams {
   double from_deg = 0;
@@ -71,6 +93,7 @@ struct SearchParams {
   /// Approaches checked by replans at most, in rank order (the rest keep their score).
   int robust_replan_candidates = 48;
   RefineParams refine;
+  FreeSpaceParams free_space;
   int max_angles = 36000;
   int max_alternatives = 32;
   int angle_count() const;
@@ -118,6 +141,7 @@ struct SearchResult {
   Grasp best;
   std::vector<Grasp> alternatives;
   std::vector<CurvePoint> curve;
+  FreeSpaceReport free_space;  ///< what the free-space search did (docs/method.md, "Obstacles")
 };
 
 /// Indices of the obstacles that could touch the hand of a plan for contour (all in one frame):
