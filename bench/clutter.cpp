@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -62,9 +63,10 @@ int main(int argc, char** argv) {
   std::printf("%-16s", "part");
   for (const Setting& s : settings) std::printf(" %14s", s.name);
   std::printf("   (Q, * = enveloping; ms)\n");
-  std::vector<double> ms_sum(4, 0), q_sum(4, 0);
+  std::vector<double> ms_sum(4, 0), q_sum(4, 0), cpu_sum(4, 0);
   std::vector<std::vector<double>> ms_all(4);
   std::vector<int> env(4, 0);
+  int fs_ran = 0;
   for (std::size_t k = 0; k < tray.size(); ++k) {
     std::printf("%-16s", named[k].first.c_str());
     for (std::size_t s = 0; s < 4; ++s) {
@@ -73,10 +75,12 @@ int main(int argc, char** argv) {
       pp.search.free_space.enabled = settings[s].free_space;
       const auto obstacles =
           settings[s].obstacles ? grasp::testing::others(tray, k) : std::vector<grasp::Polygon>{};
+      const std::clock_t c0 = std::clock();
       const auto t0 = std::chrono::steady_clock::now();
       auto r = grasp::plan_grasp(tray[k], pp, exec, {}, obstacles);
       const double ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      cpu_sum[s] += 1000.0 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
       if (!r.ok()) {
         std::printf(" %14s", "error");
         continue;
@@ -87,6 +91,7 @@ int main(int argc, char** argv) {
       ms_sum[s] += ms;
       ms_all[s].push_back(ms);
       std::printf(" %6.3f%c %6.0f", good ? r->best.quality.q : 0.0, good ? '*' : ' ', ms);
+      if (r->free_space.ran) ++fs_ran;
     }
     std::printf("\n");
   }
@@ -102,6 +107,8 @@ int main(int argc, char** argv) {
   }
   std::printf("\n%-16s", "total ms");
   for (std::size_t s = 0; s < 4; ++s) std::printf(" %14.0f", ms_sum[s]);
-  std::printf("\n");
+  std::printf("\n%-16s", "CPU ms/part");
+  for (std::size_t s = 0; s < 4; ++s) std::printf(" %14.0f", cpu_sum[s] / 8.0);
+  std::printf("\nfree-space search ran on %d of 8 parts (after)\n", fs_ran);
   return 0;
 }

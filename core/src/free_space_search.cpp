@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <numbers>
 #include <optional>
 #include <random>
 
@@ -25,13 +26,47 @@ double support(const Polygon& poly, Vec2 u) {
   return s;
 }
 
-/// The draws: palm angles stratified over the circle, the palm's gap to the support line, its
-/// offset along itself and the fingers' first curls. Only the clear ones (fit_fingers) are kept.
+/// Arc length along poly at the end of each edge (edge k runs from poly[k] to poly[k + 1]).
+std::vector<double> arc_lengths(const Polygon& poly) {
+  std::vector<double> out;
+  double total = 0;
+  for (std::size_t k = 0; k < poly.size(); ++k) {
+    total += norm(poly[(k + 1) % poly.size()] - poly[k]);
+    out.push_back(total);
+  }
+  return out;
+}
+
+/// A palm facing a point of the outline drawn uniformly in arc length (at `at` in [0, 1)), along
+/// the outline's inward normal there turned by `turn_deg`, its inner strip `gap` mm off the point.
+HandPose palm_on_outline(const Polygon& poly, const std::vector<double>& arcs, double inward,
+                         double at, double turn_deg, double gap, double h) {
+  const double s = at * arcs.back();
+  const auto k =
+      static_cast<std::size_t>(std::lower_bound(arcs.begin(), arcs.end(), s) - arcs.begin()) %
+      poly.size();
+  const Vec2 a = poly[k], b = poly[(k + 1) % poly.size()];
+  const double len = std::max(1e-12, norm(b - a));
+  const Vec2 point = a + std::clamp(1.0 - (arcs[k] - s) / len, 0.0, 1.0) * (b - a);
+  const Vec2 in = inward * rot90((1.0 / len) * (b - a));
+  HandPose pose;
+  pose.palm_angle_deg = std::atan2(in.y, in.x) * 180.0 / std::numbers::pi + turn_deg;
+  pose.palm = point - (h + gap) * unit_deg(pose.palm_angle_deg);
+  return pose;
+}
+
+/// The draws, two kinds in turn: (even) palm angles stratified over the circle, the palm facing
+/// the centroid off the outline's support line, moved along itself; (odd) the palm facing a point
+/// of the outline along its inward normal (±15°), which reaches into concave stretches. Then the
+/// fingers' first curls. Only the clear ones (fit_fingers) are kept.
 std::vector<HandPose> sample_starts(const RefineContext& ctx, const FreeSpaceParams& fp,
                                     const StopPredicate& stop, int& sampled, bool& stopped) {
   const HandModel& hand = ctx.params.hand;
   const double h = hand.strip_mm, half_palm = 0.5 * hand.length(kPalm);
   const double limit = ctx.generator.start_distance_mm();
+  const Polygon& poly = ctx.outline.polygon();
+  const std::vector<double> arcs = arc_lengths(poly);
+  const double inward = signed_area(poly) > 0 ? 1.0 : -1.0;  // rot90 of a ccw edge points in
   std::mt19937 rng(fp.seed);
   std::vector<HandPose> out;
   for (int i = 0; i < fp.samples; ++i) {
@@ -40,13 +75,17 @@ std::vector<HandPose> sample_starts(const RefineContext& ctx, const FreeSpacePar
       return out;
     }
     ++sampled;
-    const double angle = 360.0 * (i + uniform(rng)) / fp.samples;
-    const double gap = 2.5 + 3.0 * uniform(rng), along = (2 * uniform(rng) - 1) * 0.6 * half_palm;
+    const double a = uniform(rng), gap = 2.5 + 3.0 * uniform(rng), b = uniform(rng);
     const double index_curl = 60.0 * uniform(rng), thumb_curl = 60.0 * uniform(rng);
-    const Vec2 u = unit_deg(angle);
     HandPose pose;
-    pose.palm_angle_deg = angle;
-    pose.palm = -(support(ctx.outline.polygon(), u) + h + gap) * u + along * rot90(u);
+    if (i % 2 == 0) {
+      const double angle = 360.0 * (i + a) / fp.samples;
+      const Vec2 u = unit_deg(angle);
+      pose.palm_angle_deg = angle;
+      pose.palm = -(support(poly, u) + h + gap) * u + (2 * b - 1) * 0.6 * half_palm * rot90(u);
+    } else {
+      pose = palm_on_outline(poly, arcs, inward, (i + a) / fp.samples, 30.0 * (b - 0.5), gap, h);
+    }
     if (norm(pose.palm) > limit) continue;  // Algorithm 1 keeps the palm within its start distance
     if (auto fitted = ctx.generator.fit_fingers(pose, index_curl, thumb_curl)) {
       out.push_back(*fitted);

@@ -1,7 +1,7 @@
-// Obstacle-free plans stay bit-identical: the start rule and the free-space search for parts in
-// clutter (docs/method.md, "Obstacles") change nothing where no obstacle is near. The hash below
-// was computed from the core fixtures' answers at e3882c7, before either existed; any bit of any curve point,
-// best grasp or alternative that moves changes it.
+// Obstacle-free plans stay bit-identical: the fitted starts and the free-space search for parts
+// in clutter (docs/method.md, "Obstacles") change nothing where no obstacle is near. The hash
+// below was computed from the core fixtures' answers at e3882c7, before either existed; any bit
+// of any curve point, best grasp or alternative that moves changes it.
 
 #include <gtest/gtest.h>
 
