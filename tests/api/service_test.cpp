@@ -251,6 +251,15 @@ TEST(Obstacles, NoRoomSaysSoInTheWarnings) {
   EXPECT_FALSE((*out)["best"]["feasible"].get<bool>());
   ASSERT_FALSE((*out)["warnings"].empty());
   EXPECT_NE((*out)["warnings"][0].get<std::string>().find("no feasible grasp"), std::string::npos);
+  // The free-space search looked too, and the warning says how hard: every sampled pose and how
+  // many of them were clear enough to run (none: 1 mm leaves no room).
+  ASSERT_EQ((*out)["warnings"].size(), 2u);
+  const std::string none = (*out)["warnings"][1].get<std::string>();
+  EXPECT_EQ(none.rfind("no enveloping grasp", 0), 0u) << none;
+  EXPECT_NE(none.find("a search of " + std::to_string(FreeSpaceParams{}.samples) +
+                      " palm poses sampled around it (0 of them clear"),
+            std::string::npos)
+      << none;
 }
 
 }  // namespace
