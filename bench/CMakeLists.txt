@@ -96,3 +96,11 @@ grasp_warnings(scene_bench)
 add_executable(image_stage image_stage.cpp)
 target_link_libraries(image_stage PRIVATE grasp::vision opencv::core opencv::imgproc opencv::imgcodecs)
 grasp_warnings(image_stage)
+
+# clutter: fitted starts and the free-space search on a 2 x 4 tray of MPEG-7 parts, before and
+# after (bench/README.md, docs/method.md); not a test.
+add_executable(clutter clutter.cpp)
+target_include_directories(clutter PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+target_link_libraries(clutter PRIVATE grasp::core grasp::vision grasp_camera_capture Threads::Threads)
+target_compile_definitions(clutter PRIVATE GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+grasp_warnings(clutter)
