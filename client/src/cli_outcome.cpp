@@ -7,10 +7,10 @@
 #include <sstream>
 
 #include "cli_io.h"
-#include "grasp/vision/image.h"
 #include "grasp/api/response.h"
 #include "grasp/api/service.h"
 #include "grasp/client/executor.h"
+#include "grasp/vision/image.h"
 
 namespace grasp::client::cli {
 namespace {

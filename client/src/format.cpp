@@ -57,8 +57,8 @@ std::string robust_text(const json& g, const char* before, const char* after) {
 /// nothing for one the refinement did not run on (or an older server's answer).
 std::string refinement_text(const json& g) {
   std::string start = g.value("start", "") == "replan"
-                                ? "  start      a replan's grasp, settled on this outline\n"
-                                : "";
+                          ? "  start      a replan's grasp, settled on this outline\n"
+                          : "";
   const auto r = g.find("refinement");
   if (r == g.end() || !r->value("refined", false)) return start;
   return start + "  refined    Q " + fixed(r->at("q_before").get<double>(), 6) + " -> " +

@@ -101,10 +101,11 @@ auto guard_result(F&& f) -> decltype(f()) {
   try {
     return f();
   } catch (const json::exception& e) {
-    return api::make_problem(422, "invalid-argument",
-                        std::string("not a RESULT of a plan (render takes the JSON of run_plan or "
-                                    "plan_image): ") +
-                            e.what());
+    return api::make_problem(
+        422, "invalid-argument",
+        std::string("not a RESULT of a plan (render takes the JSON of run_plan or "
+                    "plan_image): ") +
+            e.what());
   } catch (const std::exception& e) {
     return api::make_problem(500, "internal-error", std::string("internal error: ") + e.what());
   }

@@ -358,9 +358,9 @@ HandlerResponse Server::Impl::pre_route(const Request& req, Response& res) {
   }
   // cpp-httplib compresses every text or JSON answer itself, per response, whenever the client
   // accepts br or gzip, and brotli costs about 80 ms of CPU for one 47 KB plan answer
-  // (docs/operations.md, "Compression"). graspd takes the header off (httplib's own Request object is not const;
-  // handlers get it by const reference) and gzips plan answers itself, once per cached result
-  // (gzip_splice.h); everything else goes out uncompressed.
+  // (docs/operations.md, "Compression"). graspd takes the header off (httplib's own Request object
+  // is not const; handlers get it by const reference) and gzips plan answers itself, once per
+  // cached result (gzip_splice.h); everything else goes out uncompressed.
   if (req.has_header("Accept-Encoding")) {
     const std::size_t n = req.get_header_value_count("Accept-Encoding");
     for (std::size_t k = 0; k < n; ++k) {

@@ -12,8 +12,8 @@
 #include <string_view>
 #include <thread>
 
+#include "client_watch.h"
 #include "connection_watchdog.h"
-#include "route_table.h"
 #include "event_log.h"
 #include "exact_bodies.h"
 #include "fair_server.h"
@@ -27,7 +27,7 @@
 #include "grasp/server/server.h"
 #include "grasp/server/worker_pool.h"
 #include "memory_return.h"
-#include "client_watch.h"
+#include "route_table.h"
 #include "waiters.h"
 
 namespace grasp::server {
@@ -35,7 +35,6 @@ namespace grasp::server {
 using Clock = std::chrono::steady_clock;
 
 namespace detail {
-
 
 /// One request, from its headers to its access-log line. Everything cpp-httplib calls for a
 /// request (pre-routing, handler, error handler, logger) runs on one thread, so it lives in a
@@ -198,7 +197,7 @@ struct Server::Impl {
   Metrics metrics;
   /// malloc_trim after 8 MB of evictions or 64 sweeps (memory_return.h).
   detail::MemoryReturn memory_return{8u << 20, 64};
-  detail::Waiters waiters;              ///< requests per contour_hash in get_or_compute (waiters.h)
+  detail::Waiters waiters;  ///< requests per contour_hash in get_or_compute (waiters.h)
   int bound_port = -1;
   detail::FairServer http;
   std::atomic<bool> warmed{false};

@@ -3,8 +3,8 @@
 // part and locally climbed, every one scored through the code of POST /v1/grasps/evaluate
 // (evaluate_parsed) with the part's outline and the other parts as obstacles, 20 000 poses per
 // part -- must find no feasible enveloping grasp where the planner answers "no enveloping grasp".
-// Each part's line prints the planner's Q (also ranked by Q alone, as the oracle maximises Q) beside
-// the oracle's. Seeded: the same poses every run. Skipped when the silhouettes are absent.
+// Each part's line prints the planner's Q (also ranked by Q alone, as the oracle maximises Q)
+// beside the oracle's. Seeded: the same poses every run. Skipped when the silhouettes are absent.
 
 #include <gtest/gtest.h>
 

@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "camera_capture.h"  // tests/support
-#include "grasp/vision/image.h"
 #include "grasp/core/search.h"
+#include "grasp/vision/image.h"
 #include "local_search.h"
 #include "shapes.h"
 

@@ -13,8 +13,8 @@
 #include <string_view>
 
 #include "fuzz_check.h"
-#include "grasp/vision/image.h"
 #include "grasp/api/service.h"
+#include "grasp/vision/image.h"
 
 namespace {
 

@@ -25,8 +25,8 @@
 #include <thread>
 
 #include "fuzz_check.h"
-#include "grasp/vision/image.h"
 #include "grasp/server/server.h"
+#include "grasp/vision/image.h"
 
 namespace {
 

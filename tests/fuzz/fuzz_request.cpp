@@ -9,9 +9,9 @@
 #include <string_view>
 
 #include "fuzz_check.h"
-#include "grasp/vision/image.h"
 #include "grasp/api/request.h"
 #include "grasp/api/service.h"
+#include "grasp/vision/image.h"
 
 namespace {
 

@@ -11,8 +11,8 @@
 #include <string>
 #include <string_view>
 
-#include "grasp/vision/image.h"
 #include "grasp/api/media_type.h"
+#include "grasp/vision/image.h"
 #include "image_problems.h"
 
 namespace grasp::vision {

@@ -6,15 +6,15 @@
 #include <string>
 #include <string_view>
 
-#include "grasp/vision/image.h"
 #include "grasp/api/problem.h"
+#include "grasp/vision/image.h"
 
 namespace grasp::vision::detail {
 
 /// 415: not a format graspd reads, naming the ones it does.
 inline Problem unsupported(std::string detail) {
   return api::make_problem(415, "unsupported-media-type",
-                      std::move(detail) + "; send one of " + api::supported_image_types());
+                           std::move(detail) + "; send one of " + api::supported_image_types());
 }
 
 /// 422: truncated, corrupt or self-contradictory image data.

@@ -107,9 +107,10 @@ struct ImageOptions {
 /// rows of 3 numbers} (finite, not singular: 422 at .../camera/homography) or {"pixels_per_mm"
 /// (0, 1000], "origin_px": [x, y] (default [0, 0]), "rotation_deg" (default 0)}. The
 /// homography's conditioning over the picture (camera.h) is checked once the header gives its
-/// size: 422 invalid-argument at /image/camera/homography. Strict like every request: unknown fields and
-/// wrong types are 400, out-of-range values 422, pointers below `pointer`. Fields absent keep the
-/// values of `defaults`; max_pixels may only lower defaults.max_pixels (the server's limit).
+/// size: 422 invalid-argument at /image/camera/homography. Strict like every request: unknown
+/// fields and wrong types are 400, out-of-range values 422, pointers below `pointer`. Fields absent
+/// keep the values of `defaults`; max_pixels may only lower defaults.max_pixels (the server's
+/// limit).
 ApiResult<ImageOptions> image_options_from_json(const nlohmann::json& j,
                                                 const ImageOptions& defaults = {},
                                                 const std::string& pointer = "/image");
