@@ -1,7 +1,8 @@
 // Obstacle-free plans stay bit-identical: the fitted starts and the free-space search for parts
 // in clutter (docs/method.md, "Obstacles") change nothing where no obstacle is near. The hash
-// below was computed from the core fixtures' answers at e3882c7, before either existed; any bit
-// of any curve point, best grasp or alternative that moves changes it.
+// below was computed from the core fixtures' answers before either existed, with the exhaustive
+// search (every approach; the default then); any bit of any curve point, best grasp or
+// alternative that moves changes it.
 
 #include <gtest/gtest.h>
 
@@ -57,7 +58,9 @@ std::uint64_t answers_hash(std::string& summary) {
       testing::ellipse(70, 60), testing::triangle(70),  testing::rounded_square(50, 15)};
   Fnv f;
   for (const Polygon& poly : fixtures) {
-    auto r = plan_grasp(poly, PlanParams{}, testing::thread_executor(2));
+    PlanParams params;  // the default of the commit the hash was taken at: every approach
+    params.search.mode = SearchMode::kExhaustive;
+    auto r = plan_grasp(poly, params, testing::thread_executor(2));
     EXPECT_TRUE(r.ok());
     if (!r.ok()) continue;
     Fnv one;

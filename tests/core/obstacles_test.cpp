@@ -106,7 +106,9 @@ TEST(RasterizeUnion, SumsDisjointPolygonsSaturatesOverlapAndClips) {
 }
 
 SearchResult search(const Polygon& object, const std::vector<Polygon>& obstacles) {
-  auto pl = Planner::create(object, PlanParams{}, obstacles);
+  PlanParams params;
+  params.search.mode = SearchMode::kExhaustive;  // every approach: these tests read the curve
+  auto pl = Planner::create(object, params, obstacles);
   EXPECT_TRUE(pl.ok()) << (pl.ok() ? "" : pl.error().message);
   auto r = pl->search(thread_executor(2));
   EXPECT_TRUE(r.ok());
@@ -174,9 +176,11 @@ TEST(PlannerObstacles, FittedStartsWrapAPartBesideACloseWall) {
   const Polygon rect = rectangle(60, 40);
   const Polygon wall = {{-150, 35}, {150, 35}, {150, 45}, {-150, 45}};
   PlanParams flat;
+  flat.search.mode = SearchMode::kExhaustive;  // every approach: the test counts them
   flat.generator.fit_starts = false;
   flat.search.free_space.enabled = false;
   PlanParams fitted;
+  fitted.search.mode = SearchMode::kExhaustive;
   fitted.search.free_space.enabled = false;
   auto before = plan_grasp(rect, flat, testing::thread_executor(2), {}, {wall});
   auto after = plan_grasp(rect, fitted, testing::thread_executor(2), {}, {wall});
