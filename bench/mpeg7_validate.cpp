@@ -71,30 +71,25 @@ struct Outcome {
 };
 
 bool parse_args(int argc, char** argv, Args& a) {
-  for (int k = 1; k < argc; ++k) {
-    const std::string s = argv[k];
-    auto value = [&]() -> std::string { return k + 1 < argc ? argv[++k] : ""; };
-    if (s == "--threads") {
-      a.threads = static_cast<unsigned>(std::stoul(value()));
-    } else if (s == "--fit-mm") {
-      a.fit_mm = std::stod(value());
-    } else if (s == "--sheet") {
-      a.sheet = value();
-    } else if (s == "--csv") {
-      a.csv = value();
-    } else if (s == "--limit") {
-      a.limit = std::stoul(value());
-    } else if (s == "--every") {
-      a.every = std::max<std::size_t>(1, std::stoul(value()));
-    } else if (s == "--request") {
-      a.request = json::parse(value());
-    } else if (s == "-h" || s == "--help") {
-      return false;
-    } else {
-      a.dir = s;
-    }
-  }
-  return true;
+  std::size_t threads = a.threads;
+  std::vector<std::string> dirs;
+  const bool ok =
+      grasp::bench::Flags("mpeg7_validate")
+          .option("--threads", "planning threads (default 2)", &threads)
+          .option("--fit-mm", "the silhouettes' size, mm (default 60)", &a.fit_mm)
+          .option("--sheet", "the contact sheet written (default docs/validation-sheet.png)",
+                  &a.sheet)
+          .option("--csv", "a table of every object written here", &a.csv)
+          .option("--limit", "at most this many silhouettes (default all)", &a.limit)
+          .option("--every", "every K-th silhouette, sorted by name (default 1)", &a.every)
+          .option("--request", "JSON fields added to every request",
+                  [&](const std::string& t) { a.request = json::parse(t); })
+          .positional("[DIR]")
+          .parse(argc, argv, &dirs);
+  a.threads = static_cast<unsigned>(std::max<std::size_t>(1, threads));
+  a.every = std::max<std::size_t>(1, a.every);
+  if (!dirs.empty()) a.dir = dirs.back();
+  return ok;
 }
 
 std::string class_of(const std::string& stem) {
@@ -284,11 +279,7 @@ void write_csv(const std::vector<Outcome>& outcomes, const std::string& path) {
 
 int main(int argc, char** argv) {
   Args args;
-  if (!parse_args(argc, argv, args)) {
-    std::cout << "usage: mpeg7_validate [DIR] [--threads N] [--fit-mm X] [--sheet FILE] [--csv "
-                 "FILE] [--limit N] [--every K] [--request JSON]\n";
-    return 0;
-  }
+  if (!parse_args(argc, argv, args)) return 2;
   if (!fs::is_directory(args.dir)) {
     std::cout << "mpeg7_validate: " << args.dir << " is absent; nothing to validate\n";
     return 0;

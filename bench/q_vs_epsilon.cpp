@@ -72,32 +72,24 @@ std::vector<std::string> split(const std::string& s, char sep) {
 }
 
 bool parse_args(int argc, char** argv, Args& a) {
-  for (int k = 1; k < argc; ++k) {
-    const std::string s = argv[k];
-    auto value = [&]() -> std::string { return k + 1 < argc ? argv[++k] : ""; };
-    if (s == "--threads") {
-      a.threads = static_cast<unsigned>(std::stoul(value()));
-    } else if (s == "--fit-mm") {
-      a.fit_mm = std::stod(value());
-    } else if (s == "--csv") {
-      a.csv = value();
-    } else if (s == "--plot") {
-      a.plot = value();
-    } else if (s == "--from-csv") {
-      a.from_csv = value();
-    } else if (s == "--cases") {
-      a.cases = split(value(), ',');
-    } else if (s == "--figures") {
-      a.figures = value();
-    } else if (s == "--limit") {
-      a.limit = std::stoul(value());
-    } else if (s == "-h" || s == "--help") {
-      return false;
-    } else {
-      a.dir = s;
-    }
-  }
-  return true;
+  std::size_t threads = a.threads;
+  std::vector<std::string> dirs;
+  const bool ok =
+      grasp::bench::Flags("q_vs_epsilon")
+          .option("--threads", "planning threads (default 2)", &threads)
+          .option("--fit-mm", "the silhouettes' size, mm (default 60)", &a.fit_mm)
+          .option("--csv", "the table written (default docs/figures/q_vs_epsilon.csv)", &a.csv)
+          .option("--plot", "the plot written (default docs/figures/q_vs_epsilon.svg)", &a.plot)
+          .option("--from-csv", "plot a table written before instead of planning", &a.from_csv)
+          .option("--cases", "A.png,B.png: draw these silhouettes' grasps and force spaces",
+                  [&](const std::string& t) { a.cases = split(t, ','); })
+          .option("--figures", "where --cases draws (default docs/figures)", &a.figures)
+          .option("--limit", "at most this many silhouettes (default all)", &a.limit)
+          .positional("[DIR]")
+          .parse(argc, argv, &dirs);
+  a.threads = static_cast<unsigned>(std::max<std::size_t>(1, threads));
+  if (!dirs.empty()) a.dir = dirs.back();
+  return ok;
 }
 
 using grasp::bench::fixed;
@@ -400,12 +392,7 @@ int write_cases(const Args& args, const grasp::Executor& exec) {
 
 int main(int argc, char** argv) {
   Args args;
-  if (!parse_args(argc, argv, args)) {
-    std::cout << "usage: q_vs_epsilon [DIR] [--threads N] [--fit-mm X] [--csv FILE] [--plot FILE] "
-                 "[--limit N]\n       q_vs_epsilon --from-csv FILE [--plot FILE]\n"
-                 "       q_vs_epsilon [DIR] --cases A.png,B.png --figures OUTDIR\n";
-    return 0;
-  }
+  if (!parse_args(argc, argv, args)) return 2;
   if (!args.from_csv.empty()) {
     const std::vector<Row> rows = read_csv(args.from_csv);
     if (rows.empty()) {
