@@ -138,6 +138,70 @@ Polygon clip_to_box(const Polygon& poly, const Box& box) {
 
 }  // namespace
 
+namespace {
+
+/// The request's polygon moved onto the RESULT's object centroid.
+Polygon placed_object(const json& result, const Polygon& polygon_mm) {
+  const Vec2 centroid = point_of(result.at("object").at("centroid"));
+  Polygon object = polygon_mm;
+  if (std::abs(signed_area(object)) > 0) {
+    const Vec2 shift = centroid - area_centroid(object);
+    for (Vec2& v : object) v = v + shift;
+  }
+  return object;
+}
+
+/// The RESULT's obstacles where they come near: clipped to the box b widened by 20 mm (and b
+/// widened to hold what is left).
+std::vector<Polygon> near_obstacles(const json& result, Bounds& b) {
+  std::vector<Polygon> out;
+  const auto o = result.find("obstacles");
+  if (o == result.end() || !o->is_array()) return out;
+  const Box clip{{b.x0 - 20, b.y0 - 20}, {b.x1 + 20, b.y1 + 20}};
+  for (const json& poly : *o) {
+    Polygon p;
+    for (const json& v : poly) p.push_back(point_of(v));
+    p = clip_to_box(p, clip);
+    if (p.size() < 3) continue;
+    for (const Vec2& v : p) b.add(v);
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+/// The mapping of box b into the drawing area above the caption band; sets the scene's size.
+Mapping fit_picture(const Bounds& b, double width_px, double max_height_px, bool y_down,
+                    GraspScene& s) {
+  const double lines = s.caption_lines + (s.legend ? 1.2 : 0.0);
+  const double caption_h = lines * kLineHeight * s.font + 0.5 * s.font;
+  const double margin = std::max(6.0, 0.03 * width_px);
+  const double bw = std::max(b.x1 - b.x0, 1.0), bh = std::max(b.y1 - b.y0, 1.0);
+  const double avail_h = std::max(max_height_px - caption_h - 2 * margin, 16.0);
+  Mapping m;
+  m.scale = std::min((width_px - 2 * margin) / bw, avail_h / bh);
+  m.x0 = b.x0;
+  m.y0 = b.y0;
+  m.extent_y = bh;
+  m.y_down = y_down;
+  m.left = 0.5 * (width_px - m.scale * bw);
+  m.top = margin;
+  s.px_per_mm = m.scale;
+  s.caption_top = m.top + m.scale * bh + margin;
+  s.height = s.caption_top + caption_h;
+  return m;
+}
+
+/// The GRASP's numbers of the caption.
+void take_scores(const json& grasp, GraspScene& s) {
+  s.q = grasp.at("q").get<double>();
+  s.xi_index = grasp.at("xi_index").get<double>();
+  s.xi_thumb = grasp.at("xi_thumb").get<double>();
+  s.approach_deg = grasp.at("approach_deg").get<double>();
+  s.feasible = grasp.at("feasible").get<bool>();
+}
+
+}  // namespace
+
 GraspScene grasp_scene(const json& result, const json& grasp, const Polygon& polygon_mm,
                        double width_px, double max_height_px, bool y_down, Caption caption) {
   GraspScene s;
@@ -148,17 +212,10 @@ GraspScene grasp_scene(const json& result, const json& grasp, const Polygon& pol
   s.font =
       compact ? std::clamp(width_px / 18.0, 9.0, 16.0) : std::clamp(width_px / 40.0, 11.0, 20.0);
 
-  // The polygon on the RESULT's centroid.
-  const Vec2 centroid = point_of(result.at("object").at("centroid"));
-  Polygon object = polygon_mm;
-  if (std::abs(signed_area(object)) > 0) {
-    const Vec2 shift = centroid - area_centroid(object);
-    for (Vec2& v : object) v = v + shift;
-  }
+  const Polygon object = placed_object(result, polygon_mm);
   const json& palm = grasp.at("palm");
   const Vec2 palm_mm{palm.at("x").get<double>(), palm.at("y").get<double>()};
-  const double angle = palm.at("angle_deg").get<double>();
-  const Vec2 d_mm = unit_deg(angle);
+  const Vec2 d_mm = unit_deg(palm.at("angle_deg").get<double>());
   double strip = 3.0;
   if (const auto p = result.find("params"); p != result.end() && p->contains("hand")) {
     strip = p->at("hand").value("strip_mm", 3.0);
@@ -177,37 +234,8 @@ GraspScene grasp_scene(const json& result, const json& grasp, const Polygon& pol
     for (const Vec2& v : outer_mm[k]) b.add(v);
   }
   b.add(arrow_from_mm);
-  // Obstacles are drawn where they come near: clipped to the picture's box widened by 20 mm.
-  std::vector<Polygon> obstacles_mm;
-  if (const auto o = result.find("obstacles"); o != result.end() && o->is_array()) {
-    const Box clip{{b.x0 - 20, b.y0 - 20}, {b.x1 + 20, b.y1 + 20}};
-    for (const json& poly : *o) {
-      Polygon p;
-      for (const json& v : poly) p.push_back(point_of(v));
-      p = clip_to_box(p, clip);
-      if (p.size() < 3) continue;
-      for (const Vec2& v : p) b.add(v);
-      obstacles_mm.push_back(std::move(p));
-    }
-  }
-
-  // Drawing area above the caption band.
-  const double lines = s.caption_lines + (s.legend ? 1.2 : 0.0);
-  const double caption_h = lines * kLineHeight * s.font + 0.5 * s.font;
-  const double margin = std::max(6.0, 0.03 * width_px);
-  const double bw = std::max(b.x1 - b.x0, 1.0), bh = std::max(b.y1 - b.y0, 1.0);
-  const double avail_h = std::max(max_height_px - caption_h - 2 * margin, 16.0);
-  Mapping m;
-  m.scale = std::min((width_px - 2 * margin) / bw, avail_h / bh);
-  m.x0 = b.x0;
-  m.y0 = b.y0;
-  m.extent_y = bh;
-  m.y_down = y_down;
-  m.left = 0.5 * (width_px - m.scale * bw);
-  m.top = margin;
-  s.px_per_mm = m.scale;
-  s.caption_top = m.top + m.scale * bh + margin;
-  s.height = s.caption_top + caption_h;
+  const std::vector<Polygon> obstacles_mm = near_obstacles(result, b);
+  const Mapping m = fit_picture(b, width_px, max_height_px, y_down, s);
 
   for (const Vec2& v : object) s.object.push_back(m(v));
   for (const Polygon& p : obstacles_mm) {
@@ -233,12 +261,7 @@ GraspScene grasp_scene(const json& result, const json& grasp, const Polygon& pol
   s.arrow_from = m(arrow_from_mm);
   s.arrow_to = m(arrow_to_mm);
   s.contact_radius = std::max(2.0, std::min(1.6 * m.scale, 6.0));
-
-  s.q = grasp.at("q").get<double>();
-  s.xi_index = grasp.at("xi_index").get<double>();
-  s.xi_thumb = grasp.at("xi_thumb").get<double>();
-  s.approach_deg = grasp.at("approach_deg").get<double>();
-  s.feasible = grasp.at("feasible").get<bool>();
+  take_scores(grasp, s);
   return s;
 }
 
