@@ -344,7 +344,7 @@ SweepNames register_all() {
       ->UseRealTime();
 
   if (const auto median = mpeg7_median()) {
-    const grasp::Polygon shape = *median;
+    const grasp::Polygon& shape = *median;
     add("BM_Quality/mpeg7_median", [=](benchmark::State& st, const std::string& nm) {
       BM_Quality(st, nm, shape);
     })->Unit(benchmark::kMicrosecond);

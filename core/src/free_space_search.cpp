@@ -125,7 +125,7 @@ FreeSpaceOutcome free_space_search(const RefineContext& ctx, const Executor& exe
     Grasp g = ctx.generator.run_from(starts[k]);
     g.from_free_space = true;
     g.q_robust = offset_min(ctx.generator, g, sp.robust_offset_mm);
-    runs[k] = std::move(g);
+    runs[k] = g;
   });
   if (cancelled.load()) {
     out.cancelled = true;

@@ -336,9 +336,9 @@ std::vector<Vec2> hull2(std::vector<Vec2> p) {
   if (p.size() < 3) return p;
   std::vector<Vec2> h(2 * p.size());
   std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {  // lower chain
-    while (k >= 2 && cross(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0) --k;
-    h[k++] = p[i];
+  for (const Vec2& q : p) {  // lower chain
+    while (k >= 2 && cross(h[k - 1] - h[k - 2], q - h[k - 2]) <= 0) --k;
+    h[k++] = q;
   }
   for (std::size_t i = p.size() - 1, lower = k + 1; i-- > 0;) {  // upper chain
     while (k >= lower && cross(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0) --k;
@@ -386,6 +386,7 @@ std::string polygon_svg(const std::string& id, const std::vector<Vec2>& pts, con
                         std::string_view style) {
   if (pts.size() < 3) return {};
   std::vector<Vec2> px;
+  px.reserve(pts.size());
   for (const Vec2& p : pts) px.push_back(m(p));
   return "<polygon id=\"" + id + "\" points=\"" + points_attr(px) + "\" " + std::string(style) +
          "/>\n";
@@ -681,6 +682,7 @@ ApiResult<std::string> render_curve_svg(const json& result, const RenderOptions&
       out += text({x.px0, 2.8 * font}, font, options.title, detail::kMuted);
     out += curve_axes(x, y, font);
     std::vector<Vec2> line;
+    line.reserve(pts.size());
     for (const Vec2& p : pts) line.push_back({x(p.x), y(p.y)});
     out += "<polyline id=\"curve\" points=\"" + points_attr(line) +
            "\" fill=\"none\" stroke=\"#2171b5\" stroke-width=\"1.8\" stroke-linejoin=\"round\"/>\n";

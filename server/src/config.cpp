@@ -276,7 +276,8 @@ struct CommandLine {
       return stray(app.remaining().empty() ? std::string() : app.remaining().front());
     } catch (const CLI::ArgumentMismatch& e) {
       // CLI11's text is "--port: 1 required VALUE missing": name the flag and its default.
-      const std::string what = e.what(), name = what.substr(0, what.find(':'));
+      std::string what = e.what();
+      const std::string name = what.substr(0, what.find(':'));
       for (std::size_t k = 0; k < flags.size(); ++k) {
         if (flags[k]->get_name() == name)
           return name + " needs a value (default: " + options()[k].fallback + ")";

@@ -19,8 +19,7 @@ namespace {
 
 /// A value as text for the text format: strings bare unless they hold spaces or quotes.
 std::string text_value(const nlohmann::ordered_json& v) {
-  const std::string quoted =
-      v.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+  std::string quoted = v.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
   if (!v.is_string()) return quoted;
   const std::string& s = v.get_ref<const std::string&>();
   const bool bare = !s.empty() && s.find_first_of(" \t\"=\\") == std::string::npos &&

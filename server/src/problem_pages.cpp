@@ -61,7 +61,7 @@ void Server::Impl::handle_problem(const httplib::Request& req, httplib::Response
   res.set_header("X-Content-Type-Options", "nosniff");
   res.set_header("Content-Security-Policy", "default-src 'none'; frame-ancestors 'none'");
   res.status = 200;
-  res.set_content(std::move(body), "text/html; charset=utf-8");
+  res.set_content(body, "text/html; charset=utf-8");
 }
 
 }  // namespace grasp::server

@@ -118,7 +118,7 @@ Hooks with_image_decoder(Hooks hooks, const Config& config) {
 
 }  // namespace
 
-Server::Impl::Impl(Config c, Hooks h)
+Server::Impl::Impl(const Config& c, Hooks h)
     : config(c.resolved()),
       hooks(with_image_decoder(std::move(h), config)),
       limits{config.max_vertices, config.max_poses, 64},
@@ -202,7 +202,7 @@ void Server::Impl::install() {
       [this](const Request& req, Response& res) { return expect_continue(req, res); });
   http.set_error_handler([this](const Request& req, Response& res) { on_error(req, res); });
   http.set_exception_handler([this](const Request& req, Response& res, std::exception_ptr ep) {
-    on_exception(req, res, std::move(ep));
+    on_exception(req, res, ep);
   });
   http.set_logger([this](const Request& req, const Response& res) { on_logged(req, res); });
 
@@ -484,7 +484,7 @@ void Server::Impl::on_error(const Request& req, Response& res) {
   problem(res, api::make_problem(status, slug, detail), close);
 }
 
-void Server::Impl::on_exception(const Request& req, Response& res, std::exception_ptr ep) {
+void Server::Impl::on_exception(const Request& req, Response& res, const std::exception_ptr& ep) {
   std::string what = "unknown exception";
   try {
     if (ep) std::rethrow_exception(ep);
@@ -553,8 +553,8 @@ bool Server::Impl::overloaded() const {
 
 // ------------------------------------------------------------------ Server
 
-Server::Server(Config config, Hooks hooks)
-    : impl_(std::make_unique<Impl>(std::move(config), std::move(hooks))) {}
+Server::Server(const Config& config, Hooks hooks)
+    : impl_(std::make_unique<Impl>(config, std::move(hooks))) {}
 
 Server::~Server() {
   if (impl_->warm_up_thread.joinable()) impl_->warm_up_thread.join();

@@ -58,7 +58,7 @@ extern const char* const kOpenApiJson;
 }  // namespace detail
 
 struct Server::Impl {
-  Impl(Config config, Hooks hooks);
+  Impl(const Config& config, Hooks hooks);
 
   // ---- wiring (server.cpp)
   using Handler = void (Impl::*)(const httplib::Request&, httplib::Response&);
@@ -68,7 +68,8 @@ struct Server::Impl {
   httplib::Server::HandlerResponse pre_route(const httplib::Request& req, httplib::Response& res);
   int expect_continue(const httplib::Request& req, httplib::Response& res);
   void on_error(const httplib::Request& req, httplib::Response& res);
-  void on_exception(const httplib::Request& req, httplib::Response& res, std::exception_ptr ep);
+  void on_exception(const httplib::Request& req, httplib::Response& res,
+                    const std::exception_ptr& ep);
   void on_logged(const httplib::Request& req, const httplib::Response& res);
   detail::RequestContext& begin(const httplib::Request& req, bool from_expect);
   std::optional<api::Problem> check_auth(const httplib::Request& req) const;

@@ -32,6 +32,7 @@ class ChildProcess {
       close(fds[0]);
       close(fds[1]);
       std::vector<char*> args;
+      args.reserve(argv.size() + 1);
       for (auto& a : argv) args.push_back(a.data());
       args.push_back(nullptr);
       execv(args[0], args.data());

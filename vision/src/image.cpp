@@ -61,7 +61,7 @@ cv::Mat to_8bit(const cv::Mat& m) {
 /// The picture to threshold: gray levels, or the alpha channel when it is not fully opaque
 /// (then the opaque part is the object: `alpha_mask` is set).
 cv::Mat to_gray(const cv::Mat& decoded, bool& alpha_mask) {
-  const cv::Mat m = to_8bit(decoded);
+  cv::Mat m = to_8bit(decoded);
   alpha_mask = false;
   if (m.channels() == 1) return m;
   if (m.channels() == 2 || m.channels() == 4) {
@@ -634,7 +634,9 @@ json image_info_json(const ImageObject& o) {
     const Vec2 centre{0.5 * o.header.width_px, 0.5 * o.header.height_px};
     const Homography h = normalised(*o.camera, centre);
     json rows = json::array();
-    for (int r = 0; r < 3; ++r) rows.push_back({h.h[3 * r], h.h[3 * r + 1], h.h[3 * r + 2]});
+    for (std::size_t r = 0; r < 3; ++r) {
+      rows.push_back({h.h[3 * r], h.h[3 * r + 1], h.h[3 * r + 2]});
+    }
     out["camera"] = {{"homography", std::move(rows)},
                      {"condition_number",
                       normalised_condition(*o.camera, o.header.width_px, o.header.height_px)}};

@@ -42,7 +42,7 @@ struct Hooks {
 
 class Server {
  public:
-  explicit Server(Config config, Hooks hooks = {});
+  explicit Server(const Config& config, Hooks hooks = {});
   ~Server();
   Server(const Server&) = delete;
   Server& operator=(const Server&) = delete;
