@@ -212,7 +212,7 @@ class PatternSearch {
       if (!better(s, score_, robust_)) return false;
     }
     deepest_link_ = deepest_link(g);
-    best_ = std::move(g);
+    best_ = g;
     score_ = s;
     x_ = to_vec(pose);
     ++accepted_;

@@ -195,6 +195,7 @@ Result<std::shared_ptr<Obstacles>> make_obstacles(const std::vector<Polygon>& cl
     all.push_back(std::move(moved));
   }
   std::vector<Polygon> close;
+  close.reserve(near.size());
   for (std::size_t k : near) close.push_back(all[k]);
   auto img = rasterize_union(close, raster, Box{{-reach, -reach}, {reach, reach}});
   if (!img) {

@@ -40,6 +40,7 @@ struct Canvas {
 template <typename Points>
 std::vector<cv::Point> to_points(const Canvas& c, const Points& pts) {
   std::vector<cv::Point> out;
+  out.reserve(pts.size());
   for (const Vec2& p : pts) out.push_back(c.at(p));
   return out;
 }
@@ -217,8 +218,8 @@ ApiResult<std::string> render_contact_sheet_png(const std::vector<ContactSheetTi
       const ContactSheetTile& tile = tiles[k];
       if (tile.result == nullptr)
         return make_problem(422, "invalid-argument", "a tile has no RESULT");
-      const Vec2 corner{tile_w * static_cast<double>(k % cols),
-                        tile_h * static_cast<double>(k / cols)};
+      const std::size_t column = k % cols, row = k / cols;  // the tile's place in the grid
+      const Vec2 corner{tile_w * static_cast<double>(column), tile_h * static_cast<double>(row)};
       GraspScene s = detail::grasp_scene(*tile.result, tile.result->at("best"), tile.polygon_mm,
                                          tile_w, tile_px, true, Caption::kCompact);
       const Canvas c{sheet, corner + Vec2{0, name_h + 0.5 * (tile_px - s.height)}};

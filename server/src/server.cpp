@@ -201,9 +201,8 @@ void Server::Impl::install() {
   http.set_expect_100_continue_handler(
       [this](const Request& req, Response& res) { return expect_continue(req, res); });
   http.set_error_handler([this](const Request& req, Response& res) { on_error(req, res); });
-  http.set_exception_handler([this](const Request& req, Response& res, std::exception_ptr ep) {
-    on_exception(req, res, ep);
-  });
+  http.set_exception_handler([this](const Request& req, Response& res,
+                                    const std::exception_ptr& ep) { on_exception(req, res, ep); });
   http.set_logger([this](const Request& req, const Response& res) { on_logged(req, res); });
 
   const auto route = [this](void (Impl::*handler)(const Request&, Response&)) {

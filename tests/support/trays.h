@@ -79,6 +79,7 @@ inline std::vector<Polygon> random_tray(const std::vector<Polygon>& parts, int c
   std::mt19937 rng(seed);
   const auto u = [&] { return static_cast<double>(rng()) / 4294967296.0; };
   std::vector<Polygon> turned_parts;
+  turned_parts.reserve(parts.size());
   for (const Polygon& p : parts) turned_parts.push_back(turned(p, 360.0 * u()));
   std::vector<Polygon> out;
   double y = 0;

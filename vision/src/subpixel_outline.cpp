@@ -193,8 +193,8 @@ Polygon simplify(const Polygon& closed, double tolerance) {
     }
     if (dist > tolerance) {
       keep[worst] = true;
-      todo.push_back({a, worst});
-      todo.push_back({worst, b});
+      todo.emplace_back(a, worst);
+      todo.emplace_back(worst, b);
     }
   }
   Polygon kept;
