@@ -35,9 +35,9 @@ target_include_directories(grasp_server_test PRIVATE ${PROJECT_SOURCE_DIR}/serve
 target_include_directories(grasp_server_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_link_libraries(grasp_server_test PRIVATE grasp::cli)
 # GCC 12 with the sanitizers reports std::regex's own std::function members as maybe-uninitialized
-# (a false positive inside <regex>, GCC bug 105562); these two tests match text with std::regex.
+# (a false positive inside <regex>, GCC bug 105562); these tests match text with std::regex.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(event_log_test.cpp metrics_test.cpp
+  set_source_files_properties(event_log_test.cpp metrics_test.cpp route_table_test.cpp
     TARGET_DIRECTORY grasp_server_test PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 endif()
 
