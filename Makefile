@@ -67,14 +67,16 @@ SAN_CHECK = if ls $(call SAN_LOGS,$(1))/* >/dev/null 2>&1; then \
 	  echo "sanitizer reports in build/$(1)/sanitizer-logs:"; cat $(call SAN_LOGS,$(1))/*; status=1; \
 	else echo "$(1): no sanitizer reports"; fi; exit $$status
 
-# The whole ctest suite under ASan + UBSan (leak checks on).
+# The whole ctest suite under ASan + UBSan (leak checks on), but the tests labelled slow: the
+# tray oracle's 60 000 scored poses per tray are plain arithmetic the release suite already
+# runs, and under ASan they took 324 of the suite's 555 s (2-core VM).
 asan: deps
 	cmake --preset asan >/dev/null
 	cmake --build --preset asan -j $(JOBS)
 	rm -rf $(call SAN_LOGS,asan) && mkdir -p $(call SAN_LOGS,asan)
 	ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:log_path=$(call SAN_LOGS,asan)/asan \
 	UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:log_path=$(call SAN_LOGS,asan)/ubsan \
-	ctest --preset asan -j $(JOBS); status=$$?; $(call SAN_CHECK,asan)
+	ctest --preset asan -j $(JOBS) -LE slow; status=$$?; $(call SAN_CHECK,asan)
 
 # The server, cache and pool tests under TSan: grasp_server_test (result cache, worker pool,
 # config, the lock-free stderr logger, the connection watchdog, the metrics),
