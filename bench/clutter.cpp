@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   std::vector<grasp::Polygon> parts;
+  parts.reserve(named.size());
   for (const auto& [name, p] : named) parts.push_back(p);
   const std::vector<grasp::Polygon> tray = grasp::testing::grid_tray(parts, 4, gap);
   const grasp::Executor exec = grasp::testing::thread_executor(threads);

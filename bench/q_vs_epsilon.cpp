@@ -24,7 +24,6 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <numeric>
-#include <ranges>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -347,7 +346,8 @@ void report(const std::vector<Row>& rows) {
   }
   std::cout << "\nhighest Q without form closure:";
   shown = 0;
-  for (const auto& row : std::views::reverse(sorted)) {
+  for (std::size_t i = sorted.size(); i-- > 0;) {  // highest Q first
+    const auto& row = sorted[i];
     if (!row.form_closure && shown++ < 5)
       std::cout << " " << row.name << " (Q " << fixed(row.q, 3) << ", e " << fixed(row.eps, 3)
                 << ")";

@@ -44,6 +44,7 @@ grasp::Executor threads_executor(int threads) {
   return [threads](std::size_t n, const std::function<void(std::size_t)>& body) {
     std::atomic<std::size_t> next{0};
     std::vector<std::thread> pool;
+    pool.reserve(static_cast<std::size_t>(threads));
     for (int t = 0; t < threads; ++t) {
       pool.emplace_back([&] {
         for (std::size_t k = next++; k < n; k = next++) body(k);
@@ -61,8 +62,9 @@ cv::Mat tray(const std::vector<cv::Mat>& parts, int only) {
   for (int k = 0; k < static_cast<int>(parts.size()); ++k) {
     if (only >= 0 && k != only) continue;
     const cv::Mat& p = parts[static_cast<std::size_t>(k)];
-    const int x = static_cast<int>(((k % kColumns) + 0.5) * cell) - p.cols / 2;
-    const int y = static_cast<int>(((k / kColumns) + 0.5) * cell) - p.rows / 2;
+    const int column = k % kColumns, row = k / kColumns;  // the part's cell in the grid
+    const int x = static_cast<int>((column + 0.5) * cell) - p.cols / 2;
+    const int y = static_cast<int>((row + 0.5) * cell) - p.rows / 2;
     p.copyTo(out(cv::Rect(x, y, p.cols, p.rows)));
   }
   return out;
@@ -132,6 +134,7 @@ int main(int argc, char** argv) {
   clearing["image"]["order"] = "clearing";
   const std::string whole = png(tray(parts, -1));
   std::vector<std::string> alone;
+  alone.reserve(parts.size());
   for (int k = 0; k < static_cast<int>(parts.size()); ++k) alone.push_back(png(tray(parts, k)));
 
   std::vector<double> singles, sums, scenes, clears;

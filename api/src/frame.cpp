@@ -159,7 +159,7 @@ BasePose base_pose(const WorkFrame& frame, Vec2 palm_mm, double angle_deg) {
   BasePose out;
   out.rotation = multiply(frame.rotation, palm_in_plane);
   const auto& r = frame.rotation;
-  for (int k = 0; k < 3; ++k) {
+  for (std::size_t k = 0; k < 3; ++k) {
     out.position_mm[k] = r[3 * k] * palm_mm.x + r[3 * k + 1] * palm_mm.y + frame.translation_mm[k];
     out.approach[k] = out.rotation[3 * k];
   }

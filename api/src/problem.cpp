@@ -150,8 +150,8 @@ std::string problem_slug(ErrorCode code) {
 }
 
 Problem problem_from_error(const Error& error, std::string pointer) {
-  Problem p =
-      make_problem(http_status(error.code), problem_slug(error.code), error.message, pointer);
+  Problem p = make_problem(http_status(error.code), problem_slug(error.code), error.message,
+                           std::move(pointer));
   if (!p.pointer.empty()) p.errors.push_back({p.pointer, p.detail, p.status});
   return p;
 }
