@@ -101,6 +101,6 @@ grasp_warnings(image_stage)
 # after (bench/README.md, docs/method.md); not a test.
 add_executable(clutter clutter.cpp)
 target_include_directories(clutter PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
-target_link_libraries(clutter PRIVATE grasp::core grasp::vision grasp_camera_capture Threads::Threads)
+target_link_libraries(clutter PRIVATE grasp_bench_support grasp::core grasp::vision grasp_camera_capture Threads::Threads)
 target_compile_definitions(clutter PRIVATE GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 grasp_warnings(clutter)

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_support.h"
 #include "grasp/core/search.h"
 #include "shapes.h"  // tests/core: thread_executor
 #include "trays.h"   // tests/support
@@ -35,18 +36,16 @@ int main(int argc, char** argv) {
   std::filesystem::path dir = GRASP_SOURCE_DIR "/../shared/data/mpeg7";
   int threads = 2;
   double gap = 15, fit = 60;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--threads" && i + 1 < argc) {
-      threads = std::atoi(argv[++i]);
-    } else if (a == "--gap" && i + 1 < argc) {
-      gap = std::atof(argv[++i]);
-    } else if (a == "--fit" && i + 1 < argc) {
-      fit = std::atof(argv[++i]);
-    } else {
-      dir = a;
-    }
+  std::vector<std::string> dirs;
+  if (!grasp::bench::Flags("clutter")
+           .option("--threads", "planning threads (default 2)", &threads)
+           .option("--gap", "mm between the parts' boxes (default 15)", &gap)
+           .option("--fit", "the parts' size, mm (default 60)", &fit)
+           .positional("[DIR]")
+           .parse(argc, argv, &dirs)) {
+    return 2;
   }
+  if (!dirs.empty()) dir = dirs.back();
   const auto named = grasp::testing::silhouette_parts(dir, 40, 175, 8, fit);
   if (named.size() < 8) {
     std::printf("clutter: %s holds too few silhouettes: nothing measured\n", dir.c_str());
