@@ -612,10 +612,31 @@ Result<SearchResult> Planner::search_fast(const Executor& exec, const StopPredic
   if (sp.refine.enabled && !refine_chosen(kept, cap, exec, stop)) {
     return Error{ErrorCode::kCancelled, "search stopped while refining the chosen grasps"};
   }
-  const std::vector<size_t> chosen = choose(kept, sp);
+  std::vector<size_t> chosen = choose(kept, sp);
+  if (!add_free_space(kept, chosen, out, exec, stop)) {
+    return Error{ErrorCode::kCancelled, "search stopped in the free-space search"};
+  }
   out.best = to_caller(kept[chosen.front()]);
   for (size_t k = 1; k < chosen.size(); ++k) out.alternatives.push_back(to_caller(kept[chosen[k]]));
   return out;
+}
+
+bool Planner::add_free_space(std::vector<Grasp>& grasps, std::vector<size_t>& chosen,
+                             SearchResult& out, const Executor& exec,
+                             const StopPredicate& stop) const {
+  const SearchParams& sp = params_.search;
+  const Grasp& top = grasps[chosen.front()];
+  if (!sp.free_space.enabled || near_.empty() ||
+      (top.feasible && top.enveloping && top.quality.q >= sp.free_space.below_q)) {
+    return true;
+  }
+  // No good enveloping grasp between the obstacles: the free-space search (docs/method.md).
+  detail::FreeSpaceOutcome fs = detail::free_space_search(refine_context(), exec, stop);
+  if (fs.cancelled) return false;
+  out.free_space = fs.report;
+  grasps.insert(grasps.end(), fs.grasps.begin(), fs.grasps.end());
+  chosen = choose(grasps, sp);
+  return true;
 }
 
 Result<SearchResult> Planner::search(const Executor& exec, const StopPredicate& stop) const {
@@ -681,17 +702,8 @@ Result<SearchResult> Planner::search(const Executor& exec, const StopPredicate& 
     return Error{ErrorCode::kCancelled, "search stopped while refining the chosen grasps"};
   }
   std::vector<size_t> chosen = choose(all, sp);
-  const Grasp& top = all[chosen.front()];
-  if (sp.free_space.enabled && !near_.empty() &&
-      (!top.feasible || !top.enveloping || top.quality.q < sp.free_space.below_q)) {
-    // No good enveloping grasp between the obstacles: the free-space search (docs/method.md).
-    detail::FreeSpaceOutcome fs = detail::free_space_search(refine_context(), exec, stop);
-    if (fs.cancelled) {
-      return Error{ErrorCode::kCancelled, "search stopped in the free-space search"};
-    }
-    out.free_space = fs.report;
-    all.insert(all.end(), fs.grasps.begin(), fs.grasps.end());
-    chosen = choose(all, sp);
+  if (!add_free_space(all, chosen, out, exec, stop)) {
+    return Error{ErrorCode::kCancelled, "search stopped in the free-space search"};
   }
   out.best = to_caller(all[chosen.front()]);
   for (size_t k = 1; k < chosen.size(); ++k) out.alternatives.push_back(to_caller(all[chosen[k]]));

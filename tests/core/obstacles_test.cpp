@@ -221,6 +221,23 @@ TEST(PlannerObstacles, FittedStartIsClearWhereTheFlatStartIsNot) {
   EXPECT_GT(fitted, 0);
 }
 
+// The free-space search runs in either search mode: the fast default chooses among fewer
+// approaches, and the search must still follow that choice where it is poor.
+TEST(PlannerObstacles, FreeSpaceSearchRunsInEitherSearchMode) {
+  const Polygon rect = rectangle(60, 40);
+  const std::vector<Polygon> walls = {{{-150, 35}, {150, 35}, {150, 45}, {-150, 45}}};
+  for (const SearchMode mode : {SearchMode::kFast, SearchMode::kExhaustive}) {
+    PlanParams pp;
+    pp.search.mode = mode;
+    pp.search.free_space.below_q = 1.0;  // whatever the sweep found
+    pp.search.free_space.samples = 60;
+    auto r = plan_grasp(rect, pp, thread_executor(2), {}, walls);
+    ASSERT_TRUE(r.ok());
+    EXPECT_TRUE(r->free_space.ran) << search_mode_name(mode);
+    EXPECT_EQ(r->free_space.sampled, 60) << search_mode_name(mode);
+  }
+}
+
 // The free-space search (forced here with below_q 1): deterministic for any thread count, it
 // says what it did, and every grasp it adds is feasible (clear of the walls) and its own.
 TEST(PlannerObstacles, FreeSpaceSearchIsDeterministicAndSaysWhatItDid) {

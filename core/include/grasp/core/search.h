@@ -222,6 +222,12 @@ class Planner {
                      const StopPredicate& stop) const;
   /// SearchMode::kFast (search() otherwise sweeps every approach).
   Result<SearchResult> search_fast(const Executor& exec, const StopPredicate& stop) const;
+  /// The free-space search (free_space_search.h), in either mode, where obstacles are near and
+  /// the chosen best grasp (grasps[chosen.front()]) is infeasible, does not envelop or is below
+  /// free_space.below_q: its grasps join `grasps`, the choice is taken again and out.free_space
+  /// says what it did; false if stopped.
+  bool add_free_space(std::vector<Grasp>& grasps, std::vector<std::size_t>& chosen,
+                      SearchResult& out, const Executor& exec, const StopPredicate& stop) const;
   /// Runs the generator from the open hand at the approaches of which (indices of the grid),
   /// setting all[k], ran[k] and the palm-offset score offset[k]; false if stopped.
   bool run_approaches(const std::vector<std::size_t>& which, std::vector<Grasp>& all,
